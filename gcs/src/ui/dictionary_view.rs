@@ -28,7 +28,11 @@ pub fn dictionary_ui(ui: &mut egui::Ui) {
                 ui.label(e.quantity);
                 ui.label(e.wire_unit);
                 ui.label(format!("{} … {}", e.min, e.max));
-                ui.label(format!("{} {}", e.scale, e.unit.symbol()).trim_end().to_owned());
+                ui.label(
+                    format!("{} {}", e.scale, e.unit.symbol())
+                        .trim_end()
+                        .to_owned(),
+                );
                 ui.label(format!("{:?}", e.direction));
                 ui.end_row();
             }

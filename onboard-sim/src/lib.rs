@@ -1,1 +1,21 @@
+//! The simulated Hexa hexacopter.
+//!
+//! - [`firmware`] is what runs on the vehicle's microcontrollers: it receives sensor
+//!   samples ([`hal::Sample`]) stamped with the time, and writes six PWM values. It never
+//!   reads plant state.
+//! - [`plant`] is the world: rigid body, motors, battery, floor, target, and the sensors
+//!   that turn the world into samples.
+//! - [`vehicle::Vehicle`] joins the two at 1 kHz off a [`clock::SimClock`]; the seeded
+//!   RNG makes a run bit-for-bit repeatable.
+//!
+//! The only types that cross the line are in [`hal`].
 
+pub mod clock;
+pub mod firmware;
+pub mod hal;
+pub mod params;
+pub mod plant;
+pub mod vehicle;
+
+pub use params::{ParamError, VehicleConfig};
+pub use vehicle::Vehicle;

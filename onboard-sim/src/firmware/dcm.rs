@@ -1,0 +1,179 @@
+//! The DCM complementary filter in the thesis's structure (eq 3.11–3.25):
+//! propagate R with the gyro, orthogonalise and renormalise, form the roll/pitch error
+//! from the accelerometer and the yaw error from the magnetometer in the earth frame,
+//! and correct the rate with a PI controller.
+//!
+//! R maps body vectors to the earth frame (NED). The correction is applied as
+//! ω ← ω_gyro + Kp·e_body + ∫Ki·e_body dt (the Mahony/Premerlani form of eq 3.23–3.25,
+//! whose printed signs only converge with the opposite error sign; see the tests).
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::clock::Micros;
+
+#[derive(Debug, Clone)]
+pub struct Dcm {
+    r: Matrix3<f64>,
+    integral: Vector3<f64>,
+    kp: f64,
+    ki: f64,
+    kp_rest: f64,
+    ki_rest: f64,
+    at_rest: bool,
+    last: Option<Micros>,
+    initialised: bool,
+}
+
+/// Accelerometer readings further than this from 1 g carry no attitude information
+/// worth trusting (thrust transients, bumps).
+const ACCEL_TRUST_BAND_G: f64 = 0.5;
+
+impl Dcm {
+    /// `kp`/`ki` in flight; `kp_rest`/`ki_rest` while the vehicle stands still with the
+    /// motors off, when the accelerometer sees nothing but gravity and the integrator
+    /// can learn the gyro bias quickly.
+    pub fn new(kp: f64, ki: f64, kp_rest: f64, ki_rest: f64) -> Dcm {
+        Dcm {
+            r: Matrix3::identity(),
+            integral: Vector3::zeros(),
+            kp,
+            ki,
+            kp_rest,
+            ki_rest,
+            at_rest: false,
+            last: None,
+            initialised: false,
+        }
+    }
+
+    /// Whether the vehicle is known to stand still (motors off, no rotation).
+    pub fn set_at_rest(&mut self, at_rest: bool) {
+        self.at_rest = at_rest;
+    }
+
+    pub fn is_initialised(&self) -> bool {
+        self.initialised
+    }
+
+    /// Start from the attitude the accelerometer and magnetometer see (thesis §3.4.1:
+    /// the vehicle is at rest at boot).
+    pub fn initialise(&mut self, accel_g: &Vector3<f64>, mag_ut: Option<&Vector3<f64>>, t: Micros) {
+        let roll = (-accel_g.y).atan2(-accel_g.z);
+        let pitch = accel_g
+            .x
+            .atan2((accel_g.y * accel_g.y + accel_g.z * accel_g.z).sqrt());
+        let level = rotation_zyx(roll, pitch, 0.0);
+        let yaw = match mag_ut {
+            Some(m) => {
+                let h = level * m;
+                (-h.y).atan2(h.x)
+            }
+            None => 0.0,
+        };
+        self.r = rotation_zyx(roll, pitch, yaw);
+        self.integral = Vector3::zeros();
+        self.last = Some(t);
+        self.initialised = true;
+    }
+
+    /// One filter step at time `t` with the body rate (rad/s), and the accelerometer
+    /// (g) and magnetometer (µT) readings when they are to be used.
+    pub fn update(
+        &mut self,
+        t: Micros,
+        gyro_radps: &Vector3<f64>,
+        accel_g: Option<&Vector3<f64>>,
+        mag_ut: Option<&Vector3<f64>>,
+    ) {
+        let dt = match self.last {
+            Some(t0) => t.secs_since(t0).clamp(0.0, 0.1),
+            None => 0.0,
+        };
+        self.last = Some(t);
+        let mut e_earth = Vector3::zeros();
+        if let Some(a) = accel_g {
+            let norm = a.norm();
+            if norm > 1e-6 && (norm - 1.0).abs() < ACCEL_TRUST_BAND_G {
+                // eq 3.20: earth-frame specific force × gravity direction (up, −z).
+                let u = self.r * a / norm;
+                e_earth += u.cross(&Vector3::new(0.0, 0.0, -1.0));
+            }
+        }
+        if let Some(m) = mag_ut {
+            // eq 3.21: horizontal earth-frame field × north; only its z part is yaw.
+            let me = self.r * m;
+            let h = (me.x * me.x + me.y * me.y).sqrt();
+            if h > 1e-6 {
+                e_earth.z += -me.y / h;
+            }
+        }
+        let e_body = self.r.transpose() * e_earth;
+        let (kp, ki) = if self.at_rest {
+            (self.kp_rest, self.ki_rest)
+        } else {
+            (self.kp, self.ki)
+        };
+        self.integral += e_body * (ki * dt);
+        let w = gyro_radps + e_body * kp + self.integral;
+        // eq 3.11: R ← R (I + [ω]× Δt)
+        let skew = Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0);
+        self.r += self.r * skew * dt;
+        self.orthonormalise();
+    }
+
+    /// eq 3.12–3.19 (SPEC §5): share the orthogonality error between the first two rows,
+    /// rebuild the third as their cross product, renormalise each row by ½(3 − v·v)v.
+    fn orthonormalise(&mut self) {
+        let x = self.r.row(0).transpose();
+        let y = self.r.row(1).transpose();
+        let err = x.dot(&y);
+        let xo = x - y * (err / 2.0);
+        let yo = y - x * (err / 2.0);
+        let zo = xo.cross(&yo);
+        for (i, v) in [xo, yo, zo].into_iter().enumerate() {
+            let n = v * (0.5 * (3.0 - v.dot(&v)));
+            self.r.set_row(i, &n.transpose());
+        }
+    }
+
+    pub fn rotation(&self) -> &Matrix3<f64> {
+        &self.r
+    }
+
+    /// Roll, pitch, yaw (ZYX), radians.
+    pub fn euler(&self) -> (f64, f64, f64) {
+        let r = &self.r;
+        let pitch = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
+        let roll = r[(2, 1)].atan2(r[(2, 2)]);
+        let yaw = r[(1, 0)].atan2(r[(0, 0)]);
+        (roll, pitch, yaw)
+    }
+
+    /// The integrator's estimate of the gyro bias, rad/s (it cancels the bias).
+    pub fn bias_estimate(&self) -> Vector3<f64> {
+        -self.integral
+    }
+
+    /// ‖R Rᵀ − I‖ (Frobenius): how far R is from a rotation.
+    pub fn orthonormality_error(&self) -> f64 {
+        (self.r * self.r.transpose() - Matrix3::identity()).norm()
+    }
+}
+
+/// R = Rz(yaw) Ry(pitch) Rx(roll) (eq 3.7).
+pub fn rotation_zyx(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
+    let (sr, cr) = roll.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    let (sy, cy) = yaw.sin_cos();
+    Matrix3::new(
+        cp * cy,
+        sr * sp * cy - cr * sy,
+        cr * sp * cy + sr * sy,
+        cp * sy,
+        sr * sp * sy + cr * cy,
+        cr * sp * sy - sr * cy,
+        -sp,
+        sr * cp,
+        cr * cp,
+    )
+}

@@ -1,0 +1,76 @@
+//! The hardware interface: the only types that cross the line between plant and
+//! firmware. Samples carry raw sensor units and the time they were taken, as the
+//! drivers on the real vehicle deliver them.
+
+use crate::clock::Micros;
+
+/// Which of the two MPU9250 boards a reading came from.
+pub type Board = u8;
+
+/// One sensor reading, stamped with the time it was taken.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Sample {
+    /// Angular rate, body frame, °/s (MPU9250, ±250 °/s).
+    Gyro {
+        t: Micros,
+        board: Board,
+        dps: [f64; 3],
+    },
+    /// Specific force, body frame, g (MPU9250, ±2 g; reads −1 on z at rest, level).
+    Accel {
+        t: Micros,
+        board: Board,
+        g: [f64; 3],
+    },
+    /// Magnetic field, body frame, raw HMC5883L counts (hard iron included).
+    Mag { t: Micros, counts: [f64; 3] },
+    /// PING ultrasonic: range along body z in metres, `None` when there is no echo.
+    Ultrasonic { t: Micros, range_m: Option<f64> },
+    /// Kinect target detection. `exposed` is when the frame was taken; the sample
+    /// arrives later (latency). `None`: no target in the frame.
+    Camera {
+        t: Micros,
+        exposed: Micros,
+        detection: Option<Detection>,
+    },
+    /// Battery cell voltages through the divider, volts.
+    Battery { t: Micros, cells: [f64; 6] },
+}
+
+impl Sample {
+    pub fn time(&self) -> Micros {
+        match *self {
+            Sample::Gyro { t, .. }
+            | Sample::Accel { t, .. }
+            | Sample::Mag { t, .. }
+            | Sample::Ultrasonic { t, .. }
+            | Sample::Camera { t, .. }
+            | Sample::Battery { t, .. } => t,
+        }
+    }
+}
+
+/// What the vision computer reports for the tracked blob.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Detection {
+    /// Blob centre, pixels from the left (0 … 640).
+    pub px: f64,
+    /// Blob centre, pixels from the top (0 … 480).
+    pub py: f64,
+    /// Mean depth over the blob: distance to the target, metres.
+    pub depth_m: f64,
+}
+
+/// Kinect image geometry (SPEC §5).
+pub const IMAGE_WIDTH: f64 = 640.0;
+pub const IMAGE_HEIGHT: f64 = 480.0;
+pub const FOV_H_DEG: f64 = 62.0;
+pub const FOV_V_DEG: f64 = 49.0;
+
+/// HMC5883L at its default gain: 1090 LSB per gauss, i.e. µT per count.
+pub const MAG_UT_PER_COUNT: f64 = 100.0 / 1090.0;
+
+/// Motor outputs the firmware writes, µs (1000 = stop).
+pub type Pwm = [u16; 6];
+
+pub const PWM_OFF: Pwm = [1000; 6];

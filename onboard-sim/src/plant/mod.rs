@@ -1,0 +1,119 @@
+//! The world the vehicle flies in. Nothing here is visible to the firmware except
+//! through [`sensors::SensorSuite`], which turns plant state into [`crate::hal::Sample`]s.
+
+pub mod battery;
+pub mod motors;
+pub mod rigid_body;
+pub mod sensors;
+pub mod target;
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use crate::hal::Pwm;
+use crate::params::PlantParams;
+use battery::Battery;
+use motors::Motors;
+use rigid_body::RigidBody;
+use target::Target;
+
+/// Standard gravity, m/s².
+pub const G: f64 = 9.80665;
+
+/// Faults the plant can be put into (the CLI's `--fault`, the script's `fault`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlantFaults {
+    /// Motors that produce no thrust (index 0 = M1).
+    pub motor_lost: [bool; 6],
+    /// Force the pack voltage (volts), e.g. to exercise the battery failsafe.
+    pub battery_volts: Option<f64>,
+}
+
+/// The physical vehicle, its battery, the floor and the target.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    pub body: RigidBody,
+    pub motors: Motors,
+    pub battery: Battery,
+    pub target: Target,
+    pub faults: PlantFaults,
+    /// Earth-frame acceleration over the last step, m/s² (what an accelerometer feels,
+    /// plus gravity).
+    pub accel_earth: Vector3<f64>,
+    /// Fastest downward speed at floor contact so far, m/s.
+    pub max_impact_mps: f64,
+    params: PlantParams,
+}
+
+impl Plant {
+    pub fn new(params: &PlantParams) -> Plant {
+        Plant {
+            body: RigidBody::at_rest(),
+            motors: Motors::new(params),
+            battery: Battery::new(params),
+            target: Target::default(),
+            faults: PlantFaults::default(),
+            accel_earth: Vector3::zeros(),
+            max_impact_mps: 0.0,
+            params: params.clone(),
+        }
+    }
+
+    pub fn params(&self) -> &PlantParams {
+        &self.params
+    }
+
+    /// Advance the world by `dt` seconds with the motors commanded to `pwm`.
+    pub fn step(&mut self, dt: f64, pwm: &Pwm) {
+        self.motors.step(dt, pwm, &self.faults.motor_lost);
+        let current = self.motors.current_a() + self.params.avionics_current_a;
+        self.battery.step(dt, current);
+
+        let p = &self.params;
+        let thrust = self.motors.total_thrust_n();
+        let torque = self.motors.torque_nm() - self.body.omega * p.rot_drag_nm_per_radps;
+        let force_earth = self.body.attitude * Vector3::new(0.0, 0.0, -thrust)
+            + Vector3::new(0.0, 0.0, p.mass_kg * G)
+            - self.body.velocity * p.drag_n_per_mps;
+        let v_before = self.body.velocity;
+        self.body
+            .integrate(dt, &force_earth, &torque, p.mass_kg, &p.inertia);
+
+        // The floor (z = 0, NED): the vehicle stands on it and cannot pass through.
+        if self.body.position.z >= 0.0 {
+            self.body.position.z = 0.0;
+            if self.body.velocity.z > 0.0 {
+                self.max_impact_mps = self.max_impact_mps.max(self.body.velocity.z);
+                self.body.velocity.z = 0.0;
+            }
+            let weight = p.mass_kg * G;
+            if thrust < weight {
+                // Resting on its legs: no sliding, no tipping; the yaw stays.
+                self.body.velocity = Vector3::zeros();
+                self.body.omega = Vector3::zeros();
+                let (_, _, yaw) = self.body.attitude.euler_angles();
+                self.body.attitude = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
+            }
+        }
+        self.accel_earth = (self.body.velocity - v_before) / dt;
+        self.target.step(dt);
+    }
+
+    pub fn on_floor(&self) -> bool {
+        self.body.position.z >= 0.0
+    }
+
+    /// Pack voltage as the battery delivers it (or as a fault forces it).
+    pub fn pack_volts(&self) -> f64 {
+        self.faults
+            .battery_volts
+            .unwrap_or_else(|| self.battery.pack_volts())
+    }
+
+    /// Cell voltages (the fault splits the forced pack voltage evenly).
+    pub fn cell_volts(&self) -> [f64; 6] {
+        match self.faults.battery_volts {
+            Some(v) => [v / 6.0; 6],
+            None => self.battery.cell_volts(),
+        }
+    }
+}

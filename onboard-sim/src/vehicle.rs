@@ -1,0 +1,144 @@
+//! The vehicle: firmware and plant joined at 1 kHz off one clock.
+//!
+//! Each tick: the plant advances 1 ms with the last PWM, the sensors deliver whatever
+//! samples are due, the firmware consumes them and runs its due loops, and its PWM
+//! goes to the motors for the next tick.
+
+use nalgebra::Vector3;
+
+use crate::clock::{Micros, SimClock};
+use crate::firmware::{ControlMode, Firmware, HoldSetpoint};
+use crate::hal::{PWM_OFF, Pwm, Sample};
+use crate::params::{ParamError, VehicleConfig};
+use crate::plant::sensors::SensorSuite;
+use crate::plant::{G, Plant};
+
+/// Plant step, µs (1 kHz).
+pub const PLANT_STEP_US: u64 = 1000;
+
+#[derive(Debug, Clone)]
+pub struct Vehicle {
+    clock: SimClock,
+    plant: Plant,
+    sensors: SensorSuite,
+    firmware: Firmware,
+    pwm: Pwm,
+    samples: Vec<Sample>,
+}
+
+/// Ground truth of the plant, for logs and tests (the firmware never sees it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Truth {
+    pub time: Micros,
+    pub position: Vector3<f64>,
+    pub velocity: Vector3<f64>,
+    /// Roll, pitch, yaw, degrees.
+    pub attitude_deg: [f64; 3],
+    pub target: Vector3<f64>,
+    pub pack_volts: f64,
+}
+
+impl Vehicle {
+    /// A vehicle at rest on the floor at the origin, motors off.
+    pub fn new(config: &VehicleConfig) -> Result<Vehicle, ParamError> {
+        config.validate()?;
+        let plant = Plant::new(&config.plant);
+        let hover = config.plant.mass_kg * G;
+        Ok(Vehicle {
+            clock: SimClock::new(),
+            sensors: SensorSuite::new(&config.sensors, config.seed, hover),
+            firmware: Firmware::new(&config.firmware),
+            plant,
+            pwm: PWM_OFF,
+            samples: Vec::with_capacity(16),
+        })
+    }
+
+    pub fn now(&self) -> Micros {
+        self.clock.now()
+    }
+
+    /// Advance one plant step (1 ms).
+    pub fn step(&mut self) {
+        self.clock.advance(PLANT_STEP_US);
+        let now = self.clock.now();
+        self.plant.step(PLANT_STEP_US as f64 * 1e-6, &self.pwm);
+        self.sensors.sample(now, &self.plant, &mut self.samples);
+        for s in self.samples.drain(..) {
+            self.firmware.on_sample(&s);
+        }
+        self.pwm = self.firmware.tick(now);
+    }
+
+    /// Advance `seconds` of simulated time.
+    pub fn run_for(&mut self, seconds: f64) {
+        let end = self.clock.now().saturating_add_secs(seconds);
+        while self.clock.now() < end {
+            self.step();
+        }
+    }
+
+    /// Run until `pred` holds or `timeout_s` passes; true if it held.
+    pub fn run_until(&mut self, timeout_s: f64, mut pred: impl FnMut(&Vehicle) -> bool) -> bool {
+        let end = self.clock.now().saturating_add_secs(timeout_s);
+        while self.clock.now() < end {
+            self.step();
+            if pred(self) {
+                return true;
+            }
+        }
+        false
+    }
+
+    pub fn firmware(&self) -> &Firmware {
+        &self.firmware
+    }
+
+    pub fn firmware_mut(&mut self) -> &mut Firmware {
+        &mut self.firmware
+    }
+
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    pub fn plant_mut(&mut self) -> &mut Plant {
+        &mut self.plant
+    }
+
+    pub fn sensors_mut(&mut self) -> &mut SensorSuite {
+        &mut self.sensors
+    }
+
+    pub fn pwm(&self) -> Pwm {
+        self.pwm
+    }
+
+    /// "Hold `height_m` above the floor, `distance_m` behind the target": the library
+    /// shortcut for what Tracking does (the state machine sits above this).
+    pub fn hold_behind_target(&mut self, distance_m: f64, height_m: f64) {
+        self.firmware.set_mode(ControlMode::Hold(HoldSetpoint {
+            north_m: -distance_m,
+            east_m: 0.0,
+            height_m,
+        }));
+    }
+
+    /// Move the target: position and velocity, NED, m and m/s.
+    pub fn set_target(&mut self, position: Vector3<f64>, velocity: Vector3<f64>) {
+        self.plant.target.position = position;
+        self.plant.target.velocity = velocity;
+    }
+
+    pub fn truth(&self) -> Truth {
+        let (r, p, y) = self.plant.body.euler();
+        Truth {
+            time: self.clock.now(),
+            position: self.plant.body.position,
+            velocity: self.plant.body.velocity,
+            attitude_deg: [r.to_degrees(), p.to_degrees(), y.to_degrees()],
+            target: self.plant.target.position,
+            pack_volts: self.plant.pack_volts(),
+        }
+    }
+}

@@ -1,0 +1,265 @@
+//! Components on their own: thrust curve, mixer, filter, parameters, the firmware line.
+
+use hexa_sim::clock::Micros;
+use hexa_sim::firmware::dcm::Dcm;
+use hexa_sim::firmware::mixer::{Demand, Mixer};
+use hexa_sim::params::{PlantParams, SensorParams, VehicleConfig};
+use hexa_sim::plant::motors::{KGF, LAYOUT, Motors, ThrustCurve};
+use hexa_sim::{Vehicle, plant};
+use nalgebra::Vector3;
+
+#[test]
+fn thrust_curve_matches_the_thesis() {
+    let c = ThrustCurve::from_params(&PlantParams::default());
+    assert!((c.thrust_n(1400.0) / KGF - 0.2).abs() < 1e-9);
+    assert!((c.thrust_n(1800.0) / KGF - 1.2).abs() < 1e-9);
+    assert!((c.thrust_n(1600.0) / KGF - 0.7).abs() < 1e-9);
+    assert_eq!(c.thrust_n(1000.0), 0.0);
+    assert!(
+        (c.thrust_n(1950.0) / KGF - 1.2).abs() < 1e-9,
+        "flat above the linear range"
+    );
+    // Hover: 3.53 kg on six motors.
+    let hover = c.pwm_for(3.53 * KGF / 6.0);
+    assert!((hover - 1555.0).abs() < 2.0, "hover PWM {hover}");
+    // Monotonic.
+    let mut last = -1.0;
+    for pwm in (900..=2100).step_by(5) {
+        let t = c.thrust_n(f64::from(pwm));
+        assert!(t >= last);
+        last = t;
+    }
+}
+
+/// Torque of a set of motor outputs around hover, N·m.
+fn torque_of(pwm: &[f64; 6]) -> Vector3<f64> {
+    let p = PlantParams::default();
+    let mut m = Motors::new(&p);
+    let rounded: [u16; 6] = pwm.map(|v| v.round() as u16);
+    m.settle(&rounded);
+    m.torque_nm()
+}
+
+#[test]
+fn mixer_moves_the_right_motors_the_right_way() {
+    let mixer = Mixer::new(1150.0, 1800.0);
+    let base = Demand {
+        collective: 1555.0,
+        ..Demand::default()
+    };
+    let (hover, _) = mixer.mix(base);
+    assert!(hover.iter().all(|&p| p == 1555.0));
+    let hover_torque = torque_of(&hover);
+    assert!(hover_torque.norm() < 1e-9);
+
+    // Roll right: right motors (M1 at 90°, M5 at 30°, M4 at 150°) slow down.
+    let (roll, _) = mixer.mix(Demand { roll: 50.0, ..base });
+    for (i, (deg, _)) in LAYOUT.iter().enumerate() {
+        let side = deg.to_radians().sin();
+        assert!((roll[i] - 1555.0) * side <= 0.0, "M{} {}", i + 1, roll[i]);
+    }
+    let t = torque_of(&roll);
+    assert!(
+        t.x > 0.1 && t.y.abs() < 1e-6 && t.z.abs() < 1e-6,
+        "roll torque {t:?}"
+    );
+    // Pitch up: front motors (M3 at −30°, M5 at 30°) speed up, rear slow down, M1/M2 unchanged.
+    let (pitch, _) = mixer.mix(Demand {
+        pitch: 50.0,
+        ..base
+    });
+    assert!(pitch[2] > 1555.0 && pitch[4] > 1555.0 && pitch[3] < 1555.0 && pitch[5] < 1555.0);
+    assert_eq!((pitch[0], pitch[1]), (1555.0, 1555.0));
+    let t = torque_of(&pitch);
+    assert!(
+        t.y > 0.1 && t.x.abs() < 1e-6 && t.z.abs() < 1e-6,
+        "pitch torque {t:?}"
+    );
+    // Yaw right (positive about down): counter-clockwise props speed up.
+    let (yaw, _) = mixer.mix(Demand { yaw: 50.0, ..base });
+    for (i, (_, spin)) in LAYOUT.iter().enumerate() {
+        assert!((yaw[i] - 1555.0) * spin > 0.0, "M{}", i + 1);
+    }
+    let t = torque_of(&yaw);
+    assert!(
+        t.z > 0.01 && t.x.abs() < 1e-6 && t.y.abs() < 1e-6,
+        "yaw torque {t:?}"
+    );
+    // Differential demands do not change the total thrust.
+    for out in [roll, pitch, yaw] {
+        let sum: f64 = out.iter().sum();
+        assert!((sum - 6.0 * 1555.0).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn saturation_keeps_attitude_authority() {
+    let mixer = Mixer::new(1150.0, 1800.0);
+    // Near full throttle a roll demand still produces its full differential: the
+    // collective gives way.
+    let (out, limits) = mixer.mix(Demand {
+        roll: 100.0,
+        collective: 1790.0,
+        ..Demand::default()
+    });
+    assert!(limits.collective_moved && !limits.roll_pitch_scaled);
+    assert!(out.iter().all(|&p| (1150.0..=1800.0).contains(&p)));
+    assert!(
+        (out[1] - out[0] - 200.0).abs() < 1e-9,
+        "full roll differential kept: {out:?}"
+    );
+    // Yaw gives way before roll/pitch.
+    let (out, limits) = mixer.mix(Demand {
+        roll: 300.0,
+        yaw: 300.0,
+        collective: 1500.0,
+        ..Demand::default()
+    });
+    assert!(limits.yaw_limited && !limits.roll_pitch_scaled);
+    assert!(
+        (out[1] - out[0]).abs() > 590.0,
+        "roll kept ahead of yaw: {out:?}"
+    );
+    // Beyond the range roll/pitch are scaled, never clipped unevenly.
+    let (out, limits) = mixer.mix(Demand {
+        roll: 1000.0,
+        collective: 1500.0,
+        ..Demand::default()
+    });
+    assert!(limits.roll_pitch_scaled);
+    assert!((out[1] - 1800.0).abs() < 1e-9 && (out[0] - 1150.0).abs() < 1e-9);
+}
+
+fn with_gyro_bias(bias_dps: f64, seed: u64) -> VehicleConfig {
+    VehicleConfig {
+        sensors: SensorParams {
+            gyro_bias_max_dps: bias_dps,
+            ..SensorParams::default()
+        },
+        seed,
+        ..VehicleConfig::default()
+    }
+}
+
+#[test]
+fn filter_level_and_still_with_gyro_bias() {
+    for seed in 0..4 {
+        let mut v = Vehicle::new(&with_gyro_bias(0.5, seed)).expect("valid");
+        v.run_for(10.0);
+        let s = v.firmware().status();
+        assert!(
+            s.attitude_deg[0].abs() < 0.5 && s.attitude_deg[1].abs() < 0.5,
+            "seed {seed}: {:?}",
+            s.attitude_deg
+        );
+    }
+}
+
+#[test]
+fn filter_tracks_a_constant_rate_rotation() {
+    // Feed the filter a pure yaw rotation at 30 °/s with a consistent field and gravity.
+    let mut dcm = Dcm::new(0.08, 0.002, 3.0, 1.0);
+    let field = Vector3::new(20.0, 0.0, 45.0);
+    let up = Vector3::new(0.0, 0.0, -1.0);
+    dcm.initialise(&up, Some(&field), Micros(0));
+    let rate = 30f64.to_radians();
+    for k in 1..=150 * 20 {
+        let t = k as f64 / 150.0;
+        let yaw = rate * t;
+        let r = nalgebra::Rotation3::from_euler_angles(0.0, 0.0, yaw);
+        let mag_body = r.inverse() * field;
+        dcm.update(
+            Micros::from_secs_f64(t),
+            &Vector3::new(0.0, 0.0, rate),
+            Some(&up),
+            Some(&mag_body),
+        );
+        let (_, _, est) = dcm.euler();
+        let err = hexa_sim::firmware::pid::wrap_deg((est - yaw).to_degrees());
+        assert!(err.abs() < 0.5, "t {t}: yaw error {err}°");
+    }
+}
+
+#[test]
+fn dcm_stays_orthonormal_through_an_hour_of_flight() {
+    let mut v = Vehicle::new(&VehicleConfig::default()).expect("valid");
+    v.run_for(5.0);
+    v.hold_behind_target(1.5, 1.0);
+    let mut worst = 0.0f64;
+    for minute in 0..60 {
+        // Keep it moving: the target walks a square.
+        let dir = [(0.3, 0.0), (0.0, 0.3), (-0.3, 0.0), (0.0, -0.3)][minute % 4];
+        let pos = v.truth().target;
+        v.set_target(pos, Vector3::new(dir.0, dir.1, 0.0));
+        for _ in 0..60 {
+            v.run_for(1.0);
+            worst = worst.max(v.firmware().dcm().orthonormality_error());
+        }
+    }
+    assert!(worst < 1e-6, "‖RRᵀ−I‖ reached {worst:e}");
+    assert!(v.truth().position.z < -0.5, "still flying after an hour");
+}
+
+#[test]
+fn bad_parameters_are_refused_by_name() {
+    let mut c = VehicleConfig::default();
+    c.plant.mass_kg = -3.0;
+    let e = Vehicle::new(&c).expect_err("negative mass refused");
+    assert_eq!(e.name, "plant.mass_kg");
+    assert!(e.to_string().contains("plant.mass_kg"));
+
+    let mut c = VehicleConfig::default();
+    c.sensors.gyro_hz = 0.0;
+    assert_eq!(
+        Vehicle::new(&c).err().map(|e| e.name),
+        Some("sensors.gyro_hz")
+    );
+
+    let mut c = VehicleConfig::default();
+    c.sensors.accel_noise_g_rthz = f64::NAN;
+    assert_eq!(
+        Vehicle::new(&c).err().map(|e| e.name),
+        Some("sensors.accel_noise_g_rthz")
+    );
+
+    let mut c = VehicleConfig::default();
+    c.firmware.roll.p = f64::INFINITY;
+    assert_eq!(
+        Vehicle::new(&c).err().map(|e| e.name),
+        Some("firmware.roll")
+    );
+
+    let mut c = VehicleConfig::default();
+    c.firmware.accel_average_len = 0;
+    assert!(Vehicle::new(&c).is_err());
+}
+
+#[test]
+fn firmware_never_names_the_plant() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/src/firmware");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(dir).expect("firmware sources") {
+        let path = entry.expect("dir entry").path();
+        let text = std::fs::read_to_string(&path).expect("readable source");
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            assert!(
+                !code.contains("plant") && !code.contains("vehicle::"),
+                "{}:{}: firmware reaches across the line: {line}",
+                path.display(),
+                n + 1
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked >= 8, "found only {checked} firmware files");
+    let _ = plant::G;
+}
+
+#[test]
+fn the_vehicle_rests_on_the_floor() {
+    let mut v = Vehicle::new(&VehicleConfig::default()).expect("valid");
+    v.run_for(3.0);
+    assert_eq!(v.truth().position.z, 0.0);
+    assert_eq!(v.pwm(), [1000; 6]);
+}

@@ -1,0 +1,186 @@
+//! The vehicle flies: hover, attitude step, position hold, tracking, determinism.
+
+use hexa_sim::firmware::{AttitudeCommand, ControlMode};
+use hexa_sim::params::SensorParams;
+use hexa_sim::{Vehicle, VehicleConfig};
+use nalgebra::Vector3;
+
+/// Boot and stand still long enough for the filter to learn the gyro bias.
+fn booted(config: &VehicleConfig) -> Vehicle {
+    let mut v = Vehicle::new(config).expect("valid parameters");
+    v.run_for(5.0);
+    v
+}
+
+/// Take off into the default hold and let it settle.
+fn hovering(config: &VehicleConfig) -> Vehicle {
+    let mut v = booted(config);
+    v.hold_behind_target(1.5, 1.0);
+    v.run_for(15.0);
+    v
+}
+
+/// Position error against "1.5 m behind the target, 1.0 m above the floor", m.
+fn hold_error(v: &Vehicle) -> Vector3<f64> {
+    let t = v.truth();
+    let want = t.target + Vector3::new(-1.5, 0.0, 0.0);
+    Vector3::new(
+        t.position.x - want.x,
+        t.position.y - want.y,
+        -t.position.z - 1.0,
+    )
+}
+
+#[test]
+fn hover_equilibrium_is_near_1555_us() {
+    let v = hovering(&VehicleConfig::default());
+    let mean = v.pwm().iter().map(|&p| f64::from(p)).sum::<f64>() / 6.0;
+    assert!((mean - 1555.0).abs() < 15.0, "hover mean PWM {mean}");
+}
+
+#[test]
+fn position_hold_with_all_noise_beats_the_thesis() {
+    let mut v = hovering(&VehicleConfig {
+        seed: 7,
+        ..VehicleConfig::default()
+    });
+    let (mut sum_sq, mut max, mut n) = (0.0, 0.0f64, 0);
+    for _ in 0..6000 {
+        v.run_for(0.01);
+        let e = hold_error(&v).norm();
+        sum_sq += e * e;
+        max = max.max(e);
+        n += 1;
+    }
+    let rms = (sum_sq / n as f64).sqrt();
+    println!("hold 60 s: rms {rms:.3} m, max {max:.3} m");
+    assert!(rms <= 0.10, "rms {rms}");
+    assert!(max <= 0.30, "max {max}");
+}
+
+#[test]
+fn follows_a_walking_target() {
+    let mut v = hovering(&VehicleConfig {
+        seed: 11,
+        ..VehicleConfig::default()
+    });
+    let start = v.truth().target;
+    v.set_target(start, Vector3::new(0.5, 0.0, 0.0));
+    let mut max = 0.0f64;
+    for i in 0..3000 {
+        v.run_for(0.01);
+        if i > 300 {
+            max = max.max(hold_error(&v).norm());
+        }
+    }
+    println!("walking target: max error {max:.3} m");
+    assert!(max <= 0.5, "max {max}");
+}
+
+#[test]
+fn pitch_step_in_flight() {
+    let mut v = hovering(&VehicleConfig {
+        seed: 3,
+        ..VehicleConfig::default()
+    });
+    let collective = v.firmware().status().collective_us;
+    let yaw_rate = 0.0;
+    v.firmware_mut()
+        .set_mode(ControlMode::Attitude(AttitudeCommand {
+            roll_deg: 0.0,
+            pitch_deg: 0.0,
+            yaw_rate_dps: yaw_rate,
+            collective_us: collective,
+        }));
+    v.run_for(0.5);
+    let t0 = v.now();
+    v.firmware_mut()
+        .set_mode(ControlMode::Attitude(AttitudeCommand {
+            roll_deg: 0.0,
+            pitch_deg: 10.0,
+            yaw_rate_dps: yaw_rate,
+            collective_us: collective,
+        }));
+    let base = v.truth().attitude_deg[1];
+    let mut samples = Vec::new();
+    for _ in 0..100 {
+        v.run_for(0.01);
+        samples.push((v.now().secs_since(t0), v.truth().attitude_deg[1] - base));
+    }
+    // Held at 10° the vehicle accelerates, so its attitude slowly wanders as the
+    // position it builds up changes drag; the step's steady value is taken over
+    // 0.5–0.8 s, after the transient and before that drift matters.
+    let window: Vec<f64> = samples
+        .iter()
+        .filter(|s| s.0 >= 0.5 && s.0 <= 0.8)
+        .map(|s| s.1)
+        .collect();
+    let final_value = window.iter().sum::<f64>() / window.len() as f64;
+    let first = |frac: f64| {
+        samples
+            .iter()
+            .find(|s| s.1 >= frac * final_value)
+            .map(|s| s.0)
+    };
+    let (Some(t10), Some(t90)) = (first(0.1), first(0.9)) else {
+        panic!("the step never rose: {samples:?}");
+    };
+    let peak = samples
+        .iter()
+        .filter(|s| s.0 <= 0.8)
+        .map(|s| s.1)
+        .fold(f64::MIN, f64::max);
+    let overshoot = (peak - final_value) / final_value * 100.0;
+    let band = 0.05 * final_value;
+    let settled = samples
+        .iter()
+        .filter(|s| s.0 >= 0.45 && s.0 <= 0.8)
+        .all(|s| (s.1 - final_value).abs() <= band);
+    println!(
+        "pitch step: final {final_value:.2}°, rise {:.3} s, overshoot {overshoot:.1} %",
+        t90 - t10
+    );
+    assert!((final_value - 10.0).abs() < 1.5, "final {final_value}");
+    assert!(t90 - t10 < 0.3, "rise {}", t90 - t10);
+    assert!(overshoot < 15.0, "overshoot {overshoot}");
+    assert!(settled, "not within ±5 % from 0.45 s on: {samples:?}");
+}
+
+#[test]
+fn same_seed_same_bits_other_seed_other_noise() {
+    let run = |seed: u64| {
+        let mut v = booted(&VehicleConfig {
+            seed,
+            ..VehicleConfig::default()
+        });
+        v.hold_behind_target(1.5, 1.0);
+        let mut trace = Vec::new();
+        for _ in 0..200 {
+            v.run_for(0.05);
+            let t = v.truth();
+            trace.push([
+                t.position.x.to_bits(),
+                t.position.y.to_bits(),
+                t.position.z.to_bits(),
+                t.attitude_deg[0].to_bits(),
+            ]);
+        }
+        (trace, hold_error(&v).norm())
+    };
+    let (a, ea) = run(42);
+    let (b, _) = run(42);
+    let (c, ec) = run(43);
+    assert_eq!(a, b, "same seed must give identical bits");
+    assert_ne!(a, c, "another seed must give other noise");
+    assert!(ea < 0.3 && ec < 0.3, "both seeds hold: {ea} {ec}");
+}
+
+#[test]
+fn noiseless_vehicle_hovers_still() {
+    let config = VehicleConfig {
+        sensors: SensorParams::noiseless(),
+        ..VehicleConfig::default()
+    };
+    let v = hovering(&config);
+    assert!(hold_error(&v).norm() < 0.05, "{:?}", hold_error(&v));
+}

@@ -74,3 +74,39 @@ pub const MAG_UT_PER_COUNT: f64 = 100.0 / 1090.0;
 pub type Pwm = [u16; 6];
 
 pub const PWM_OFF: Pwm = [1000; 6];
+
+/// One encoded token waiting for the UART (never split, never interleaved).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Frame {
+    bytes: [u8; hexa_protocol::MAX_TOKEN_LEN],
+    len: u8,
+}
+
+impl Frame {
+    /// Encode a downlink token; `None` if the dictionary refuses it.
+    pub fn downlink(id: hexa_protocol::TokenId, value: i32, checksum: bool) -> Option<Frame> {
+        let mut bytes = [0u8; hexa_protocol::MAX_TOKEN_LEN];
+        let n = hexa_protocol::encode(
+            hexa_protocol::Link::Downlink,
+            id,
+            value,
+            checksum,
+            &mut bytes,
+        )
+        .ok()?;
+        Some(Frame {
+            bytes,
+            len: n as u8,
+        })
+    }
+
+    pub fn as_bytes(&self) -> &[u8] {
+        &self.bytes[..usize::from(self.len)]
+    }
+
+    /// Whether this frame carries `id` (downlink frames start `[KC`).
+    pub fn carries(&self, id: hexa_protocol::TokenId) -> bool {
+        let e = id.entry();
+        self.bytes[1] == e.kind && self.bytes[2] == e.channel
+    }
+}

@@ -11,10 +11,14 @@
 //! The only types that cross the line are in [`hal`].
 
 pub mod clock;
+pub mod faults;
 pub mod firmware;
 pub mod hal;
 pub mod params;
 pub mod plant;
+pub mod script;
+pub mod transport;
+pub mod uart;
 pub mod vehicle;
 
 pub use params::{ParamError, VehicleConfig};

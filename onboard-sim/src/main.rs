@@ -1,38 +1,156 @@
-//! `hexa-sim`: the simulated Hexa vehicle.
+//! `hexa-sim`: the simulated Hexa vehicle on a serial device, on a pty, or headless.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
-use clap::{Parser, Subcommand};
+use anyhow::Context;
+use clap::{Args, Parser, Subcommand};
+use hexa_sim::faults::Fault;
+use hexa_sim::firmware::LinkConfig;
+use hexa_sim::transport::{self, Port, PtyHost, SerialDevice};
+use hexa_sim::{Vehicle, VehicleConfig, script};
 
 #[derive(Debug, Parser)]
 #[command(
     name = "hexa-sim",
     version,
-    about = "The simulated Hexa hexacopter: firmware and plant"
+    about = "The simulated Hexa hexacopter: firmware and plant",
+    long_about = "The simulated Hexa hexacopter. Its firmware (DCM filter, PID cascade, flight \
+                  state machine, failsafes, telemetry) flies a simulated airframe and talks the \
+                  Hexa token protocol on a serial device, on a pty it opens itself, or headless \
+                  from a script.",
+    after_help = "Examples:\n  hexa-sim pty                                  # then: hexa-gcs --port <printed path>\n  hexa-sim serve --port /dev/ttyUSB0 --baud 57600\n  hexa-sim run --script assets/scenarios/mission.txt --out mission.csv --seed 1"
 )]
 struct Cli {
+    #[command(flatten)]
+    common: Common,
     #[command(subcommand)]
     command: Command,
+}
+
+#[derive(Debug, Args)]
+struct Common {
+    /// Seed of every noise source: the same seed gives the same bytes out.
+    #[arg(long, global = true, default_value_t = 0)]
+    seed: u64,
+    /// Reject uplink commands that carry no checksum (reason 6).
+    #[arg(long, global = true)]
+    strict: bool,
+    /// Send downlink tokens without checksums (the thesis's bare `[gx30]`).
+    #[arg(long, global = true)]
+    no_checksum: bool,
+    /// Inject a fault at start, NAME=VALUE; repeatable. Names: link-drop (s), byte-error
+    /// (probability), gyro-bias (°/s), accel-noise (×), motor-loss (1–6), battery (V),
+    /// vision-drop (s).
+    #[arg(long = "fault", global = true, value_name = "NAME=VALUE")]
+    faults: Vec<Fault>,
+    /// Link baud rate (8N1); the telemetry schedule is sized to it.
+    #[arg(long, global = true, default_value_t = 115_200, value_parser = clap::value_parser!(u32).range(1200..=4_000_000))]
+    baud: u32,
 }
 
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Real-time vehicle on a serial device (a pty slave works).
-    Serve,
-    /// Open a pty pair and serve the vehicle on it.
+    Serve {
+        /// Serial device, e.g. /dev/ttyUSB0.
+        #[arg(long, value_name = "PATH")]
+        port: String,
+    },
+    /// Open a pty pair and serve the vehicle on it; prints `PTY <path>` first.
     Pty,
-    /// Headless run of a script, as fast as the CPU allows.
-    Run,
+    /// Headless: play a script as fast as the CPU allows and write a CSV row per 10 ms.
+    Run {
+        /// Script: `<t_s> send <uplink>`, `<t_s> target x y z [vx vy vz]`,
+        /// `<t_s> fault <name> <value>`, `<t_s> end`, `# comment`.
+        #[arg(long, value_name = "FILE")]
+        script: PathBuf,
+        /// CSV output.
+        #[arg(long, value_name = "FILE.csv")]
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info")).init();
     let cli = Cli::parse();
-    let name = match cli.command {
-        Command::Serve => "serve",
-        Command::Pty => "pty",
-        Command::Run => "run",
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("hexa-sim: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
+    let config = VehicleConfig {
+        seed: common.seed,
+        link: LinkConfig {
+            baud: common.baud,
+            strict: common.strict,
+            checksum: !common.no_checksum,
+        },
+        ..VehicleConfig::default()
     };
-    eprintln!("hexa-sim: '{name}' is not available in this build yet");
-    ExitCode::from(2)
+    let mut v = Vehicle::new(&config).context("vehicle parameters")?;
+    for f in &common.faults {
+        log::info!("fault {f}");
+        v.apply_fault(*f);
+    }
+    Ok(v)
+}
+
+fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    ctrlc::set_handler(move || s.store(true, Ordering::Relaxed))
+        .context("installing the SIGINT/SIGTERM handler")?;
+    Ok(stop)
+}
+
+fn serve(mut v: Vehicle, port: &mut dyn Port) -> anyhow::Result<()> {
+    let stop = stop_flag()?;
+    transport::run_realtime(&mut v, port, &stop).context("link")?;
+    log::info!("stopped after {:.1} s", v.now().as_secs_f64());
+    Ok(())
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    let common = cli.common;
+    match cli.command {
+        Command::Serve { port } => {
+            let v = vehicle(&common)?;
+            let mut dev = SerialDevice::open(&port, common.baud)
+                .with_context(|| format!("cannot open {port}"))?;
+            log::info!("serving on {port} at {} baud", common.baud);
+            serve(v, &mut dev)
+        }
+        Command::Pty => {
+            let v = vehicle(&common)?;
+            let mut host = PtyHost::open().context("cannot open a pty pair")?;
+            // The first stdout line is the contract: scripts and tests read it.
+            println!("PTY {}", host.path.display());
+            use std::io::Write;
+            std::io::stdout().flush().context("stdout")?;
+            serve(v, &mut host)
+        }
+        Command::Run { script, out } => {
+            let lines = script::parse_file(&script)?;
+            let mut v = vehicle(&common)?;
+            let file = std::fs::File::create(&out)
+                .with_context(|| format!("cannot create {}", out.display()))?;
+            let summary = script::run(&mut v, &lines, std::io::BufWriter::new(file))?;
+            eprintln!(
+                "hexa-sim: {:.1} s simulated, {} rows to {}, final mode {}",
+                summary.duration_s,
+                summary.rows,
+                out.display(),
+                v.firmware().state().name()
+            );
+            Ok(())
+        }
+    }
 }

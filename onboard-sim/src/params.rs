@@ -137,6 +137,9 @@ pub struct SensorParams {
     pub mag_noise_ut: f64,
     /// Hard-iron offset, raw counts (thesis: 9, −167, 23).
     pub mag_hard_iron_counts: [f64; 3],
+    /// Height of the ultrasonic sensor above the floor when the vehicle stands on it, m:
+    /// below its 0.3 m minimum, so a landed vehicle reads no echo (SPEC §4).
+    pub ultrasonic_mount_m: f64,
     /// Ultrasonic range limits, m, and noise, m (1σ).
     pub ultrasonic_min_m: f64,
     pub ultrasonic_max_m: f64,
@@ -166,6 +169,7 @@ impl Default for SensorParams {
             vibration_g_rms: 0.2,
             mag_noise_ut: 0.2,
             mag_hard_iron_counts: [9.0, -167.0, 23.0],
+            ultrasonic_mount_m: 0.27,
             ultrasonic_min_m: 0.3,
             ultrasonic_max_m: 3.0,
             ultrasonic_noise_m: 0.01,
@@ -252,6 +256,21 @@ pub struct FirmwareParams {
     pub pwm_max: f64,
     /// Fastest climb or descent the height setpoint moves at, m/s.
     pub max_climb_mps: f64,
+    /// The firmware's idea of the ultrasonic sensor's height when landed, m.
+    pub ultrasonic_mount_m: f64,
+    /// Preflight: collective ramped open-loop to this PWM (lift slightly below the
+    /// weight), over this many seconds.
+    pub preflight_pwm: f64,
+    pub preflight_ramp_s: f64,
+    /// Landing: controlled descent rate, m/s.
+    pub landing_descent_mps: f64,
+    /// Tracking: height above the floor, m; distance behind the target, m, its
+    /// proceed/retreat step and limits, m.
+    pub tracking_height_m: f64,
+    pub tracking_distance_m: f64,
+    pub distance_step_m: f64,
+    pub distance_min_m: f64,
+    pub distance_max_m: f64,
 }
 
 impl Default for FirmwareParams {
@@ -308,6 +327,15 @@ impl Default for FirmwareParams {
             pwm_min_flying: 1150.0,
             pwm_max: 1800.0,
             max_climb_mps: 0.5,
+            ultrasonic_mount_m: 0.27,
+            preflight_pwm: 1520.0,
+            preflight_ramp_s: 2.0,
+            landing_descent_mps: 0.3,
+            tracking_height_m: 1.0,
+            tracking_distance_m: 1.5,
+            distance_step_m: 0.25,
+            distance_min_m: 0.8,
+            distance_max_m: 2.5,
         }
     }
 }
@@ -318,6 +346,8 @@ pub struct VehicleConfig {
     pub plant: PlantParams,
     pub sensors: SensorParams,
     pub firmware: FirmwareParams,
+    /// Baud, strictness and checksums of the serial link.
+    pub link: crate::firmware::LinkConfig,
     /// Seed of every noise source.
     pub seed: u64,
 }
@@ -384,6 +414,7 @@ impl VehicleConfig {
             c.finite("sensors.mag_hard_iron_counts", v);
         }
         c.non_negative("sensors.ultrasonic_min_m", s.ultrasonic_min_m);
+        c.non_negative("sensors.ultrasonic_mount_m", s.ultrasonic_mount_m);
         c.between(
             "sensors.ultrasonic_max_m",
             s.ultrasonic_max_m,
@@ -438,6 +469,31 @@ impl VehicleConfig {
         );
         c.between("firmware.pwm_max", f.pwm_max, f.hover_pwm, 2000.0);
         c.positive("firmware.max_climb_mps", f.max_climb_mps);
+        c.between("link.baud", f64::from(self.link.baud), 300.0, 4_000_000.0);
+        c.non_negative("firmware.ultrasonic_mount_m", f.ultrasonic_mount_m);
+        c.between(
+            "firmware.preflight_pwm",
+            f.preflight_pwm,
+            1000.0,
+            f.hover_pwm,
+        );
+        c.positive("firmware.preflight_ramp_s", f.preflight_ramp_s);
+        c.positive("firmware.landing_descent_mps", f.landing_descent_mps);
+        c.between("firmware.tracking_height_m", f.tracking_height_m, 0.3, 3.0);
+        c.positive("firmware.distance_step_m", f.distance_step_m);
+        c.positive("firmware.distance_min_m", f.distance_min_m);
+        c.between(
+            "firmware.distance_max_m",
+            f.distance_max_m,
+            f.distance_min_m,
+            3.0,
+        );
+        c.between(
+            "firmware.tracking_distance_m",
+            f.tracking_distance_m,
+            f.distance_min_m,
+            f.distance_max_m,
+        );
         match c.0.into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),

@@ -5,13 +5,47 @@
 //! goes to the motors for the next tick.
 
 use nalgebra::Vector3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 use crate::clock::{Micros, SimClock};
+use crate::faults::Fault;
 use crate::firmware::{ControlMode, Firmware, HoldSetpoint};
 use crate::hal::{PWM_OFF, Pwm, Sample};
 use crate::params::{ParamError, VehicleConfig};
 use crate::plant::sensors::SensorSuite;
 use crate::plant::{G, Plant};
+use crate::uart::Uart;
+
+/// Link faults between the vehicle's UART and the station.
+#[derive(Debug, Clone)]
+struct Radio {
+    drop_until: Micros,
+    byte_error: f64,
+    /// Separate from the sensors' RNG, so that injecting link faults does not change
+    /// the sensor noise of a seeded run.
+    rng: ChaCha8Rng,
+    corrupted: u64,
+}
+
+impl Radio {
+    /// Pass `bytes` through the radio at `now`: dropped while the link is down,
+    /// corrupted byte by byte with the configured probability.
+    fn carry(&mut self, now: Micros, bytes: &mut Vec<u8>) {
+        if now < self.drop_until {
+            bytes.clear();
+            return;
+        }
+        if self.byte_error > 0.0 {
+            for b in bytes.iter_mut() {
+                if self.rng.random::<f64>() < self.byte_error {
+                    *b ^= self.rng.random_range(1..=255u8);
+                    self.corrupted += 1;
+                }
+            }
+        }
+    }
+}
 
 /// Plant step, µs (1 kHz).
 pub const PLANT_STEP_US: u64 = 1000;
@@ -24,6 +58,10 @@ pub struct Vehicle {
     firmware: Firmware,
     pwm: Pwm,
     samples: Vec<Sample>,
+    uart: Uart,
+    radio: Radio,
+    /// Bytes the UART put on the wire, after the radio, not yet taken.
+    tx: Vec<u8>,
 }
 
 /// Ground truth of the plant, for logs and tests (the firmware never sees it).
@@ -47,10 +85,18 @@ impl Vehicle {
         Ok(Vehicle {
             clock: SimClock::new(),
             sensors: SensorSuite::new(&config.sensors, config.seed, hover),
-            firmware: Firmware::new(&config.firmware),
+            firmware: Firmware::new(&config.firmware, config.link),
             plant,
             pwm: PWM_OFF,
             samples: Vec::with_capacity(16),
+            uart: Uart::new(config.link.baud),
+            radio: Radio {
+                drop_until: Micros::ZERO,
+                byte_error: 0.0,
+                rng: ChaCha8Rng::seed_from_u64(config.seed ^ 0x005E_ED0F_11CC),
+                corrupted: 0,
+            },
+            tx: Vec::new(),
         })
     }
 
@@ -68,6 +114,66 @@ impl Vehicle {
             self.firmware.on_sample(&s);
         }
         self.pwm = self.firmware.tick(now);
+        let start = self.tx.len();
+        let fw = &mut self.firmware;
+        self.uart.step(
+            PLANT_STEP_US as f64 * 1e-6,
+            &mut fw.tx_urgent,
+            &mut fw.tx_telemetry,
+            &mut self.tx,
+        );
+        let mut fresh = self.tx.split_off(start);
+        self.radio.carry(now, &mut fresh);
+        self.tx.extend_from_slice(&fresh);
+    }
+
+    /// Bytes from the station arrive at the vehicle's UART now.
+    pub fn receive(&mut self, bytes: &[u8]) {
+        let mut b = bytes.to_vec();
+        self.radio.carry(self.clock.now(), &mut b);
+        if !b.is_empty() {
+            self.firmware.on_uplink(&b, self.clock.now());
+        }
+    }
+
+    /// Move the bytes the vehicle has sent since the last call into `out`.
+    pub fn take_transmitted(&mut self, out: &mut Vec<u8>) {
+        out.append(&mut self.tx);
+    }
+
+    /// Bytes corrupted by the `byte-error` fault so far, both directions.
+    pub fn corrupted_bytes(&self) -> u64 {
+        self.radio.corrupted
+    }
+
+    /// Telemetry frames the UART dropped because its queue overflowed.
+    pub fn dropped_frames(&self) -> u64 {
+        self.uart.dropped_frames
+    }
+
+    /// Inject a fault now.
+    pub fn apply_fault(&mut self, fault: Fault) {
+        let now = self.clock.now();
+        match fault {
+            Fault::LinkDrop(s) => self.radio.drop_until = now.saturating_add_secs(s),
+            Fault::ByteError(p) => self.radio.byte_error = p,
+            Fault::GyroBias(b) => self.sensors.faults.gyro_bias_dps = b,
+            Fault::AccelNoise(k) => self.sensors.faults.accel_noise_scale = k,
+            Fault::MotorLoss(n) => {
+                if let Some(m) = self
+                    .plant
+                    .faults
+                    .motor_lost
+                    .get_mut(usize::from(n).saturating_sub(1))
+                {
+                    *m = true;
+                }
+            }
+            Fault::Battery(v) => self.plant.faults.battery_volts = Some(v),
+            Fault::VisionDrop(s) => {
+                self.sensors.faults.vision_blind_until = now.saturating_add_secs(s)
+            }
+        }
     }
 
     /// Advance `seconds` of simulated time.
@@ -117,11 +223,13 @@ impl Vehicle {
     /// "Hold `height_m` above the floor, `distance_m` behind the target": the library
     /// shortcut for what Tracking does (the state machine sits above this).
     pub fn hold_behind_target(&mut self, distance_m: f64, height_m: f64) {
-        self.firmware.set_mode(ControlMode::Hold(HoldSetpoint {
-            north_m: -distance_m,
-            east_m: 0.0,
-            height_m,
-        }));
+        self.firmware
+            .set_override(Some(ControlMode::Hold(HoldSetpoint {
+                north_m: -distance_m,
+                east_m: 0.0,
+                height_m,
+                ..HoldSetpoint::default()
+            })));
     }
 
     /// Move the target: position and velocity, NED, m and m/s.

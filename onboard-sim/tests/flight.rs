@@ -86,21 +86,21 @@ fn pitch_step_in_flight() {
     let collective = v.firmware().status().collective_us;
     let yaw_rate = 0.0;
     v.firmware_mut()
-        .set_mode(ControlMode::Attitude(AttitudeCommand {
+        .set_override(Some(ControlMode::Attitude(AttitudeCommand {
             roll_deg: 0.0,
             pitch_deg: 0.0,
             yaw_rate_dps: yaw_rate,
             collective_us: collective,
-        }));
+        })));
     v.run_for(0.5);
     let t0 = v.now();
     v.firmware_mut()
-        .set_mode(ControlMode::Attitude(AttitudeCommand {
+        .set_override(Some(ControlMode::Attitude(AttitudeCommand {
             roll_deg: 0.0,
             pitch_deg: 10.0,
             yaw_rate_dps: yaw_rate,
             collective_us: collective,
-        }));
+        })));
     let base = v.truth().attitude_deg[1];
     let mut samples = Vec::new();
     for _ in 0..100 {

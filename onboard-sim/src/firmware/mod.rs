@@ -1,357 +1,502 @@
-//! The flight software. It sees only [`Sample`]s and the time, and writes six PWM
-//! values: nothing here reads plant state (a test checks that no file in this folder
-//! names the plant).
+//! The flight software. It sees only [`Sample`]s, the uplink's bytes and the time, and
+//! writes six PWM values and downlink frames: nothing here reads plant state (a test
+//! checks that no file in this folder names the plant).
+//!
+//! - [`controller`]: estimation and control for a [`ControlMode`];
+//! - [`fsm`]: the flight state machine that chooses the mode;
+//! - [`commands`]: uplink commands → state machine, counters, acknowledgements;
+//! - [`failsafe`]: what the vehicle decides on its own;
+//! - [`telemetry`]: the downlink schedule.
 
 pub mod attitude_pid;
+pub mod commands;
+pub mod controller;
 pub mod dcm;
+pub mod failsafe;
+pub mod fsm;
 pub mod imu;
 pub mod mixer;
 pub mod pid;
 pub mod position_estimator;
 pub mod position_pid;
+pub mod telemetry;
 pub mod vision;
 
-use nalgebra::Vector3;
+pub use controller::{AttitudeCommand, ControlMode, Controller, HoldSetpoint, Status};
+
+use std::collections::VecDeque;
+
+use hexa_protocol::{ChecksumPolicy, Decoder, Failsafe, FlightMode, MotorState, TokenId};
 
 use crate::clock::{Micros, Rate};
-use crate::hal::{PWM_OFF, Pwm, Sample};
+use crate::hal::{Frame, Pwm, Sample};
 use crate::params::FirmwareParams;
-use attitude_pid::{AttitudePid, AttitudeTarget};
-use dcm::Dcm;
-use imu::Imu;
-use mixer::Mixer;
-use position_estimator::PositionEstimator;
-use position_pid::PositionPid;
-use vision::AttitudeHistory;
+use commands::Commands;
+use failsafe::Monitor;
+use fsm::Fsm;
+use telemetry::{Plan, Tier};
 
-/// Below this body rate with the motors off, the vehicle counts as standing still, °/s.
-const REST_RATE_DPS: f64 = 3.0;
-/// …and the specific force within this of 1 g.
-const REST_ACCEL_BAND_G: f64 = 0.05;
-
-/// Standard gravity, m/s² (the firmware's own constant).
-const G: f64 = 9.80665;
-
-/// How the outputs are computed. The flight state machine (next layer up) chooses.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ControlMode {
-    /// Motors stopped, controllers reset.
-    Off,
-    /// Attitude PID on, references given directly (Manual, Preflight ramp).
-    Attitude(AttitudeCommand),
-    /// Attitude and position PID on: hold a point relative to the target.
-    Hold(HoldSetpoint),
-    /// Motor test: outputs as given, no controller.
-    Direct(Pwm),
+/// How the vehicle talks (the CLI's `--baud`, `--strict`, `--no-checksum`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LinkConfig {
+    pub baud: u32,
+    /// Reject uplink commands without a checksum (reason 6).
+    pub strict: bool,
+    /// Send checksums on the downlink.
+    pub checksum: bool,
 }
 
-/// A direct attitude command.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AttitudeCommand {
-    pub roll_deg: f64,
-    pub pitch_deg: f64,
-    /// The yaw setpoint integrates this rate.
-    pub yaw_rate_dps: f64,
-    pub collective_us: f64,
-}
-
-/// Where to hold: horizontally relative to the target (NED, m), vertically above the
-/// floor (m). SPEC §4's default: 1.5 m behind (south of) the target, 1.0 m up.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HoldSetpoint {
-    pub north_m: f64,
-    pub east_m: f64,
-    pub height_m: f64,
-}
-
-impl Default for HoldSetpoint {
-    fn default() -> HoldSetpoint {
-        HoldSetpoint {
-            north_m: -1.5,
-            east_m: 0.0,
-            height_m: 1.0,
+impl Default for LinkConfig {
+    fn default() -> LinkConfig {
+        LinkConfig {
+            baud: 115_200,
+            strict: false,
+            checksum: true,
         }
     }
 }
 
-/// What the firmware knows and did, for telemetry and tests.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Status {
-    pub time: Micros,
-    /// Estimated roll, pitch, yaw, degrees.
-    pub attitude_deg: [f64; 3],
-    /// Attitude reference given to the inner loop, degrees.
-    pub reference_deg: [f64; 3],
-    /// Averaged body rates, °/s.
-    pub gyro_dps: [f64; 3],
-    /// Smoothed specific force, g.
-    pub accel_g: [f64; 3],
-    /// Hard-iron corrected field, µT.
-    pub field_ut: [f64; 3],
-    /// Estimated vehicle position relative to the target, NED, m.
-    pub relative_m: [f64; 3],
-    /// Setpoint in the same frame (z: the relative z at which the height setpoint is met).
-    pub setpoint_m: [f64; 3],
-    pub vision_detected: bool,
-    pub vision_valid: bool,
-    /// Last ultrasonic range, m (`None`: no echo).
-    pub ultrasonic_m: Option<f64>,
-    pub height_m: f64,
-    pub height_setpoint_m: f64,
-    pub collective_us: f64,
-    pub pwm: Pwm,
-    pub cells_v: [f64; 6],
+/// Manual references as last received, with their time.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ManualRefs {
+    pub roll_deg: f64,
+    pub pitch_deg: f64,
+    pub yaw_rate_dps: f64,
+    pub throttle_us: Option<f64>,
+    pub last: Option<Micros>,
 }
+
+/// Motor test state.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MotorTest {
+    pub enabled: bool,
+    pub outputs: [u16; 6],
+    pub last_command: Option<Micros>,
+}
+
+/// The climb counts as done within this of the tracking height, m.
+const CLIMB_DONE_M: f64 = 0.05;
+
+/// Outputs fall back to 1000 µs this long after the last `M` command, s.
+pub const MOTOR_TEST_HOLD_S: f64 = 0.5;
 
 #[derive(Debug, Clone)]
 pub struct Firmware {
     params: FirmwareParams,
-    imu: Imu,
-    dcm: Dcm,
-    history: AttitudeHistory,
-    estimator: PositionEstimator,
-    attitude_pid: AttitudePid,
-    position_pid: PositionPid,
-    mixer: Mixer,
-    attitude_rate: Rate,
-    position_rate: Rate,
-    last_attitude: Option<Micros>,
-    last_position: Option<Micros>,
-    mode: ControlMode,
-    target: AttitudeTarget,
-    height_set: f64,
-    status: Status,
+    link: LinkConfig,
+    controller: Controller,
+    fsm: Fsm,
+    monitor: Monitor,
+    commands: Commands,
+    decoder: Decoder,
+    /// Engineering hook: drive the controller directly, the state machine suspended.
+    override_mode: Option<ControlMode>,
+    distance_m: f64,
+    manual: ManualRefs,
+    motor_test: MotorTest,
+    flags: Failsafe,
+    killed: bool,
+    last_imu: Option<Micros>,
+    last_range: Option<f64>,
+    low_range_count: u8,
+    /// The target has been seen since Tracking was entered.
+    vision_seen: bool,
+    plan: Plan,
+    cycle_rate: Rate,
+    cycle: u64,
+    /// Frames for the UART: acknowledgements first, then telemetry.
+    pub tx_urgent: VecDeque<Frame>,
+    pub tx_telemetry: VecDeque<Frame>,
+    /// Bytes queued per 100 ms slot over the last second, for `tl`.
+    load_window: [usize; 10],
+    load_slot: u64,
+    now: Micros,
 }
 
 impl Firmware {
-    pub fn new(params: &FirmwareParams) -> Firmware {
+    pub fn new(params: &FirmwareParams, link: LinkConfig) -> Firmware {
+        let plan = telemetry::plan(link.baud, link.checksum);
+        // Not strict: the thesis's bare commands work, as SPEC §2 wants; `--strict` is the
+        // safe choice with a station, which always sends checksums.
+        let policy = if link.strict {
+            ChecksumPolicy::Required
+        } else {
+            ChecksumPolicy::Optional
+        };
         Firmware {
-            imu: Imu::new(
-                params.accel_average_len,
-                params.mag_lpf_tau_s,
-                params.mag_hard_iron_counts,
-            ),
-            dcm: Dcm::new(
-                params.dcm_kp,
-                params.dcm_ki,
-                params.dcm_kp_rest,
-                params.dcm_ki_rest,
-            ),
-            history: AttitudeHistory::new(48),
-            estimator: PositionEstimator::new(params.vision_filter_hz, params.height_filter_hz),
-            attitude_pid: AttitudePid::new(params),
-            position_pid: PositionPid::new(params),
-            mixer: Mixer::new(params.pwm_min_flying, params.pwm_max),
-            attitude_rate: Rate::new(params.attitude_hz),
-            position_rate: Rate::with_offset(params.position_hz, Micros(500)),
-            last_attitude: None,
-            last_position: None,
-            mode: ControlMode::Off,
-            target: AttitudeTarget::default(),
-            height_set: 0.0,
-            status: Status {
-                pwm: PWM_OFF,
-                ..Status::default()
-            },
+            controller: Controller::new(params),
+            fsm: Fsm::default(),
+            monitor: Monitor::default(),
+            commands: Commands::default(),
+            decoder: Decoder::uplink().with_policy(policy),
+            override_mode: None,
+            distance_m: params.tracking_distance_m,
+            manual: ManualRefs::default(),
+            motor_test: MotorTest::default(),
+            flags: Failsafe::empty(),
+            killed: false,
+            last_imu: None,
+            last_range: None,
+            low_range_count: 0,
+            vision_seen: false,
+            cycle_rate: Rate::with_offset(plan.cycle_hz, Micros(250)),
+            plan,
+            cycle: 0,
+            tx_urgent: VecDeque::new(),
+            tx_telemetry: VecDeque::new(),
+            load_window: [0; 10],
+            load_slot: 0,
+            now: Micros::ZERO,
+            link,
             params: params.clone(),
         }
     }
 
-    pub fn params(&self) -> &FirmwareParams {
-        &self.params
+    pub fn controller(&self) -> &Controller {
+        &self.controller
     }
 
-    pub fn mode(&self) -> ControlMode {
-        self.mode
+    pub fn controller_mut(&mut self) -> &mut Controller {
+        &mut self.controller
     }
 
+    /// The estimator/controller status (shorthand for `controller().status()`).
     pub fn status(&self) -> &Status {
-        &self.status
+        self.controller.status()
     }
 
-    pub fn dcm(&self) -> &Dcm {
-        &self.dcm
+    pub fn state(&self) -> FlightMode {
+        self.fsm.state()
     }
 
-    pub fn attitude_pid_mut(&mut self) -> &mut AttitudePid {
-        &mut self.attitude_pid
+    pub fn failsafe(&self) -> Failsafe {
+        self.flags
     }
 
-    pub fn position_pid_mut(&mut self) -> &mut PositionPid {
-        &mut self.position_pid
+    pub fn commands(&self) -> &Commands {
+        &self.commands
     }
 
-    /// Change how outputs are computed. Entering a flying mode from a non-flying one
-    /// starts the controllers fresh and holds the current heading.
-    pub fn set_mode(&mut self, mode: ControlMode) {
-        let flying = |m: &ControlMode| matches!(m, ControlMode::Attitude(_) | ControlMode::Hold(_));
-        if flying(&mode) && !flying(&self.mode) {
-            self.attitude_pid.reset();
-            self.position_pid.reset();
-            self.target.yaw_deg = self.status.attitude_deg[2];
-            self.target.collective_us = self.status.collective_us.max(self.params.pwm_min_flying);
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    pub fn distance_setpoint_m(&self) -> f64 {
+        self.distance_m
+    }
+
+    pub fn motor_test(&self) -> &MotorTest {
+        &self.motor_test
+    }
+
+    pub fn link_config(&self) -> LinkConfig {
+        self.link
+    }
+
+    pub fn uplink_counters(&self) -> &hexa_protocol::Counters {
+        self.decoder.counters()
+    }
+
+    /// Drive the controller directly with `mode` (the library's "hold 1 m, 1.5 m from
+    /// the target" without the state machine), or give control back with `None`.
+    /// A kill still stops the motors and clears the override.
+    pub fn set_override(&mut self, mode: Option<ControlMode>) {
+        self.override_mode = mode;
+        if let Some(m) = mode {
+            self.controller.set_mode(m);
         }
-        if matches!(mode, ControlMode::Hold(_)) && !matches!(self.mode, ControlMode::Hold(_)) {
-            self.position_pid.reset();
-            self.height_set = self.estimator.height();
-        }
-        self.mode = mode;
-        if matches!(mode, ControlMode::Off) {
-            self.status.pwm = PWM_OFF;
-            self.status.collective_us = 1000.0;
+    }
+
+    /// Motor state for `fa`.
+    pub fn motor_state(&self) -> MotorState {
+        match (self.fsm.state(), self.motor_test.enabled) {
+            (FlightMode::Ground, true) => MotorState::Test,
+            (FlightMode::Ground, false) if self.override_mode.is_none() => MotorState::Off,
+            _ => MotorState::Flying,
         }
     }
 
-    /// A sensor sample arrived.
     pub fn on_sample(&mut self, s: &Sample) {
-        match *s {
-            Sample::Gyro { board, dps, .. } => self.imu.on_gyro(board, dps),
-            Sample::Accel { board, g, .. } => self.imu.on_accel(board, g),
-            Sample::Mag { t, counts } => self.imu.on_mag(t, counts),
-            Sample::Ultrasonic { t, range_m } => {
-                self.status.ultrasonic_m = range_m;
-                if let Some(r) = range_m {
-                    let down = self.dcm.rotation()[(2, 2)];
-                    if down > 0.5 {
-                        self.estimator.on_height(t, r * down);
-                    }
-                }
-            }
-            Sample::Camera {
-                exposed, detection, ..
-            } => {
-                self.status.vision_detected = detection.is_some();
-                if let (Some(d), Some(r)) = (detection, self.history.at(exposed)) {
-                    let rel = vision::vehicle_relative_to_target(&d, &r);
-                    self.estimator.on_vision(exposed, &rel);
-                }
-            }
-            Sample::Battery { cells, .. } => self.status.cells_v = cells,
+        match s {
+            Sample::Gyro { t, .. } | Sample::Accel { t, .. } => self.last_imu = Some(*t),
+            Sample::Ultrasonic { range_m, .. } => self.observe_range(*range_m),
+            _ => {}
+        }
+        self.controller.on_sample(s);
+    }
+
+    /// Bytes received from the station.
+    pub fn on_uplink(&mut self, bytes: &[u8], now: Micros) {
+        self.now = now;
+        let mut items = Vec::new();
+        self.decoder.feed(bytes, |r| items.push(r));
+        for item in items {
+            commands::handle(self, item, now);
         }
     }
 
-    /// Run the loops that are due at `now`; returns the motor outputs.
+    /// Run everything due at `now`; returns the motor outputs.
     pub fn tick(&mut self, now: Micros) -> Pwm {
-        if self.attitude_rate.due(now) {
-            self.attitude_step(now);
+        self.now = now;
+        self.supervise(now);
+        let pwm = self.controller.tick(now);
+        if self.cycle_rate.due(now) {
+            self.telemetry_cycle(now);
         }
-        if self.position_rate.due(now) {
-            self.position_step(now);
-        }
-        self.status.pwm
+        pwm
     }
 
-    fn attitude_step(&mut self, now: Micros) {
-        let dt = self.last_attitude.map_or(0.0, |t0| now.secs_since(t0));
-        self.last_attitude = Some(now);
-        self.status.time = now;
-        let (Some(gyro), Some(accel)) = (self.imu.gyro_dps(), self.imu.accel_g()) else {
-            return; // sensors not up yet: outputs stay as they are (off at boot)
-        };
-        // The 10 Hz field is low-passed and held: used at every step, its correction
-        // has the same time constant as the accelerometer's.
-        let mag = self.imu.mag_ut();
-        if !self.dcm.is_initialised() {
-            if mag.is_some() {
-                self.dcm.initialise(&accel, mag.as_ref(), now);
-            }
+    /// Failsafes and the automatic transitions, then the controller mode for the state.
+    fn supervise(&mut self, now: Micros) {
+        let status = self.controller.status();
+        if self.fsm.state() == FlightMode::Tracking && status.vision_valid {
+            self.vision_seen = true;
+        }
+        let min_cell = status
+            .cells_v
+            .iter()
+            .copied()
+            .filter(|v| *v > 0.0)
+            .reduce(f64::min);
+        let verdict = self.monitor.evaluate(&failsafe::Inputs {
+            now,
+            state: self.fsm.state(),
+            last_uplink: self.commands.last_uplink,
+            last_manual_ref: self.manual.last,
+            min_cell_v: min_cell,
+            vision_valid: status.vision_valid,
+            vision_expected: self.vision_seen
+                || status.height_setpoint_m >= self.params.tracking_height_m - CLIMB_DONE_M,
+            last_imu: self.last_imu,
+        });
+        self.flags = verdict.flags;
+        self.flags.set(Failsafe::KILLED, self.killed);
+        if verdict.motor_test_off && self.motor_test.enabled {
+            self.stop_motor_test();
+        }
+        if let Some(t) = self.motor_test.last_command
+            && now.secs_since(t) > MOTOR_TEST_HOLD_S
+        {
+            self.motor_test.outputs = [1000; 6];
+            self.motor_test.last_command = None;
+        }
+        if self.override_mode.is_some() {
             return;
         }
-        // Standing still: motors off, (all but) no rotation and only gravity sensed.
-        let still = matches!(self.mode, ControlMode::Off)
-            && gyro.norm() < REST_RATE_DPS
-            && (accel.norm() - 1.0).abs() < REST_ACCEL_BAND_G;
-        if still && let Some(raw) = self.imu.raw_gyro_dps() {
-            self.imu.rest_bias.learn(&raw, dt);
+        let state = self.fsm.state();
+        if verdict.land
+            && matches!(
+                state,
+                FlightMode::Tracking | FlightMode::Manual | FlightMode::Preflight
+            )
+        {
+            let to = if state == FlightMode::Preflight {
+                FlightMode::Ground
+            } else {
+                FlightMode::Landing
+            };
+            self.enter(to, now);
         }
-        self.dcm.set_at_rest(still);
-        let gyro = self.imu.gyro_dps().unwrap_or(gyro);
-        let gyro_rad = gyro.map(f64::to_radians);
-        self.dcm.update(now, &gyro_rad, Some(&accel), mag.as_ref());
-        let r = *self.dcm.rotation();
-        self.history.push(now, r);
-        let accel_ned = r * accel * G + Vector3::new(0.0, 0.0, G);
-        self.estimator.predict(now, &accel_ned, dt);
-
-        let (roll, pitch, yaw) = self.dcm.euler();
-        let est = (roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees());
-        self.status.attitude_deg = [est.0, est.1, est.2];
-        self.status.gyro_dps = gyro.into();
-        self.status.accel_g = accel.into();
-        if let Some(m) = self.imu.mag_ut() {
-            self.status.field_ut = m.into();
-        }
-        self.status.vision_valid = self.estimator.vision_valid();
-        self.status.relative_m = self.estimator.relative().into();
-        self.status.height_m = self.estimator.height();
-
-        match self.mode {
-            ControlMode::Off => {
-                self.estimator.on_ground();
-                self.status.pwm = PWM_OFF;
-                self.status.collective_us = 1000.0;
+        let t_in = self.fsm.time_in_state(now.0);
+        match self.fsm.state() {
+            FlightMode::Ground => {
+                let mode = if self.motor_test.enabled {
+                    ControlMode::Direct(self.motor_test.outputs)
+                } else {
+                    ControlMode::Off
+                };
+                self.controller.set_mode(mode);
             }
-            ControlMode::Direct(pwm) => {
-                self.estimator.on_ground();
-                self.status.pwm = pwm;
+            FlightMode::Preflight => {
+                let frac = (t_in / self.params.preflight_ramp_s).min(1.0);
+                let collective = 1000.0 + (self.params.preflight_pwm - 1000.0) * frac;
+                self.controller
+                    .set_mode(ControlMode::Attitude(AttitudeCommand {
+                        roll_deg: 0.0,
+                        pitch_deg: 0.0,
+                        yaw_rate_dps: 0.0,
+                        collective_us: collective,
+                    }));
+                if frac >= 1.0 {
+                    self.enter(FlightMode::Tracking, now);
+                }
             }
-            ControlMode::Attitude(cmd) => {
-                self.target.roll_deg = cmd.roll_deg;
-                self.target.pitch_deg = cmd.pitch_deg;
-                self.target.yaw_deg = pid::wrap_deg(self.target.yaw_deg + cmd.yaw_rate_dps * dt);
-                self.target.collective_us = cmd.collective_us;
-                self.fly(est, gyro.into(), dt);
+            FlightMode::Tracking => self.controller.set_mode(ControlMode::Hold(HoldSetpoint {
+                north_m: -self.distance_m,
+                east_m: 0.0,
+                height_m: self.params.tracking_height_m,
+                vertical_rate_mps: f64::INFINITY,
+            })),
+            FlightMode::Landing => {
+                self.controller.set_mode(ControlMode::Hold(HoldSetpoint {
+                    north_m: -self.distance_m,
+                    east_m: 0.0,
+                    height_m: -0.5, // below the floor: keep descending until touchdown
+                    vertical_rate_mps: self.params.landing_descent_mps,
+                }));
+                if self.touched_down() {
+                    self.enter(FlightMode::Ground, now);
+                }
             }
-            ControlMode::Hold(_) => self.fly(est, gyro.into(), dt),
+            FlightMode::Manual => {
+                let m = self.manual;
+                let level = verdict.manual_level;
+                let held = self.controller.status().collective_us;
+                self.controller
+                    .set_mode(ControlMode::Attitude(AttitudeCommand {
+                        roll_deg: if level { 0.0 } else { m.roll_deg },
+                        pitch_deg: if level { 0.0 } else { m.pitch_deg },
+                        yaw_rate_dps: if level { 0.0 } else { m.yaw_rate_dps },
+                        collective_us: if level {
+                            held
+                        } else {
+                            m.throttle_us.unwrap_or(held)
+                        },
+                    }));
+            }
         }
     }
 
-    fn fly(&mut self, est: (f64, f64, f64), gyro: [f64; 3], dt: f64) {
-        let demand = self.attitude_pid.update(&self.target, est, gyro, dt);
-        let (out, _) = self.mixer.mix(demand);
-        let mut pwm = [1000u16; 6];
-        for (p, o) in pwm.iter_mut().zip(out) {
-            *p = o.round().clamp(1000.0, 2000.0) as u16;
-        }
-        self.status.pwm = pwm;
-        self.status.collective_us = demand.collective;
-        self.status.reference_deg = [
-            self.target.roll_deg,
-            self.target.pitch_deg,
-            self.target.yaw_deg,
-        ];
+    /// SPEC §4: the PING reads nothing below 0.3 m; a reading at its minimum, or a lost
+    /// echo after a descent through 0.4 m, is the floor.
+    fn touched_down(&self) -> bool {
+        self.low_range_count >= 2
     }
 
-    fn position_step(&mut self, now: Micros) {
-        let dt = self.last_position.map_or(0.0, |t0| now.secs_since(t0));
-        self.last_position = Some(now);
-        let ControlMode::Hold(sp) = self.mode else {
-            return;
+    fn observe_range(&mut self, range: Option<f64>) {
+        let at_minimum = match range {
+            Some(r) => r <= 0.30,
+            None => self.last_range.is_some_and(|r| r < 0.40),
         };
-        // The height setpoint moves towards its goal at the climb limit.
-        let step = self.params.max_climb_mps * dt;
-        self.height_set += (sp.height_m - self.height_set).clamp(-step, step);
-        let rel = self.estimator.relative();
-        let vel = self.estimator.relative_velocity();
-        let set = Vector3::new(sp.north_m, sp.east_m, rel.z);
-        let horizontal = self.estimator.vision_valid().then_some((&rel, &vel, &set));
-        let (_, _, yaw) = self.dcm.euler();
-        let out = self.position_pid.update(
-            horizontal,
-            yaw,
-            self.estimator.height(),
-            self.estimator.climb_rate(),
-            self.height_set,
-            dt,
-        );
-        self.target.roll_deg = out.roll_deg;
-        self.target.pitch_deg = out.pitch_deg;
-        self.target.collective_us = out.collective_us;
-        self.status.height_setpoint_m = self.height_set;
-        self.status.setpoint_m = [
-            sp.north_m,
-            sp.east_m,
-            rel.z + (self.estimator.height() - self.height_set),
-        ];
+        self.low_range_count = if at_minimum {
+            self.low_range_count.saturating_add(1)
+        } else {
+            0
+        };
+        if let Some(r) = range {
+            self.last_range = Some(r);
+        }
+    }
+
+    /// Enter a state with its entry action.
+    pub(crate) fn enter(&mut self, to: FlightMode, now: Micros) {
+        match to {
+            FlightMode::Ground => {
+                self.controller.set_mode(ControlMode::Off);
+                self.last_range = None;
+                self.low_range_count = 0;
+            }
+            FlightMode::Preflight => {
+                self.killed = false;
+                self.distance_m = self.params.tracking_distance_m;
+                self.last_range = None;
+            }
+            FlightMode::Manual => self.killed = false,
+            _ => {}
+        }
+        if to == FlightMode::Landing {
+            self.low_range_count = 0;
+        }
+        if to == FlightMode::Tracking {
+            self.vision_seen = false;
+        }
+        self.fsm.force(to, now.0);
+    }
+
+    pub(crate) fn kill(&mut self, now: Micros) {
+        self.override_mode = None;
+        self.killed = true;
+        self.stop_motor_test();
+        self.enter(FlightMode::Ground, now);
+    }
+
+    pub(crate) fn stop_motor_test(&mut self) {
+        self.motor_test = MotorTest::default();
+    }
+
+    /// Push an acknowledgement ahead of the telemetry. Queued telemetry of the same
+    /// token carries an older value and would arrive after it: it is dropped.
+    pub(crate) fn ack(&mut self, id: TokenId, value: i32) {
+        self.tx_telemetry.retain(|f| !f.carries(id));
+        if let Some(f) = Frame::downlink(id, value, self.link.checksum) {
+            self.count_load(f.as_bytes().len());
+            self.tx_urgent.push_back(f);
+        }
+    }
+
+    fn count_load(&mut self, bytes: usize) {
+        let slot = self.now.0 / 100_000;
+        while self.load_slot < slot {
+            self.load_slot += 1;
+            self.load_window[(self.load_slot % 10) as usize] = 0;
+        }
+        self.load_window[(slot % 10) as usize] += bytes;
+    }
+
+    /// Measured downlink load over the last second, percent of capacity.
+    pub fn load_pct(&self) -> f64 {
+        let bytes: usize = self.load_window.iter().sum();
+        bytes as f64 / telemetry::capacity_bps(self.link.baud) * 100.0
+    }
+
+    fn telemetry_cycle(&mut self, now: Micros) {
+        let cycle = self.cycle;
+        self.cycle += 1;
+        self.push_telemetry(TokenId::Clock, (now.as_millis() % (i32::MAX as u64)) as i32);
+        for tier in Tier::ALL {
+            if !cycle.is_multiple_of(u64::from(self.plan.every[tier as usize])) {
+                continue;
+            }
+            for id in telemetry::tokens(tier) {
+                let v = commands::wire_value(self, id);
+                self.push_telemetry(id, v);
+            }
+        }
+    }
+
+    fn push_telemetry(&mut self, id: TokenId, value: i32) {
+        let e = id.entry();
+        if let Some(f) = Frame::downlink(id, value.clamp(e.min, e.max), self.link.checksum) {
+            self.count_load(f.as_bytes().len());
+            self.tx_telemetry.push_back(f);
+        }
+    }
+
+    pub fn manual_refs(&self) -> &ManualRefs {
+        &self.manual
+    }
+
+    pub(crate) fn manual_mut(&mut self) -> &mut ManualRefs {
+        &mut self.manual
+    }
+
+    pub(crate) fn motor_test_mut(&mut self) -> &mut MotorTest {
+        &mut self.motor_test
+    }
+
+    pub(crate) fn set_distance(&mut self, d: f64) {
+        self.distance_m = d.clamp(self.params.distance_min_m, self.params.distance_max_m);
+    }
+
+    pub(crate) fn fsm(&self) -> &Fsm {
+        &self.fsm
+    }
+
+    pub(crate) fn preconditions(&self) -> fsm::Preconditions {
+        fsm::Preconditions {
+            battery_ok: !self.flags.contains(Failsafe::BATTERY_LOW)
+                && !self.flags.contains(Failsafe::BATTERY_CRITICAL),
+            sensors_ok: !self.flags.contains(Failsafe::SENSOR_FAULT)
+                && self.controller.dcm().is_initialised(),
+            heartbeat: self
+                .commands
+                .last_heartbeat
+                .is_some_and(|t| self.now.secs_since(t) <= failsafe::LINK_TIMEOUT_S),
+            motors_idle: !self.motor_test.enabled,
+        }
+    }
+
+    pub(crate) fn params_ref(&self) -> &FirmwareParams {
+        &self.params
     }
 }

@@ -147,7 +147,7 @@ impl SensorSuite {
         if self.ultrasonic_rate.due(now) {
             // Range along the body's down axis to the floor plane.
             let down = body.attitude * Vector3::z();
-            let height = -body.position.z;
+            let height = -body.position.z + self.p.ultrasonic_mount_m;
             let range = if down.z > 0.1 {
                 height / down.z
             } else {

@@ -1,0 +1,292 @@
+//! Uplink commands: decoder verdict → direction and range (the decoder) → allowed in
+//! this state (the state machine) → effect, each one answered with `ka` or `kr`+`ke`
+//! ahead of the telemetry schedule. Heartbeats are answered with `kh` only.
+
+use hexa_protocol::{DecodeError, FlightMode, GainTerm, LoopAxis, RejectReason, Token, TokenId};
+
+use super::Firmware;
+use super::fsm::{self, Effect, Input};
+use crate::clock::Micros;
+
+/// Command counters and link timing.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Commands {
+    pub accepted: u32,
+    pub rejected: u32,
+    pub last_reason: u8,
+    pub last_heartbeat_seq: u32,
+    pub last_uplink: Option<Micros>,
+    pub last_heartbeat: Option<Micros>,
+}
+
+/// The `ke` reason for a token the decoder dropped.
+pub fn reason_of(e: &DecodeError) -> RejectReason {
+    match e {
+        DecodeError::Syntax | DecodeError::Overflow => RejectReason::Syntax,
+        DecodeError::Checksum => RejectReason::Checksum,
+        DecodeError::MissingChecksum => RejectReason::ChecksumRequired,
+        DecodeError::Unknown { .. } => RejectReason::Unknown,
+        DecodeError::Range { .. } => RejectReason::Range,
+    }
+}
+
+pub(crate) fn handle(fw: &mut Firmware, item: Result<Token, DecodeError>, now: Micros) {
+    let token = match item {
+        Ok(t) => t,
+        Err(e) => return reject(fw, reason_of(&e)),
+    };
+    fw.commands.last_uplink = Some(now);
+    if fw.link.strict && !token.checksummed {
+        return reject(fw, RejectReason::ChecksumRequired);
+    }
+    let state = fw.fsm().state();
+    let v = token.value;
+    let result = match token.id {
+        TokenId::Heartbeat => {
+            fw.commands.last_heartbeat_seq = v as u32;
+            fw.commands.last_heartbeat = Some(now);
+            fw.ack(TokenId::HeartbeatEcho, v);
+            return;
+        }
+        TokenId::TakeOff => flight_input(fw, Input::TakeOff, now),
+        TokenId::Land => flight_input(fw, Input::Land, now),
+        TokenId::Proceed => flight_input(fw, Input::Proceed, now),
+        TokenId::Retreat => flight_input(fw, Input::Retreat, now),
+        TokenId::Manual => flight_input(
+            fw,
+            if v == 1 {
+                Input::ManualOn
+            } else {
+                Input::ManualOff
+            },
+            now,
+        ),
+        TokenId::Kill => flight_input(fw, Input::Kill, now),
+        TokenId::ManualRoll
+        | TokenId::ManualPitch
+        | TokenId::ManualYawRate
+        | TokenId::ManualThrottle => {
+            if state == FlightMode::Manual {
+                let e = token.id.entry();
+                let m = fw.manual_mut();
+                match token.id {
+                    TokenId::ManualRoll => m.roll_deg = e.to_physical(v),
+                    TokenId::ManualPitch => m.pitch_deg = e.to_physical(v),
+                    TokenId::ManualYawRate => m.yaw_rate_dps = e.to_physical(v),
+                    _ => m.throttle_us = Some(e.to_physical(v)),
+                }
+                m.last = Some(now);
+                Ok(())
+            } else {
+                Err(RejectReason::WrongState)
+            }
+        }
+        TokenId::MotorTest => {
+            if state != FlightMode::Ground || fw.override_mode.is_some() {
+                Err(RejectReason::WrongState)
+            } else {
+                if v == 1 {
+                    let mt = fw.motor_test_mut();
+                    mt.enabled = true;
+                    mt.outputs = [1000; 6];
+                } else {
+                    fw.stop_motor_test();
+                }
+                Ok(())
+            }
+        }
+        id @ (TokenId::Motor1
+        | TokenId::Motor2
+        | TokenId::Motor3
+        | TokenId::Motor4
+        | TokenId::Motor5
+        | TokenId::Motor6) => {
+            if state == FlightMode::Ground && fw.motor_test().enabled {
+                let idx = id as usize - TokenId::Motor1 as usize;
+                let mt = fw.motor_test_mut();
+                if let Some(o) = mt.outputs.get_mut(idx) {
+                    *o = v as u16;
+                }
+                mt.last_command = Some(now);
+                Ok(())
+            } else {
+                Err(RejectReason::WrongState)
+            }
+        }
+        id if id.entry().group == hexa_protocol::Group::Gains => {
+            set_gain(fw, id, v);
+            let echo = gain_wire(fw, id);
+            fw.ack(id, echo);
+            Ok(())
+        }
+        _ => Err(RejectReason::Unknown),
+    };
+    match result {
+        Ok(()) => accept(fw),
+        Err(r) => reject(fw, r),
+    }
+}
+
+fn flight_input(fw: &mut Firmware, input: Input, now: Micros) -> Result<(), RejectReason> {
+    if input == Input::Kill {
+        fw.kill(now);
+        return Ok(());
+    }
+    if fw.override_mode.is_some() {
+        return Err(RejectReason::WrongState);
+    }
+    let state = fw.fsm().state();
+    let pre = fw.preconditions();
+    let has_target = fw.status().vision_valid;
+    match fsm::transition(state, input, &pre, has_target)? {
+        Effect::Goto(to) => {
+            if to == FlightMode::Manual {
+                let m = fw.manual_mut();
+                *m = super::ManualRefs {
+                    last: Some(now),
+                    ..Default::default()
+                };
+            }
+            fw.enter(to, now);
+        }
+        Effect::Distance(k) => {
+            let d = fw.distance_setpoint_m() + f64::from(k) * fw.params_ref().distance_step_m;
+            fw.set_distance(d);
+        }
+        Effect::Stay => {}
+    }
+    Ok(())
+}
+
+fn accept(fw: &mut Firmware) {
+    fw.commands.accepted = fw.commands.accepted.saturating_add(1);
+    let n = fw.commands.accepted.min(i32::MAX as u32) as i32;
+    fw.ack(TokenId::Accepted, n);
+}
+
+fn reject(fw: &mut Firmware, reason: RejectReason) {
+    fw.commands.rejected = fw.commands.rejected.saturating_add(1);
+    fw.commands.last_reason = reason as u8;
+    let n = fw.commands.rejected.min(i32::MAX as u32) as i32;
+    fw.ack(TokenId::Rejected, n);
+    fw.ack(TokenId::RejectCode, reason as i32);
+}
+
+fn gain_of(id: TokenId) -> Option<(GainTerm, LoopAxis)> {
+    let e = id.entry();
+    let term = match e.kind {
+        b'P' => GainTerm::P,
+        b'I' => GainTerm::I,
+        b'D' => GainTerm::D,
+        _ => return None,
+    };
+    let axis = LoopAxis::ALL
+        .into_iter()
+        .find(|a| a.letter() == e.channel)?;
+    Some((term, axis))
+}
+
+fn pid_for(fw: &mut Firmware, axis: LoopAxis) -> &mut super::pid::Pid {
+    let c = fw.controller_mut();
+    match axis {
+        LoopAxis::Roll => &mut c.attitude_pid_mut().roll,
+        LoopAxis::Pitch => &mut c.attitude_pid_mut().pitch,
+        LoopAxis::Yaw => &mut c.attitude_pid_mut().yaw,
+        LoopAxis::X => &mut c.position_pid_mut().x,
+        LoopAxis::Y => &mut c.position_pid_mut().y,
+        LoopAxis::Z => &mut c.position_pid_mut().z,
+    }
+}
+
+fn set_gain(fw: &mut Firmware, id: TokenId, wire: i32) {
+    let Some((term, axis)) = gain_of(id) else {
+        return;
+    };
+    let value = id.entry().to_physical(wire);
+    let pid = pid_for(fw, axis);
+    match term {
+        GainTerm::P => pid.gains.p = value,
+        GainTerm::I => pid.gains.i = value,
+        GainTerm::D => pid.gains.d = value,
+    }
+}
+
+fn gain_wire(fw: &mut Firmware, id: TokenId) -> i32 {
+    let Some((term, axis)) = gain_of(id) else {
+        return 0;
+    };
+    let g = pid_for(fw, axis).gains;
+    let v = match term {
+        GainTerm::P => g.p,
+        GainTerm::I => g.i,
+        GainTerm::D => g.d,
+    };
+    id.entry().from_physical_clamped(v)
+}
+
+/// The wire value of a downlink token, from the firmware's state.
+pub(crate) fn wire_value(fw: &mut Firmware, id: TokenId) -> i32 {
+    let e = id.entry();
+    let s = fw.status();
+    let phys = |v: f64| e.from_physical_clamped(v);
+    match id {
+        TokenId::Clock => (fw.now.as_millis() % (i32::MAX as u64)) as i32,
+        TokenId::GyroX => phys(s.gyro_dps[0]),
+        TokenId::GyroY => phys(s.gyro_dps[1]),
+        TokenId::GyroZ => phys(s.gyro_dps[2]),
+        TokenId::AccelX => phys(s.accel_g[0]),
+        TokenId::AccelY => phys(s.accel_g[1]),
+        TokenId::AccelZ => phys(s.accel_g[2]),
+        TokenId::FieldX => phys(s.field_ut[0]),
+        TokenId::FieldY => phys(s.field_ut[1]),
+        TokenId::FieldZ => phys(s.field_ut[2]),
+        TokenId::EstRoll => phys(s.attitude_deg[0]),
+        TokenId::EstPitch => phys(s.attitude_deg[1]),
+        TokenId::EstYaw => phys(s.attitude_deg[2]),
+        TokenId::RefRoll => phys(s.reference_deg[0]),
+        TokenId::RefPitch => phys(s.reference_deg[1]),
+        TokenId::RefYaw => phys(s.reference_deg[2]),
+        TokenId::PosX => phys(s.relative_m[0]),
+        TokenId::PosY => phys(s.relative_m[1]),
+        TokenId::PosZ => phys(s.relative_m[2]),
+        TokenId::SetX => phys(if fw.fsm().state().is_airborne() {
+            s.setpoint_m[0]
+        } else {
+            -fw.distance_setpoint_m()
+        }),
+        TokenId::SetY => phys(s.setpoint_m[1]),
+        TokenId::SetZ => phys(s.setpoint_m[2]),
+        TokenId::VisionDetected => i32::from(s.vision_detected),
+        TokenId::Ultrasonic => s.ultrasonic_m.map_or(0, phys),
+        TokenId::Collective => phys(s.collective_us.max(1000.0)),
+        TokenId::Motor1
+        | TokenId::Motor2
+        | TokenId::Motor3
+        | TokenId::Motor4
+        | TokenId::Motor5
+        | TokenId::Motor6 => {
+            let i = id as usize - TokenId::Motor1 as usize;
+            i32::from(s.pwm.get(i).copied().unwrap_or(1000))
+        }
+        TokenId::PackVoltage => phys(s.cells_v.iter().sum()),
+        TokenId::Cell1
+        | TokenId::Cell2
+        | TokenId::Cell3
+        | TokenId::Cell4
+        | TokenId::Cell5
+        | TokenId::Cell6 => {
+            let i = id as usize - TokenId::Cell1 as usize;
+            phys(s.cells_v.get(i).copied().unwrap_or(0.0))
+        }
+        TokenId::FlightMode => fw.fsm().state() as i32,
+        TokenId::MotorsArmed => fw.motor_state() as i32,
+        TokenId::FailsafeFlags => i32::from(fw.failsafe().0),
+        TokenId::Accepted => fw.commands.accepted.min(i32::MAX as u32) as i32,
+        TokenId::Rejected => fw.commands.rejected.min(i32::MAX as u32) as i32,
+        TokenId::RejectCode => i32::from(fw.commands.last_reason),
+        TokenId::HeartbeatEcho => fw.commands.last_heartbeat_seq.min(i32::MAX as u32) as i32,
+        TokenId::TelemetryLoad => phys(fw.load_pct().min(100.0)),
+        id if e.group == hexa_protocol::Group::Gains => gain_wire(fw, id),
+        _ => 0,
+    }
+}

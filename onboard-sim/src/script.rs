@@ -1,0 +1,257 @@
+//! Scripts for `hexa-sim run` (SPEC §6) and the headless run that plays them.
+//!
+//! ```text
+//! # comment
+//! 0.5 send Ct1;
+//! 10 target 2.0 0 -1.0 0.5 0 0
+//! 20 fault link-drop 3
+//! 60 end
+//! ```
+
+use std::io::Write;
+use std::path::Path;
+
+use nalgebra::Vector3;
+
+use crate::faults::Fault;
+use crate::vehicle::Vehicle;
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// Uplink text, sent as written (the station's implicit heartbeats go alongside).
+    Send(String),
+    Target {
+        position: Vector3<f64>,
+        velocity: Vector3<f64>,
+    },
+    Fault(Fault),
+    End,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Line {
+    pub t_s: f64,
+    pub action: Action,
+    pub line_no: usize,
+}
+
+/// A script error, reported as `FILE:LINE: message`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}:{line}: {message}")]
+pub struct ScriptError {
+    pub file: String,
+    pub line: usize,
+    pub message: String,
+}
+
+/// Parse a script. Lines must be in time order.
+pub fn parse(file: &str, text: &str) -> Result<Vec<Line>, ScriptError> {
+    let mut out = Vec::new();
+    let mut last_t = 0.0;
+    for (i, raw) in text.lines().enumerate() {
+        let line_no = i + 1;
+        let err = |message: String| ScriptError {
+            file: file.to_owned(),
+            line: line_no,
+            message,
+        };
+        let line = raw.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let (t_str, rest) = line.split_once(char::is_whitespace).unwrap_or((line, ""));
+        let t_s: f64 = t_str
+            .parse()
+            .ok()
+            .filter(|t: &f64| t.is_finite() && *t >= 0.0)
+            .ok_or_else(|| err(format!("'{t_str}' is not a time in seconds")))?;
+        if t_s < last_t {
+            return Err(err(format!(
+                "time {t_s} s is earlier than the line before ({last_t} s)"
+            )));
+        }
+        last_t = t_s;
+        let rest = rest.trim();
+        let (verb, args) = rest.split_once(char::is_whitespace).unwrap_or((rest, ""));
+        let args = args.trim();
+        let action = match verb {
+            "send" => {
+                if args.is_empty() {
+                    return Err(err("send needs uplink text, e.g. 'send Ct1;'".into()));
+                }
+                Action::Send(args.to_owned())
+            }
+            "target" => {
+                let nums: Result<Vec<f64>, _> =
+                    args.split_whitespace().map(str::parse::<f64>).collect();
+                match nums.ok().filter(|n| n.iter().all(|v| v.is_finite())) {
+                    Some(n) if n.len() == 3 || n.len() == 6 => {
+                        let v = if n.len() == 6 {
+                            Vector3::new(n[3], n[4], n[5])
+                        } else {
+                            Vector3::zeros()
+                        };
+                        Action::Target {
+                            position: Vector3::new(n[0], n[1], n[2]),
+                            velocity: v,
+                        }
+                    }
+                    _ => {
+                        return Err(err(
+                            "target needs <x> <y> <z> [<vx> <vy> <vz>] in metres and m/s".into(),
+                        ));
+                    }
+                }
+            }
+            "fault" => {
+                let (name, value) = args.split_once(char::is_whitespace).unwrap_or((args, ""));
+                Action::Fault(Fault::parse(name, value.trim()).map_err(|e| err(e.to_string()))?)
+            }
+            "end" => Action::End,
+            "" => return Err(err("missing action after the time".into())),
+            other => {
+                return Err(err(format!(
+                    "unknown action '{other}' (send, target, fault, end)"
+                )));
+            }
+        };
+        out.push(Line {
+            t_s,
+            action,
+            line_no,
+        });
+    }
+    Ok(out)
+}
+
+pub fn parse_file(path: &Path) -> Result<Vec<Line>, anyhow::Error> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    Ok(parse(&path.display().to_string(), &text)?)
+}
+
+/// The CSV columns of a run (SPEC §6).
+pub const CSV_HEADER: [&str; 24] = [
+    "t_s",
+    "mode",
+    "x_m",
+    "y_m",
+    "z_m",
+    "target_x_m",
+    "target_y_m",
+    "target_z_m",
+    "roll_deg",
+    "pitch_deg",
+    "yaw_deg",
+    "est_roll_deg",
+    "est_pitch_deg",
+    "est_yaw_deg",
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "m5",
+    "m6",
+    "bat_v",
+    "failsafe",
+    "distance_setpoint_m",
+    "link_lost",
+];
+
+/// Longest run without an `end`, s.
+pub const DEFAULT_DURATION_S: f64 = 600.0;
+
+/// Play `script` headless, as fast as the CPU allows, with an implicit station that
+/// sends a checksummed heartbeat at 10 Hz; write one CSV row per 10 ms to `out`.
+pub fn run<W: Write>(vehicle: &mut Vehicle, script: &[Line], out: W) -> anyhow::Result<RunSummary> {
+    let mut csv = csv::Writer::from_writer(out);
+    csv.write_record(CSV_HEADER)?;
+    let end_s = script
+        .iter()
+        .find(|l| l.action == Action::End)
+        .map_or(DEFAULT_DURATION_S, |l| l.t_s);
+    let mut next = 0;
+    let mut hb_seq: i32 = 0;
+    let mut summary = RunSummary::default();
+    let mut sink = Vec::new();
+    let mut step: u64 = 0;
+    loop {
+        let t = vehicle.now().as_secs_f64();
+        while let Some(line) = script.get(next).filter(|l| l.t_s <= t + 1e-9) {
+            match &line.action {
+                Action::Send(text) => vehicle.receive(text.as_bytes()),
+                Action::Target { position, velocity } => vehicle.set_target(*position, *velocity),
+                Action::Fault(f) => vehicle.apply_fault(*f),
+                Action::End => {}
+            }
+            next += 1;
+        }
+        if t >= end_s - 1e-9 {
+            break;
+        }
+        if step.is_multiple_of(100) {
+            let mut hb = Vec::new();
+            hexa_protocol::push_token(
+                &mut hb,
+                hexa_protocol::Link::Uplink,
+                hexa_protocol::TokenId::Heartbeat,
+                hb_seq,
+                true,
+            )?;
+            hb_seq = hb_seq.wrapping_add(1).max(0);
+            vehicle.receive(&hb);
+        }
+        if step.is_multiple_of(10) {
+            write_row(&mut csv, vehicle)?;
+            summary.rows += 1;
+        }
+        vehicle.step();
+        vehicle.take_transmitted(&mut sink);
+        summary.downlink_bytes += sink.len() as u64;
+        sink.clear();
+        step += 1;
+    }
+    csv.flush()?;
+    summary.duration_s = vehicle.now().as_secs_f64();
+    summary.max_impact_mps = vehicle.plant().max_impact_mps;
+    Ok(summary)
+}
+
+/// What a run did, for the command line's last line.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunSummary {
+    pub rows: u64,
+    pub duration_s: f64,
+    pub downlink_bytes: u64,
+    pub max_impact_mps: f64,
+}
+
+fn write_row<W: Write>(csv: &mut csv::Writer<W>, v: &Vehicle) -> anyhow::Result<()> {
+    let t = v.truth();
+    let s = v.firmware().status();
+    let fw = v.firmware();
+    let f3 = |x: f64| format!("{x:.4}");
+    let mut rec: Vec<String> = vec![
+        format!("{:.3}", t.time.as_secs_f64()),
+        (fw.state() as u8).to_string(),
+        f3(t.position.x),
+        f3(t.position.y),
+        f3(t.position.z),
+        f3(t.target.x),
+        f3(t.target.y),
+        f3(t.target.z),
+        f3(t.attitude_deg[0]),
+        f3(t.attitude_deg[1]),
+        f3(t.attitude_deg[2]),
+        f3(s.attitude_deg[0]),
+        f3(s.attitude_deg[1]),
+        f3(s.attitude_deg[2]),
+    ];
+    rec.extend(v.pwm().iter().map(|p| p.to_string()));
+    rec.push(format!("{:.3}", t.pack_volts));
+    rec.push(fw.failsafe().0.to_string());
+    rec.push(format!("{:.2}", fw.distance_setpoint_m()));
+    rec.push(u8::from(fw.failsafe().contains(hexa_protocol::Failsafe::LINK_LOST)).to_string());
+    csv.write_record(&rec)?;
+    Ok(())
+}

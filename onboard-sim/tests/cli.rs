@@ -1,0 +1,291 @@
+//! `hexa-sim` as a person uses it: over a real pty, `run` twice, wrong input.
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::os::fd::AsFd;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use hexa_protocol::{Decoder, FlightMode, Link, RejectReason, TokenId, push_token};
+
+const BIN: &str = env!("CARGO_BIN_EXE_hexa-sim");
+
+/// Kills the child when the test ends, also when it fails.
+struct Reaper(Child);
+
+impl Drop for Reaper {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn open_raw(path: &str) -> File {
+    let f = OpenOptions::new()
+        .read(true)
+        .write(true)
+        .open(path)
+        .expect("open pty slave");
+    let mut t = nix::sys::termios::tcgetattr(f.as_fd()).expect("tcgetattr");
+    nix::sys::termios::cfmakeraw(&mut t);
+    nix::sys::termios::tcsetattr(f.as_fd(), nix::sys::termios::SetArg::TCSANOW, &t).expect("raw");
+    f
+}
+
+/// Read and decode the downlink for `secs`, returning the last value of each token.
+fn listen(
+    port: &mut File,
+    dec: &mut Decoder,
+    secs: f64,
+    last: &mut std::collections::HashMap<TokenId, i32>,
+) {
+    let deadline = Instant::now() + Duration::from_secs_f64(secs);
+    let mut buf = [0u8; 1024];
+    while Instant::now() < deadline {
+        let mut fds = [nix::poll::PollFd::new(
+            port.as_fd(),
+            nix::poll::PollFlags::POLLIN,
+        )];
+        if nix::poll::poll(&mut fds, nix::poll::PollTimeout::from(20u8)).unwrap_or(0) == 0 {
+            continue;
+        }
+        let n = port.read(&mut buf).expect("read pty");
+        dec.feed(&buf[..n], |r| {
+            if let Ok(t) = r {
+                last.insert(t.id, t.value);
+            }
+        });
+    }
+}
+
+#[test]
+fn a_client_on_a_real_pty_sees_answers_counters_and_modes() {
+    let mut child = Reaper(
+        Command::new(BIN)
+            .arg("pty")
+            .arg("--seed")
+            .arg("3")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("spawn hexa-sim pty"),
+    );
+    let stdout = child.0.stdout.take().expect("stdout");
+    let mut first = String::new();
+    BufReader::new(stdout)
+        .read_line(&mut first)
+        .expect("first line");
+    let path = first
+        .trim()
+        .strip_prefix("PTY ")
+        .expect("first line is `PTY <path>`")
+        .to_owned();
+    let mut port = open_raw(&path);
+    let mut dec = Decoder::downlink();
+    let mut last = std::collections::HashMap::new();
+    let send = |port: &mut File, id, v| {
+        let mut b = Vec::new();
+        push_token(&mut b, Link::Uplink, id, v, true).expect("encode");
+        port.write_all(&b).expect("write");
+    };
+    // Heartbeat: echoed.
+    send(&mut port, TokenId::Heartbeat, 41);
+    listen(&mut port, &mut dec, 0.5, &mut last);
+    assert_eq!(last.get(&TokenId::HeartbeatEcho), Some(&41));
+    assert_eq!(
+        last.get(&TokenId::FlightMode),
+        Some(&(FlightMode::Ground as i32))
+    );
+    // Garbage and an out-of-range value: rejected with the right reasons.
+    port.write_all(b"garbage!;").expect("write");
+    listen(&mut port, &mut dec, 0.2, &mut last);
+    assert_eq!(
+        last.get(&TokenId::RejectCode),
+        Some(&(RejectReason::Syntax as i32))
+    );
+    port.write_all(b"Tc2500;").expect("write");
+    listen(&mut port, &mut dec, 0.2, &mut last);
+    assert_eq!(
+        last.get(&TokenId::RejectCode),
+        Some(&(RejectReason::Range as i32))
+    );
+    assert_eq!(last.get(&TokenId::Rejected), Some(&2));
+    // Take off with heartbeats going: Preflight, then Tracking in the telemetry.
+    let start = Instant::now();
+    send(&mut port, TokenId::TakeOff, 1);
+    let mut seen_preflight = false;
+    let mut hb = 42;
+    while start.elapsed() < Duration::from_secs(8) {
+        send(&mut port, TokenId::Heartbeat, hb);
+        hb += 1;
+        listen(&mut port, &mut dec, 0.1, &mut last);
+        seen_preflight |= last.get(&TokenId::FlightMode) == Some(&(FlightMode::Preflight as i32));
+        if last.get(&TokenId::FlightMode) == Some(&(FlightMode::Tracking as i32)) {
+            break;
+        }
+    }
+    assert!(seen_preflight, "Preflight seen in telemetry");
+    assert_eq!(
+        last.get(&TokenId::FlightMode),
+        Some(&(FlightMode::Tracking as i32))
+    );
+    assert_eq!(last.get(&TokenId::Accepted), Some(&1));
+    send(&mut port, TokenId::Kill, 1);
+    listen(&mut port, &mut dec, 0.3, &mut last);
+    assert_eq!(
+        last.get(&TokenId::FlightMode),
+        Some(&(FlightMode::Ground as i32))
+    );
+    assert_eq!(
+        dec.counters().checksum + dec.counters().syntax,
+        0,
+        "a clean link"
+    );
+}
+
+fn run_script(script: &str, out: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    let dir = tempdir();
+    let path = dir.join("script.txt");
+    std::fs::write(&path, script).expect("write script");
+    Command::new(BIN)
+        .args(["run", "--script"])
+        .arg(&path)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .output()
+        .expect("run hexa-sim")
+}
+
+fn tempdir() -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "hexa-sim-test-{}-{}",
+        std::process::id(),
+        rand_suffix()
+    ));
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+fn rand_suffix() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos() as u64)
+        .unwrap_or(0)
+}
+
+#[test]
+fn run_twice_with_the_same_seed_gives_identical_csv() {
+    let dir = tempdir();
+    let script = "1 send Ct1;\n12 send Cp1;\n15 send Cl1;\n20 end\n";
+    let (a, b, c) = (dir.join("a.csv"), dir.join("b.csv"), dir.join("c.csv"));
+    for (out, seed) in [(&a, "7"), (&b, "7"), (&c, "8")] {
+        let o = run_script(script, out, &["--seed", seed]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let (a, b, c) = (
+        std::fs::read(a).expect("a"),
+        std::fs::read(b).expect("b"),
+        std::fs::read(c).expect("c"),
+    );
+    assert_eq!(a, b, "same seed, same bytes");
+    assert_ne!(a, c, "another seed, other noise");
+    let header = String::from_utf8_lossy(&a)
+        .lines()
+        .next()
+        .unwrap_or_default()
+        .to_owned();
+    for col in [
+        "t_s",
+        "mode",
+        "x_m",
+        "target_x_m",
+        "est_yaw_deg",
+        "m6",
+        "bat_v",
+        "failsafe",
+    ] {
+        assert!(
+            header.split(',').any(|h| h == col),
+            "column {col} in {header}"
+        );
+    }
+    assert_eq!(
+        String::from_utf8_lossy(&a).lines().count(),
+        1 + 2000,
+        "one row per 10 ms"
+    );
+}
+
+#[test]
+fn wrong_input_gives_a_clear_error_and_exit_code_2() {
+    let dir = tempdir();
+    let out = dir.join("x.csv");
+    let o = run_script("0 send Ct1;\n1 hover please\n", &out, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("script.txt:2:") && err.contains("unknown action"),
+        "{err}"
+    );
+
+    let o = run_script("1 end\n", &out, &["--fault", "wind=3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown fault 'wind'"));
+
+    let o = run_script("1 end\n", &out, &["--baud", "12"]);
+    assert_eq!(o.status.code(), Some(2));
+
+    let o = Command::new(BIN)
+        .args(["serve", "--port", "/dev/does-not-exist"])
+        .output()
+        .expect("run");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/dev/does-not-exist"));
+
+    let o = Command::new(BIN)
+        .args(["run", "--script", "/nonexistent.txt", "--out"])
+        .arg(&out)
+        .output()
+        .expect("run");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent.txt"));
+
+    for sub in ["serve", "pty", "run"] {
+        let o = Command::new(BIN)
+            .args([sub, "--help"])
+            .output()
+            .expect("help");
+        assert!(o.status.success());
+        assert!(String::from_utf8_lossy(&o.stdout).contains("--seed"));
+    }
+}
+
+#[test]
+fn sigterm_stops_the_pty_server_cleanly() {
+    let mut child = Reaper(
+        Command::new(BIN)
+            .arg("pty")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("spawn"),
+    );
+    let stdout = child.0.stdout.take().expect("stdout");
+    let mut first = String::new();
+    BufReader::new(stdout)
+        .read_line(&mut first)
+        .expect("first line");
+    assert!(first.starts_with("PTY /dev/"));
+    let pid = nix::unistd::Pid::from_raw(child.0.id() as i32);
+    nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGTERM).expect("signal");
+    let deadline = Instant::now() + Duration::from_secs(3);
+    loop {
+        if let Some(status) = child.0.try_wait().expect("wait") {
+            assert!(status.success(), "exit {status:?}");
+            break;
+        }
+        assert!(Instant::now() < deadline, "did not stop on SIGTERM");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}

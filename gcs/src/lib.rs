@@ -1,5 +1,13 @@
 //! The Hexa ground station as a library: station logic in plain types that tests drive
-//! without a window, and `ui/`, which only draws them.
+//! without a window ([`station`], [`link`], [`store`], [`recording`], [`replay`],
+//! [`export`], [`monitor`]), and [`ui`], which only draws them.
 
 pub mod app;
+pub mod export;
+pub mod link;
+pub mod monitor;
+pub mod recording;
+pub mod replay;
+pub mod station;
+pub mod store;
 pub mod ui;

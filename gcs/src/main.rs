@@ -1,63 +1,132 @@
 //! `hexa-gcs`: the Hexa ground control station.
-//!
-//! With no arguments the window opens. The station proper (link, telemetry, plots,
-//! commands) arrives with issue 5; this binary already parses the command line the
-//! SPEC defines and refuses what it cannot do yet with a clear message.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use anyhow::Context;
 use clap::{Parser, Subcommand};
+use hexa_gcs::app::{StationApp, run_window};
+use hexa_gcs::recording::{self, Recording};
+use hexa_gcs::station::{LinkTarget, Station};
 
 #[derive(Debug, Parser)]
-#[command(name = "hexa-gcs", version, about = "Hexa ground control station")]
+#[command(
+    name = "hexa-gcs",
+    version,
+    about = "Hexa ground control station",
+    long_about = "Hexa ground control station. With no arguments the window opens on the embedded \
+                  simulated vehicle. Every session is recorded (both directions, raw bytes with time \
+                  stamps) under the platform's data directory, or $HEXA_GCS_DATA_DIR.",
+    after_help = "Examples:\n  hexa-gcs                                  # the embedded simulator\n  hexa-gcs --port /dev/ttyUSB0 --baud 57600\n  hexa-gcs --port /dev/pts/5                # what `hexa-sim pty` printed\n  hexa-gcs --replay ~/.local/share/hexa-gcs/recordings/hexa-….hexarec\n  hexa-gcs export flight.hexarec flight.csv\n  hexa-gcs monitor --port /dev/pts/5"
+)]
 struct Cli {
-    /// Serial device of a vehicle (e.g. /dev/ttyUSB0, or the path `hexa-sim pty` prints).
-    #[arg(long, value_name = "PATH")]
-    port: Option<PathBuf>,
+    /// Serial device of a vehicle (a pty path works).
+    #[arg(long, value_name = "PATH", conflicts_with = "replay")]
+    port: Option<String>,
     /// Baud rate of --port.
     #[arg(long, default_value_t = 115_200, value_parser = clap::value_parser!(u32).range(1200..=4_000_000))]
     baud: u32,
-    /// Open a recording instead of a live link.
-    #[arg(long, value_name = "FILE", conflicts_with = "port")]
+    /// Open a recording (read-only).
+    #[arg(long, value_name = "FILE")]
     replay: Option<PathBuf>,
+    /// Do not record this session.
+    #[arg(long)]
+    no_record: bool,
     #[command(subcommand)]
     command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Turn a recording into CSV without opening a window.
-    Export { file: PathBuf, out: PathBuf },
-    /// Headless: connect, send heartbeats, record, print a status line per second.
+    /// Turn a recording into CSV (one column per dictionary quantity) without a window.
+    Export {
+        /// The recording.
+        file: PathBuf,
+        /// The CSV to write.
+        out: PathBuf,
+    },
+    /// Headless station: connect, send heartbeats, record, print a status line per second.
     Monitor {
         #[arg(long, value_name = "PATH")]
-        port: PathBuf,
-        #[arg(long, default_value_t = 115_200)]
+        port: String,
+        #[arg(long, default_value_t = 115_200, value_parser = clap::value_parser!(u32).range(1200..=4_000_000))]
         baud: u32,
+        /// Do not record.
+        #[arg(long)]
+        no_record: bool,
     },
 }
 
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info")).init();
     let cli = Cli::parse();
-    if let Some(cmd) = &cli.command {
-        let name = match cmd {
-            Command::Export { .. } => "export",
-            Command::Monitor { .. } => "monitor",
-        };
-        eprintln!("hexa-gcs: '{name}' is not available in this build yet");
-        return ExitCode::from(2);
-    }
-    if cli.port.is_some() || cli.replay.is_some() {
-        eprintln!("hexa-gcs: --port and --replay are not available in this build yet");
-        return ExitCode::from(2);
-    }
-    match hexa_gcs::app::run_window() {
+    match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("hexa-gcs: {e:#}");
-            ExitCode::from(1)
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn station(record: bool) -> Station {
+    let mut s = Station::new();
+    if record {
+        s.recording_dir = Some(recording::default_dir());
+    }
+    s
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Some(Command::Export { file, out }) => {
+            let rec = Recording::open(&file)?;
+            let f = std::fs::File::create(&out)
+                .with_context(|| format!("cannot create {}", out.display()))?;
+            let rows = hexa_gcs::export::write_csv(&rec, std::io::BufWriter::new(f))?;
+            eprintln!("hexa-gcs: {rows} rows to {}", out.display());
+            Ok(())
+        }
+        Some(Command::Monitor {
+            port,
+            baud,
+            no_record,
+        }) => {
+            if !std::path::Path::new(&port).exists() {
+                anyhow::bail!("{port} does not exist");
+            }
+            hexa_gcs::monitor::run(station(!no_record), LinkTarget::Serial { path: port, baud })
+        }
+        None => {
+            if let Some(file) = cli.replay {
+                let rec = Recording::open(&file)?;
+                let mut app = StationApp::new(Station::new());
+                hexa_gcs::replay::replay_all(&mut app.station, &rec);
+                let end = rec.span().map_or(0.0, |s| s.1);
+                app.view.paused_at = Some(end);
+                app.view.window_s = rec.span().map_or(60.0, |(a, b)| (b - a).max(10.0));
+                let name = file.display().to_string();
+                app.replay_name = Some(name.clone());
+                return run_window(app, &format!("Hexa GCS — replay {name}"));
+            }
+            let mut app = StationApp::new(station(!cli.no_record));
+            match cli.port {
+                Some(path) => {
+                    if !std::path::Path::new(&path).exists() {
+                        anyhow::bail!(
+                            "{path} does not exist (connect a vehicle, or run `hexa-sim pty`)"
+                        );
+                    }
+                    app.form.path = path.clone();
+                    app.form.baud = cli.baud;
+                    app.station.connect(LinkTarget::Serial {
+                        path,
+                        baud: cli.baud,
+                    });
+                }
+                None => app.station.connect(LinkTarget::Simulator),
+            }
+            run_window(app, "Hexa GCS")
         }
     }
 }

@@ -1,0 +1,78 @@
+//! `hexa-gcs export FILE OUT.csv`: a recording as CSV, one column per downlink
+//! quantity, headers from the dictionary (`name_unit`), one row per telemetry cycle.
+
+use std::io::Write;
+
+use hexa_protocol::{Decoder, Link, TokenId};
+
+use crate::recording::{Direction, Recording};
+
+/// Column headers: station time, then every downlink token as `name` or `name_unit`.
+pub fn header() -> Vec<String> {
+    let mut h = vec!["t_s".to_owned()];
+    for id in TokenId::on(Link::Downlink) {
+        let e = id.entry();
+        let unit = e.unit.ascii();
+        h.push(if unit.is_empty() {
+            e.name.to_owned()
+        } else {
+            format!("{}_{unit}", e.name)
+        });
+    }
+    h
+}
+
+/// Write `rec` as CSV. A row is written at each `tm` (the start of a cycle) with the
+/// latest physical value of every quantity (empty until first seen). Returns rows.
+pub fn write_csv<W: Write>(rec: &Recording, out: W) -> anyhow::Result<u64> {
+    let ids: Vec<TokenId> = TokenId::on(Link::Downlink).collect();
+    let mut latest: Vec<Option<f64>> = vec![None; ids.len()];
+    let index = |id: TokenId| ids.iter().position(|&i| i == id);
+    let mut csv = csv::Writer::from_writer(out);
+    csv.write_record(header())?;
+    let mut dec = Decoder::downlink();
+    let mut rows = 0u64;
+    let mut cycle_t: Option<f64> = None;
+    for r in rec.records.iter().filter(|r| r.dir == Direction::Rx) {
+        let mut toks = Vec::new();
+        dec.feed(&r.bytes, |res| {
+            if let Ok(t) = res {
+                toks.push(t);
+            }
+        });
+        for tok in toks {
+            if tok.id == TokenId::Clock {
+                if let Some(t) = cycle_t {
+                    write_row(&mut csv, t, &latest)?;
+                    rows += 1;
+                }
+                cycle_t = Some(r.t);
+            }
+            if let Some(i) = index(tok.id) {
+                latest[i] = Some(tok.physical());
+            }
+        }
+    }
+    if let Some(t) = cycle_t {
+        write_row(&mut csv, t, &latest)?;
+        rows += 1;
+    }
+    csv.flush()?;
+    Ok(rows)
+}
+
+fn write_row<W: Write>(
+    csv: &mut csv::Writer<W>,
+    t: f64,
+    latest: &[Option<f64>],
+) -> anyhow::Result<()> {
+    let mut rec = Vec::with_capacity(latest.len() + 1);
+    rec.push(format!("{t:.4}"));
+    rec.extend(
+        latest
+            .iter()
+            .map(|v| v.map_or(String::new(), |v| format!("{v}"))),
+    );
+    csv.write_record(&rec)?;
+    Ok(())
+}

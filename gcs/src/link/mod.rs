@@ -1,0 +1,240 @@
+//! The link: a thread that owns the port, decodes what arrives, writes what the
+//! command sender queued, records both directions, and reconnects when the port comes
+//! back. It talks to the station only through two crossbeam channels.
+
+pub mod port;
+pub mod quality;
+
+use std::io;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use crossbeam_channel::{Receiver, Sender};
+use hexa_protocol::{DecodeError, Decoder, Token};
+
+use crate::recording::{Direction, Recorder};
+pub use port::{Connector, StationPort};
+
+/// What the station knows about its link.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum LinkState {
+    #[default]
+    Disconnected,
+    /// Opening the port for the first time.
+    Connecting,
+    /// Port open and the vehicle heard within the last second.
+    Connected,
+    /// Port open, but nothing heard for more than a second.
+    Lost,
+    /// The port failed (unplugged); trying to open it again.
+    Reconnecting,
+}
+
+impl LinkState {
+    pub fn label(self) -> &'static str {
+        match self {
+            LinkState::Disconnected => "disconnected",
+            LinkState::Connecting => "connecting",
+            LinkState::Connected => "connected",
+            LinkState::Lost => "link lost",
+            LinkState::Reconnecting => "reconnecting",
+        }
+    }
+}
+
+/// Silence after which an open link counts as lost, s.
+pub const LOST_AFTER_S: f64 = 1.0;
+/// How often a failed port is tried again, s.
+pub const RETRY_EVERY_S: f64 = 0.25;
+
+/// What the link thread tells the station. Times are seconds on the station clock.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LinkEvent {
+    /// The port opened (`true`) or failed and is being retried (`false`).
+    Port { t: f64, open: bool, detail: String },
+    /// Bytes read from the port.
+    Received { t: f64, bytes: usize },
+    /// A decoded token or a dropped one.
+    Decoded {
+        t: f64,
+        result: Result<Token, DecodeError>,
+    },
+    /// Bytes written to the port.
+    Sent { t: f64, bytes: Vec<u8> },
+}
+
+/// The station's clock: seconds since it started. Shared by the link thread and the
+/// station so that every event is on one time axis.
+#[derive(Debug, Clone, Copy)]
+pub struct StationClock {
+    epoch: Instant,
+}
+
+impl StationClock {
+    pub fn new() -> StationClock {
+        StationClock {
+            epoch: Instant::now(),
+        }
+    }
+
+    pub fn now(&self) -> f64 {
+        self.epoch.elapsed().as_secs_f64()
+    }
+}
+
+impl Default for StationClock {
+    fn default() -> Self {
+        StationClock::new()
+    }
+}
+
+/// A running link thread.
+pub struct LinkHandle {
+    pub events: Receiver<LinkEvent>,
+    commands: Sender<Vec<u8>>,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+    pub description: String,
+}
+
+impl LinkHandle {
+    /// Start the link thread on `connector`, recording to `recorder` if given.
+    pub fn spawn(
+        connector: Box<dyn Connector>,
+        clock: StationClock,
+        recorder: Option<Recorder>,
+    ) -> io::Result<LinkHandle> {
+        let (ev_tx, ev_rx) = crossbeam_channel::unbounded();
+        let (cmd_tx, cmd_rx) = crossbeam_channel::unbounded();
+        let stop = Arc::new(AtomicBool::new(false));
+        let description = connector.describe();
+        let s = stop.clone();
+        let thread = std::thread::Builder::new()
+            .name("hexa-link".into())
+            .spawn(move || link_thread(connector, clock, recorder, ev_tx, cmd_rx, s))?;
+        Ok(LinkHandle {
+            events: ev_rx,
+            commands: cmd_tx,
+            stop,
+            thread: Some(thread),
+            description,
+        })
+    }
+
+    /// Queue bytes for the port (the command sender's only way out).
+    pub fn send(&self, bytes: Vec<u8>) -> bool {
+        self.commands.send(bytes).is_ok()
+    }
+
+    /// Stop the thread and wait for it (the recording is flushed and closed).
+    pub fn close(mut self) {
+        self.shutdown();
+    }
+
+    fn shutdown(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+impl Drop for LinkHandle {
+    fn drop(&mut self) {
+        self.shutdown();
+    }
+}
+
+fn link_thread(
+    mut connector: Box<dyn Connector>,
+    clock: StationClock,
+    mut recorder: Option<Recorder>,
+    events: Sender<LinkEvent>,
+    commands: Receiver<Vec<u8>>,
+    stop: Arc<AtomicBool>,
+) {
+    let mut decoder = Decoder::downlink();
+    let mut buf = vec![0u8; 4096];
+    let mut last_error = String::new();
+    while !stop.load(Ordering::Relaxed) {
+        let mut port = match connector.open() {
+            Ok(p) => p,
+            Err(e) => {
+                let detail = e.to_string();
+                if detail != last_error {
+                    log::warn!("link: {}: {detail}", connector.describe());
+                    let _ = events.send(LinkEvent::Port {
+                        t: clock.now(),
+                        open: false,
+                        detail: detail.clone(),
+                    });
+                    last_error = detail;
+                }
+                // Commands queued while the port is away are stale: drop them.
+                while commands.try_recv().is_ok() {}
+                std::thread::sleep(Duration::from_secs_f64(RETRY_EVERY_S));
+                continue;
+            }
+        };
+        last_error.clear();
+        decoder.reset_stream();
+        log::info!("link: {} open", connector.describe());
+        let _ = events.send(LinkEvent::Port {
+            t: clock.now(),
+            open: true,
+            detail: connector.describe(),
+        });
+        let failure = loop {
+            if stop.load(Ordering::Relaxed) {
+                break None;
+            }
+            match port.read_timeout(&mut buf, Duration::from_millis(5)) {
+                Ok(0) => {}
+                Ok(n) => {
+                    let t = clock.now();
+                    if let Some(r) = recorder.as_mut() {
+                        r.write(Direction::Rx, t, &buf[..n]);
+                    }
+                    let _ = events.send(LinkEvent::Received { t, bytes: n });
+                    decoder.feed(&buf[..n], |result| {
+                        let _ = events.send(LinkEvent::Decoded { t, result });
+                    });
+                }
+                Err(e) => break Some(e),
+            }
+            let mut write_err = None;
+            while let Ok(bytes) = commands.try_recv() {
+                let t = clock.now();
+                if let Err(e) = port.write_all(&bytes) {
+                    write_err = Some(e);
+                    break;
+                }
+                if let Some(r) = recorder.as_mut() {
+                    r.write(Direction::Tx, t, &bytes);
+                }
+                let _ = events.send(LinkEvent::Sent { t, bytes });
+            }
+            if let Some(e) = write_err {
+                break Some(e);
+            }
+            if let Some(r) = recorder.as_mut() {
+                r.flush_if_due();
+            }
+        };
+        if let Some(e) = failure {
+            log::warn!("link: {} failed: {e}", connector.describe());
+            let _ = events.send(LinkEvent::Port {
+                t: clock.now(),
+                open: false,
+                detail: e.to_string(),
+            });
+            last_error = e.to_string();
+            std::thread::sleep(Duration::from_secs_f64(RETRY_EVERY_S));
+        }
+    }
+    if let Some(mut r) = recorder {
+        r.finish();
+    }
+}

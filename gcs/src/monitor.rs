@@ -1,0 +1,69 @@
+//! `hexa-gcs monitor`: a headless station — connect, send heartbeats, record, print a
+//! status line per second, stop cleanly on Ctrl-C.
+
+use std::io::Write;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use crate::station::{LinkTarget, Station};
+
+/// One status line: mode, battery, link quality.
+pub fn status_line(s: &Station, now: f64) -> String {
+    let mode = s.mode().map_or("?", |m| m.name());
+    let flags: Vec<&str> = s
+        .failsafe()
+        .map(|f| f.names().collect())
+        .unwrap_or_default();
+    let bat = s
+        .battery_volts()
+        .map_or("?".to_owned(), |v| format!("{v:.2} V"));
+    let q = &s.quality;
+    let c = q.counters;
+    let silence = q
+        .silence_s(now)
+        .map_or("never".to_owned(), |t| format!("{:.1} s ago", t));
+    format!(
+        "t={now:.1} link={} mode={mode} flags={} battery={bat} rx={:.0} tok/s {:.0} B/s tx={:.0} B/s errors(syntax={} overflow={} checksum={} unknown={} range={}) heard={silence}",
+        s.link_state_at(now).label(),
+        if flags.is_empty() {
+            "none".into()
+        } else {
+            flags.join("+")
+        },
+        q.tokens_per_s(),
+        q.rx_bytes_per_s(),
+        q.tx_bytes_per_s(),
+        c.syntax,
+        c.overflow,
+        c.checksum,
+        c.unknown,
+        c.range,
+    )
+}
+
+pub fn run(mut station: Station, target: LinkTarget) -> anyhow::Result<()> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    ctrlc::set_handler(move || s.store(true, Ordering::Relaxed))?;
+    station.connect(target);
+    if let Some(p) = &station.recording_path {
+        eprintln!("recording to {}", p.display());
+    }
+    let mut next_line = 1.0;
+    let out = std::io::stdout();
+    while !stop.load(Ordering::Relaxed) {
+        station.tick();
+        let now = station.clock.now();
+        if now >= next_line {
+            next_line += 1.0;
+            let mut o = out.lock();
+            writeln!(o, "{}", status_line(&station, now))?;
+            o.flush()?;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    station.disconnect();
+    eprintln!("monitor stopped");
+    Ok(())
+}

@@ -1,0 +1,455 @@
+//! The station's logic in one plain type: link, telemetry store, command sender,
+//! console, recording. The window only draws it; tests and `monitor` drive it without
+//! one.
+
+use std::collections::VecDeque;
+use std::path::PathBuf;
+
+use hexa_protocol::{
+    DecodeError, Decoder, EncodeError, Failsafe, FlightMode, Link, MotorState, Token, TokenId,
+    push_token,
+};
+use hexa_sim::VehicleConfig;
+
+use crate::link::port::{SerialConnector, SimulatorConnector};
+use crate::link::quality::LinkQuality;
+use crate::link::{Connector, LOST_AFTER_S, LinkEvent, LinkHandle, LinkState, StationClock};
+use crate::recording::Recorder;
+use crate::store::TelemetryStore;
+
+/// What to connect to.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LinkTarget {
+    /// The embedded vehicle, in process, in real time.
+    Simulator,
+    /// A serial device (or a pty slave path).
+    Serial { path: String, baud: u32 },
+}
+
+impl LinkTarget {
+    pub fn describe(&self) -> String {
+        match self {
+            LinkTarget::Simulator => "Simulator".into(),
+            LinkTarget::Serial { path, baud } => format!("{path} @ {baud}"),
+        }
+    }
+}
+
+/// Heartbeat period, s (SPEC §3: 10 Hz).
+pub const HEARTBEAT_PERIOD_S: f64 = 0.1;
+/// Console lines kept.
+pub const CONSOLE_LINES: usize = 2000;
+
+/// One console line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConsoleLine {
+    pub t: f64,
+    /// `true`: station → vehicle.
+    pub outgoing: bool,
+    /// The token as on the wire (canonical form), or the dropped bytes' description.
+    pub raw: String,
+    /// The token decoded: name, physical value and unit.
+    pub decoded: String,
+    pub error: bool,
+}
+
+pub struct Station {
+    pub clock: StationClock,
+    pub store: TelemetryStore,
+    pub quality: LinkQuality,
+    pub console: VecDeque<ConsoleLine>,
+    /// Log heartbeats and routine telemetry in the console too.
+    pub console_verbose: bool,
+    link: Option<LinkHandle>,
+    target: Option<LinkTarget>,
+    port_open: bool,
+    ever_open: bool,
+    port_detail: String,
+    hb_seq: i32,
+    next_heartbeat: f64,
+    /// Heartbeats in flight: (sequence, time sent).
+    hb_sent: VecDeque<(i32, f64)>,
+    /// Heartbeat round trips measured, s (newest last).
+    pub round_trips: VecDeque<f64>,
+    pub recording_dir: Option<PathBuf>,
+    pub recording_path: Option<PathBuf>,
+    pub sim_config: VehicleConfig,
+    pub last_error: Option<String>,
+}
+
+impl Station {
+    pub fn new() -> Station {
+        Station {
+            clock: StationClock::new(),
+            store: TelemetryStore::default(),
+            quality: LinkQuality::default(),
+            console: VecDeque::with_capacity(CONSOLE_LINES),
+            console_verbose: false,
+            link: None,
+            target: None,
+            port_open: false,
+            ever_open: false,
+            port_detail: String::new(),
+            hb_seq: 0,
+            next_heartbeat: 0.0,
+            hb_sent: VecDeque::new(),
+            round_trips: VecDeque::new(),
+            recording_dir: None,
+            recording_path: None,
+            sim_config: VehicleConfig::default(),
+            last_error: None,
+        }
+    }
+
+    pub fn target(&self) -> Option<&LinkTarget> {
+        self.target.as_ref()
+    }
+
+    /// Connect (after disconnecting whatever was connected).
+    pub fn connect(&mut self, target: LinkTarget) {
+        let connector: Box<dyn Connector> = match &target {
+            LinkTarget::Simulator => Box::new(SimulatorConnector::new(self.sim_config.clone())),
+            LinkTarget::Serial { path, baud } => Box::new(SerialConnector {
+                path: path.clone(),
+                baud: *baud,
+            }),
+        };
+        self.connect_with(connector, target);
+    }
+
+    /// Connect through any connector (tests use fakes).
+    pub fn connect_with(&mut self, connector: Box<dyn Connector>, target: LinkTarget) {
+        self.disconnect();
+        let recorder = self
+            .recording_dir
+            .as_ref()
+            .and_then(|dir| match Recorder::in_dir(dir) {
+                Ok(r) => Some(r),
+                Err(e) => {
+                    self.last_error = Some(format!("not recording: {e}"));
+                    log::error!("not recording: {e}");
+                    None
+                }
+            });
+        self.recording_path = recorder.as_ref().map(|r| r.path().to_owned());
+        match LinkHandle::spawn(connector, self.clock, recorder) {
+            Ok(h) => {
+                self.link = Some(h);
+                self.target = Some(target);
+                self.quality = LinkQuality::default();
+                self.last_error = None;
+            }
+            Err(e) => self.last_error = Some(format!("cannot start the link: {e}")),
+        }
+    }
+
+    pub fn disconnect(&mut self) {
+        if let Some(l) = self.link.take() {
+            l.close();
+        }
+        self.target = None;
+        self.port_open = false;
+        self.ever_open = false;
+        self.hb_sent.clear();
+    }
+
+    pub fn is_connected(&self) -> bool {
+        self.link.is_some()
+    }
+
+    /// The link state at `now`.
+    pub fn link_state_at(&self, now: f64) -> LinkState {
+        if self.link.is_none() {
+            return LinkState::Disconnected;
+        }
+        if !self.port_open {
+            return if self.ever_open {
+                LinkState::Reconnecting
+            } else {
+                LinkState::Connecting
+            };
+        }
+        match self.quality.silence_s(now) {
+            Some(s) if s <= LOST_AFTER_S => LinkState::Connected,
+            _ => LinkState::Lost,
+        }
+    }
+
+    pub fn link_state(&self) -> LinkState {
+        self.link_state_at(self.clock.now())
+    }
+
+    pub fn port_detail(&self) -> &str {
+        &self.port_detail
+    }
+
+    /// Take in what the link reported and send what is due. Call every frame (or at
+    /// least at 10 Hz: the heartbeat depends on it, so a frozen station lets the
+    /// vehicle's link-loss failsafe act).
+    pub fn tick(&mut self) {
+        let now = self.clock.now();
+        self.tick_at(now);
+    }
+
+    pub fn tick_at(&mut self, now: f64) {
+        let events: Vec<LinkEvent> = match &self.link {
+            Some(l) => l.events.try_iter().collect(),
+            None => Vec::new(),
+        };
+        for e in events {
+            self.apply(e);
+        }
+        self.quality.expire(now);
+        if self.port_open && now >= self.next_heartbeat {
+            self.next_heartbeat = now + HEARTBEAT_PERIOD_S;
+            self.hb_seq = self.hb_seq.wrapping_add(1).max(0);
+            let seq = self.hb_seq;
+            if self.send(TokenId::Heartbeat, seq).is_ok() {
+                self.hb_sent.push_back((seq, now));
+                while self.hb_sent.len() > 50 {
+                    self.hb_sent.pop_front();
+                }
+            }
+        }
+    }
+
+    /// Apply one link event (also used by replay, with recorded events).
+    pub fn apply(&mut self, e: LinkEvent) {
+        match e {
+            LinkEvent::Port { open, detail, .. } => {
+                self.port_open = open;
+                self.ever_open |= open;
+                self.port_detail = detail;
+            }
+            LinkEvent::Received { t, bytes } => self.quality.on_received(t, bytes),
+            LinkEvent::Decoded { t, result } => {
+                self.quality.on_decoded(t, &result);
+                self.on_decoded(t, result);
+            }
+            LinkEvent::Sent { t, bytes } => self.quality.on_sent(t, bytes.len()),
+        }
+    }
+
+    fn on_decoded(&mut self, t: f64, result: Result<Token, DecodeError>) {
+        match result {
+            Ok(tok) => {
+                if tok.id == TokenId::HeartbeatEcho
+                    && let Some(pos) = self.hb_sent.iter().position(|(s, _)| *s == tok.value)
+                {
+                    let sent = self.hb_sent[pos].1;
+                    self.round_trips.push_back(t - sent);
+                    if self.round_trips.len() > 10_000 {
+                        self.round_trips.pop_front();
+                    }
+                    self.hb_sent.drain(..=pos);
+                }
+                let changed = self.store.latest_value(tok.id) != Some(tok.value);
+                if self.console_verbose || (is_event(tok.id) && changed) {
+                    self.log(ConsoleLine {
+                        t,
+                        outgoing: false,
+                        raw: wire_text(Link::Downlink, &tok),
+                        decoded: describe(&tok),
+                        error: false,
+                    });
+                }
+                self.store.record(t, tok.id, tok.value);
+            }
+            Err(e) => self.log(ConsoleLine {
+                t,
+                outgoing: false,
+                raw: String::new(),
+                decoded: format!("dropped: {e}"),
+                error: true,
+            }),
+        }
+    }
+
+    fn log(&mut self, line: ConsoleLine) {
+        if self.console.len() >= CONSOLE_LINES {
+            self.console.pop_front();
+        }
+        self.console.push_back(line);
+    }
+
+    /// The one command sender: encode with a checksum, queue for the link, keep it on
+    /// the telemetry's time axis.
+    pub fn send(&mut self, id: TokenId, value: i32) -> Result<(), SendError> {
+        let link = self.link.as_ref().ok_or(SendError::NotConnected)?;
+        let mut bytes = Vec::new();
+        push_token(&mut bytes, Link::Uplink, id, value, true)?;
+        if !link.send(bytes) {
+            return Err(SendError::NotConnected);
+        }
+        let t = self.clock.now();
+        self.store.record_command(t, id, value);
+        if id != TokenId::Heartbeat || self.console_verbose {
+            let tok = Token::new(id, value);
+            self.log(ConsoleLine {
+                t,
+                outgoing: true,
+                raw: wire_text(Link::Uplink, &tok),
+                decoded: describe(&tok),
+                error: false,
+            });
+        }
+        Ok(())
+    }
+
+    /// Kill: the one command that goes out whatever the station believes.
+    pub fn kill(&mut self) -> Result<(), SendError> {
+        self.send(TokenId::Kill, 1)
+    }
+
+    /// Send what a person typed in the console: one or more uplink tokens, `;`
+    /// optional at the end. Nothing is sent unless every token is valid.
+    pub fn send_typed(&mut self, text: &str) -> Result<usize, SendError> {
+        let mut line = text.trim().to_owned();
+        if line.is_empty() {
+            return Ok(0);
+        }
+        if !line.ends_with(';') {
+            line.push(';');
+        }
+        let mut dec = Decoder::uplink().with_policy(hexa_protocol::ChecksumPolicy::Optional);
+        let mut tokens = Vec::new();
+        let mut error = None;
+        dec.feed(line.as_bytes(), |r| match r {
+            Ok(t) => tokens.push(t),
+            Err(e) => error = error.or(Some(e)),
+        });
+        if let Some(e) = error {
+            let t = self.clock.now();
+            self.log(ConsoleLine {
+                t,
+                outgoing: true,
+                raw: text.to_owned(),
+                decoded: format!("not sent: {e}"),
+                error: true,
+            });
+            return Err(SendError::Typed(e));
+        }
+        for tok in &tokens {
+            self.send(tok.id, tok.value)?;
+        }
+        Ok(tokens.len())
+    }
+
+    // ---- what telemetry says -----------------------------------------------------------
+
+    pub fn mode(&self) -> Option<FlightMode> {
+        self.store
+            .latest_value(TokenId::FlightMode)
+            .and_then(FlightMode::from_wire)
+    }
+
+    pub fn motor_state(&self) -> Option<MotorState> {
+        self.store
+            .latest_value(TokenId::MotorsArmed)
+            .and_then(MotorState::from_wire)
+    }
+
+    pub fn failsafe(&self) -> Option<Failsafe> {
+        self.store
+            .latest_value(TokenId::FailsafeFlags)
+            .map(|v| Failsafe(v as u8))
+    }
+
+    /// Pack voltage, V.
+    pub fn battery_volts(&self) -> Option<f64> {
+        self.store.latest_physical(TokenId::PackVoltage)
+    }
+
+    /// Lowest cell voltage, V.
+    pub fn min_cell_volts(&self) -> Option<f64> {
+        [
+            TokenId::Cell1,
+            TokenId::Cell2,
+            TokenId::Cell3,
+            TokenId::Cell4,
+            TokenId::Cell5,
+            TokenId::Cell6,
+        ]
+        .iter()
+        .filter_map(|&c| self.store.latest_physical(c))
+        .reduce(f64::min)
+    }
+}
+
+impl Default for Station {
+    fn default() -> Self {
+        Station::new()
+    }
+}
+
+impl Drop for Station {
+    fn drop(&mut self) {
+        self.disconnect();
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum SendError {
+    #[error("not connected")]
+    NotConnected,
+    #[error(transparent)]
+    Encode(#[from] EncodeError),
+    #[error("{0}")]
+    Typed(DecodeError),
+}
+
+/// Tokens that report events (answers, mode, flags, gains): the console shows them
+/// when they change. Everything else only with "show all telemetry".
+fn is_event(id: TokenId) -> bool {
+    matches!(
+        id.entry().group,
+        hexa_protocol::Group::Counters | hexa_protocol::Group::Mode | hexa_protocol::Group::Gains
+    ) && id != TokenId::TelemetryLoad
+}
+
+/// The canonical wire text of a token (with checksum).
+pub fn wire_text(link: Link, tok: &Token) -> String {
+    let mut b = Vec::new();
+    match push_token(&mut b, link, tok.id, tok.value, true) {
+        Ok(_) => String::from_utf8_lossy(&b).into_owned(),
+        Err(_) => tok.to_string(),
+    }
+}
+
+/// `name = value unit`, from the dictionary.
+pub fn describe(tok: &Token) -> String {
+    let e = tok.id.entry();
+    let unit = e.unit.symbol();
+    match tok.id {
+        TokenId::FlightMode => format!(
+            "{} = {}",
+            e.name,
+            FlightMode::from_wire(tok.value).map_or("?", |m| m.name())
+        ),
+        TokenId::RejectCode => format!(
+            "{} = {}",
+            e.name,
+            hexa_protocol::RejectReason::from_wire(tok.value).map_or("none", |r| r.describe())
+        ),
+        TokenId::FailsafeFlags => {
+            let names: Vec<&str> = Failsafe(tok.value as u8).names().collect();
+            format!(
+                "{} = {}",
+                e.name,
+                if names.is_empty() {
+                    "none".into()
+                } else {
+                    names.join(", ")
+                }
+            )
+        }
+        _ if unit.is_empty() => format!("{} = {}", e.name, trim_float(tok.physical())),
+        _ => format!("{} = {} {unit}", e.name, trim_float(tok.physical())),
+    }
+}
+
+fn trim_float(v: f64) -> String {
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.to_owned() }
+}

@@ -1,0 +1,466 @@
+//! `TelemetryStore`: every dictionary quantity's history, for hours, drawn at a cost
+//! that depends on the plot's width rather than on how much is stored.
+//!
+//! Each downlink token has a [`Series`]: a ring of fixed-size chunks (the oldest chunk
+//! is dropped when the series reaches its cap), each chunk carrying min/max summaries
+//! over blocks of 16 and 256 samples. A per-pixel min/max query reads whole blocks
+//! wherever a pixel covers them and raw samples only at the pixel's edges.
+
+use std::collections::VecDeque;
+
+use hexa_protocol::{COUNT, TokenId};
+
+/// Samples per chunk (a power of the block size).
+const CHUNK: usize = 4096;
+const BLOCK1: usize = 16;
+const BLOCK2: usize = 256;
+
+/// Default cap per series: 8 hours at 50 Hz.
+pub const DEFAULT_CAP_SAMPLES: usize = 8 * 3600 * 50;
+
+#[derive(Debug, Clone)]
+struct Chunk {
+    t: Vec<f64>,
+    v: Vec<f32>,
+    /// (min, max) per 16 and per 256 samples (the last block may be partial).
+    b1: Vec<(f32, f32)>,
+    b2: Vec<(f32, f32)>,
+}
+
+impl Chunk {
+    fn new() -> Chunk {
+        Chunk {
+            t: Vec::with_capacity(CHUNK),
+            v: Vec::with_capacity(CHUNK),
+            b1: Vec::with_capacity(CHUNK / BLOCK1),
+            b2: Vec::with_capacity(CHUNK / BLOCK2),
+        }
+    }
+
+    fn push(&mut self, t: f64, v: f32) {
+        let i = self.v.len();
+        self.t.push(t);
+        self.v.push(v);
+        merge(&mut self.b1, i / BLOCK1, v);
+        merge(&mut self.b2, i / BLOCK2, v);
+    }
+
+    fn len(&self) -> usize {
+        self.v.len()
+    }
+
+    fn bytes(&self) -> usize {
+        self.t.capacity() * 8
+            + self.v.capacity() * 4
+            + (self.b1.capacity() + self.b2.capacity()) * 8
+    }
+
+    /// Min/max of samples [a, b) of this chunk.
+    fn min_max(&self, a: usize, b: usize) -> Option<(f32, f32)> {
+        if a >= b {
+            return None;
+        }
+        let mut acc = (f32::INFINITY, f32::NEG_INFINITY);
+        let mut i = a;
+        while i < b {
+            if i.is_multiple_of(BLOCK2) && i + BLOCK2 <= b {
+                acc = join(acc, self.b2[i / BLOCK2]);
+                i += BLOCK2;
+            } else if i.is_multiple_of(BLOCK1) && i + BLOCK1 <= b {
+                acc = join(acc, self.b1[i / BLOCK1]);
+                i += BLOCK1;
+            } else {
+                let v = self.v[i];
+                acc = join(acc, (v, v));
+                i += 1;
+            }
+        }
+        Some(acc)
+    }
+}
+
+fn merge(blocks: &mut Vec<(f32, f32)>, idx: usize, v: f32) {
+    if idx < blocks.len() {
+        blocks[idx] = join(blocks[idx], (v, v));
+    } else {
+        blocks.push((v, v));
+    }
+}
+
+fn join(a: (f32, f32), b: (f32, f32)) -> (f32, f32) {
+    (a.0.min(b.0), a.1.max(b.1))
+}
+
+/// One pixel column of a decimated series.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Column {
+    /// Time at the column's centre, s.
+    pub t: f64,
+    pub min: f32,
+    pub max: f32,
+}
+
+/// The history of one quantity: physical values against station time.
+#[derive(Debug, Clone)]
+pub struct Series {
+    chunks: VecDeque<Chunk>,
+    cap_chunks: usize,
+    dropped: u64,
+}
+
+impl Series {
+    pub fn new(cap_samples: usize) -> Series {
+        Series {
+            chunks: VecDeque::new(),
+            cap_chunks: cap_samples.div_ceil(CHUNK).max(2),
+            dropped: 0,
+        }
+    }
+
+    /// Append a sample. Times must not go backwards; a sample older than the last is
+    /// stored at the last time (a clock hiccup must not corrupt the order).
+    pub fn push(&mut self, t: f64, v: f32) {
+        let t = match self.last() {
+            Some((lt, _)) if t < lt => lt,
+            _ => t,
+        };
+        if self.chunks.back().is_none_or(|c| c.len() >= CHUNK) {
+            if self.chunks.len() >= self.cap_chunks {
+                self.chunks.pop_front();
+                self.dropped += CHUNK as u64;
+            }
+            self.chunks.push_back(Chunk::new());
+        }
+        if let Some(c) = self.chunks.back_mut() {
+            c.push(t, v);
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.chunks.iter().map(Chunk::len).sum()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.chunks.iter().all(|c| c.len() == 0)
+    }
+
+    /// Samples dropped at the old end because the series reached its cap.
+    pub fn dropped(&self) -> u64 {
+        self.dropped
+    }
+
+    pub fn last(&self) -> Option<(f64, f32)> {
+        let c = self.chunks.back()?;
+        Some((*c.t.last()?, *c.v.last()?))
+    }
+
+    pub fn first_time(&self) -> Option<f64> {
+        self.chunks.front().and_then(|c| c.t.first().copied())
+    }
+
+    /// Bytes held (capacity, not length).
+    pub fn bytes(&self) -> usize {
+        self.chunks.iter().map(Chunk::bytes).sum()
+    }
+
+    /// Every sample, oldest first (for tests and export).
+    pub fn iter(&self) -> impl Iterator<Item = (f64, f32)> + '_ {
+        self.chunks
+            .iter()
+            .flat_map(|c| c.t.iter().copied().zip(c.v.iter().copied()))
+    }
+
+    /// Time of the sample at position `i` (0 = oldest retained). Chunks are full except
+    /// the last, so this is two divisions, no search.
+    fn time_at(&self, i: usize) -> f64 {
+        self.chunks
+            .get(i / CHUNK)
+            .and_then(|c| c.t.get(i % CHUNK))
+            .copied()
+            .unwrap_or(f64::INFINITY)
+    }
+
+    /// First position in [lo, hi) with time ≥ `t` (or `hi`).
+    fn lower_bound(&self, mut lo: usize, mut hi: usize, t: f64) -> usize {
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if self.time_at(mid) < t {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+
+    /// First position at or after `from` with time ≥ `t`, searching near `guess`:
+    /// samples arrive at a nearly steady rate, so the guess is close, and the search
+    /// touches a few nearby cache lines instead of bisecting the whole hour.
+    fn seek(&self, from: usize, end: usize, guess: usize, t: f64) -> usize {
+        let guess = guess.clamp(from, end);
+        let (mut lo, mut hi);
+        if self.time_at(guess) < t {
+            // Gallop forward.
+            lo = guess + 1;
+            let mut step = 1;
+            hi = (lo + step).min(end);
+            while hi < end && self.time_at(hi) < t {
+                lo = hi + 1;
+                step *= 2;
+                hi = (lo + step).min(end);
+            }
+        } else {
+            // Gallop backward.
+            hi = guess;
+            let mut step = 1;
+            lo = hi.saturating_sub(step).max(from);
+            while lo > from && self.time_at(lo) >= t {
+                hi = lo;
+                step *= 2;
+                lo = lo.saturating_sub(step).max(from);
+            }
+        }
+        self.lower_bound(lo, hi, t)
+    }
+
+    /// Min/max of positions [a, b).
+    fn min_max_range(&self, a: usize, b: usize) -> Option<(f32, f32)> {
+        let mut acc: Option<(f32, f32)> = None;
+        let mut i = a;
+        while i < b {
+            let ci = i / CHUNK;
+            let Some(c) = self.chunks.get(ci) else { break };
+            let start = i % CHUNK;
+            let stop = (b - ci * CHUNK).min(c.len());
+            if let Some(m) = c.min_max(start, stop) {
+                acc = Some(acc.map_or(m, |x| join(x, m)));
+            }
+            i = ci * CHUNK + stop.max(start + 1);
+        }
+        acc
+    }
+
+    /// Per-pixel min/max over [t0, t1] in `columns` columns; columns without samples
+    /// are left out. The cost grows with the number of columns and only
+    /// logarithmically with the samples in the window.
+    pub fn decimate(&self, t0: f64, t1: f64, columns: usize) -> Vec<Column> {
+        let mut out = Vec::with_capacity(columns);
+        if columns == 0 || t1 <= t0 {
+            return out;
+        }
+        let len = self.len();
+        let mut i = self.lower_bound(0, len, t0);
+        let end = self.lower_bound(i, len, t1 + f64::EPSILON.max(t1.abs() * f64::EPSILON));
+        let dt = (t1 - t0) / columns as f64;
+        let per_column = (end - i) as f64 / columns as f64;
+        for k in 0..columns {
+            if i >= end {
+                break;
+            }
+            let a = t0 + dt * k as f64;
+            let j = if k + 1 == columns {
+                end
+            } else {
+                let guess = i + per_column.round() as usize;
+                self.seek(i, end, guess, a + dt)
+            };
+            if let Some((min, max)) = self.min_max_range(i, j) {
+                out.push(Column {
+                    t: a + dt / 2.0,
+                    min,
+                    max,
+                });
+            }
+            i = j;
+        }
+        out
+    }
+}
+
+/// Columns of one series remembered between frames.
+///
+/// Columns are aligned to multiples of their width (`k·dt … (k+1)·dt`), so a window
+/// that follows the clock keeps most of its columns from one frame to the next. A
+/// column is final once a later sample exists (samples arrive in time order); only the
+/// newest column or two and those that scrolled in are computed again, so a frame costs
+/// the same with ten seconds or ten hours behind it.
+#[derive(Debug, Clone, Default)]
+pub struct ColumnCache {
+    dt: f64,
+    /// Bucket index of `cols[0]`.
+    first: i64,
+    /// Min/max per bucket; `None` for an empty bucket.
+    cols: VecDeque<Option<(f32, f32)>>,
+    /// Buckets before this index are final.
+    final_before: i64,
+}
+
+impl Series {
+    /// Decimate [t0, t1] into columns of width (t1 − t0)/columns aligned to multiples
+    /// of that width, reusing `cache` where the columns are final.
+    pub fn decimate_cached(
+        &self,
+        cache: &mut ColumnCache,
+        t0: f64,
+        t1: f64,
+        columns: usize,
+    ) -> Vec<Column> {
+        let mut out = Vec::with_capacity(columns + 1);
+        if columns == 0 || t1 <= t0 || self.is_empty() {
+            return out;
+        }
+        let dt = (t1 - t0) / columns as f64;
+        if (cache.dt - dt).abs() > dt * 1e-9 {
+            *cache = ColumnCache {
+                dt,
+                first: 0,
+                cols: VecDeque::new(),
+                final_before: i64::MIN,
+            };
+        }
+        let k0 = (t0 / dt).floor() as i64;
+        let k1 = (t1 / dt).floor() as i64;
+        // Drop what scrolled out; forget what may still change.
+        if cache.cols.is_empty() || k0 < cache.first || k0 > cache.first + cache.cols.len() as i64 {
+            cache.first = k0;
+            cache.cols.clear();
+        }
+        while cache.first < k0 && !cache.cols.is_empty() {
+            cache.cols.pop_front();
+            cache.first += 1;
+        }
+        let keep = cache
+            .final_before
+            .saturating_sub(cache.first)
+            .clamp(0, cache.cols.len() as i64) as usize;
+        cache.cols.truncate(keep);
+        // Compute the missing buckets in one forward pass.
+        let len = self.len();
+        let from_k = cache.first + cache.cols.len() as i64;
+        let mut i = self.lower_bound(0, len, from_k as f64 * dt);
+        let last_t = self.last().map_or(f64::NEG_INFINITY, |l| l.0);
+        for k in from_k..=k1 {
+            let b = (k + 1) as f64 * dt;
+            let j = if i < len {
+                self.seek(i, len, i + 1, b)
+            } else {
+                len
+            };
+            cache.cols.push_back(self.min_max_range(i, j));
+            i = j;
+        }
+        // A bucket is final when a sample at or after its end exists.
+        cache.final_before = ((last_t / dt).floor() as i64).min(k1 + 1);
+        for (n, c) in cache.cols.iter().enumerate() {
+            let k = cache.first + n as i64;
+            if k > k1 {
+                break;
+            }
+            if let Some((min, max)) = c {
+                out.push(Column {
+                    t: (k as f64 + 0.5) * dt,
+                    min: *min,
+                    max: *max,
+                });
+            }
+        }
+        out
+    }
+}
+
+/// A command the station sent, kept on the telemetry's time axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SentCommand {
+    pub t: f64,
+    pub id: TokenId,
+    pub value: i32,
+}
+
+/// Every downlink quantity's [`Series`], indexed by token, plus the commands sent.
+#[derive(Debug, Clone)]
+pub struct TelemetryStore {
+    series: Vec<Series>,
+    commands: Vec<SentCommand>,
+    /// Last wire value of every token, and when it arrived.
+    latest: Vec<Option<(f64, i32)>>,
+}
+
+impl Default for TelemetryStore {
+    fn default() -> TelemetryStore {
+        TelemetryStore::with_cap(DEFAULT_CAP_SAMPLES)
+    }
+}
+
+impl TelemetryStore {
+    pub fn with_cap(cap_samples: usize) -> TelemetryStore {
+        TelemetryStore {
+            series: (0..COUNT).map(|_| Series::new(cap_samples)).collect(),
+            commands: Vec::new(),
+            latest: vec![None; COUNT],
+        }
+    }
+
+    /// Store a decoded token received at station time `t`.
+    pub fn record(&mut self, t: f64, id: TokenId, wire: i32) {
+        let phys = id.entry().to_physical_f32(wire);
+        if let Some(s) = self.series.get_mut(id as usize) {
+            s.push(t, phys);
+        }
+        if let Some(l) = self.latest.get_mut(id as usize) {
+            *l = Some((t, wire));
+        }
+    }
+
+    pub fn record_command(&mut self, t: f64, id: TokenId, value: i32) {
+        self.commands.push(SentCommand { t, id, value });
+    }
+
+    pub fn series(&self, id: TokenId) -> &Series {
+        // `series` has one entry per dictionary row, so the index always exists.
+        &self.series[id as usize]
+    }
+
+    pub fn commands(&self) -> &[SentCommand] {
+        &self.commands
+    }
+
+    /// Latest wire value and its arrival time.
+    pub fn latest(&self, id: TokenId) -> Option<(f64, i32)> {
+        self.latest.get(id as usize).copied().flatten()
+    }
+
+    pub fn latest_value(&self, id: TokenId) -> Option<i32> {
+        self.latest(id).map(|(_, v)| v)
+    }
+
+    /// Latest physical value.
+    pub fn latest_physical(&self, id: TokenId) -> Option<f64> {
+        self.latest_value(id).map(|v| id.entry().to_physical(v))
+    }
+
+    /// Newest time in the store.
+    pub fn last_time(&self) -> Option<f64> {
+        self.latest
+            .iter()
+            .flatten()
+            .map(|(t, _)| *t)
+            .reduce(f64::max)
+    }
+
+    pub fn bytes(&self) -> usize {
+        self.series.iter().map(Series::bytes).sum::<usize>()
+            + self.commands.capacity() * std::mem::size_of::<SentCommand>()
+    }
+
+    pub fn total_samples(&self) -> usize {
+        self.series.iter().map(Series::len).sum()
+    }
+
+    pub fn clear(&mut self) {
+        *self = TelemetryStore::with_cap(
+            self.series
+                .first()
+                .map_or(DEFAULT_CAP_SAMPLES, |s| s.cap_chunks * CHUNK),
+        );
+    }
+}

@@ -1,0 +1,120 @@
+//! The connection bar: ports (refreshed), a path field for what is not listed (ptys),
+//! baud, Simulator, connect/disconnect, and the link's state and quality.
+
+use crate::link::port::list_serial_ports;
+use crate::station::{LinkTarget, Station};
+
+/// The bar's own form state (what the operator is typing), not the link's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConnectionForm {
+    pub path: String,
+    pub baud: u32,
+    pub ports: Vec<String>,
+    pub last_refresh: f64,
+}
+
+impl Default for ConnectionForm {
+    fn default() -> ConnectionForm {
+        ConnectionForm {
+            path: String::new(),
+            baud: 115_200,
+            ports: Vec::new(),
+            last_refresh: f64::NEG_INFINITY,
+        }
+    }
+}
+
+pub const BAUDS: [u32; 6] = [9600, 19_200, 38_400, 57_600, 115_200, 230_400];
+/// Ports are listed again this often, s.
+const REFRESH_S: f64 = 2.0;
+
+pub fn connection_bar_ui(
+    ui: &mut egui::Ui,
+    station: &mut Station,
+    form: &mut ConnectionForm,
+    now: f64,
+) {
+    if now - form.last_refresh > REFRESH_S {
+        form.ports = list_serial_ports();
+        form.last_refresh = now;
+    }
+    ui.horizontal_wrapped(|ui| {
+        let connected = station.is_connected();
+        if ui
+            .add_enabled(!connected, egui::Button::new("Simulator"))
+            .on_hover_text("Fly the embedded simulated vehicle")
+            .clicked()
+        {
+            station.connect(LinkTarget::Simulator);
+        }
+        ui.separator();
+        egui::ComboBox::from_label("ports")
+            .selected_text(if form.ports.is_empty() {
+                "none found".to_owned()
+            } else {
+                format!("{} found", form.ports.len())
+            })
+            .show_ui(ui, |ui| {
+                for p in form.ports.clone() {
+                    ui.selectable_value(&mut form.path, p.clone(), p);
+                }
+            });
+        let label = ui.label("Port:");
+        ui.add(
+            egui::TextEdit::singleline(&mut form.path)
+                .hint_text("/dev/ttyUSB0 or a pty path")
+                .desired_width(180.0),
+        )
+        .labelled_by(label.id);
+        egui::ComboBox::from_label("baud")
+            .selected_text(form.baud.to_string())
+            .show_ui(ui, |ui| {
+                for b in BAUDS {
+                    ui.selectable_value(&mut form.baud, b, b.to_string());
+                }
+            });
+        if connected {
+            if ui.button("Disconnect").clicked() {
+                station.disconnect();
+            }
+        } else {
+            let ok = !form.path.trim().is_empty();
+            if ui.add_enabled(ok, egui::Button::new("Connect")).clicked() {
+                station.connect(LinkTarget::Serial {
+                    path: form.path.trim().to_owned(),
+                    baud: form.baud,
+                });
+            }
+        }
+        ui.separator();
+        let target = station
+            .target()
+            .map_or("—".to_owned(), LinkTarget::describe);
+        ui.label(format!("{target}: {}", station.link_state_at(now).label()));
+        let q = &station.quality;
+        ui.label(format!(
+            "{:.0} tok/s · rx {:.0} B/s · tx {:.0} B/s",
+            q.tokens_per_s(),
+            q.rx_bytes_per_s(),
+            q.tx_bytes_per_s()
+        ));
+        let c = q.counters;
+        let errors = c.dropped();
+        ui.label(format!("errors {errors}")).on_hover_text(format!(
+            "syntax {} · overflow {} · checksum {} · unknown {} · range {} · noise bytes {}",
+            c.syntax, c.overflow, c.checksum, c.unknown, c.range, c.noise
+        ));
+        match q.silence_s(now) {
+            Some(s) => ui.label(format!("heard {s:.1} s ago")),
+            None => ui.label("never heard"),
+        };
+        if let Some(p) = &station.recording_path {
+            ui.label(
+                egui::RichText::new("REC")
+                    .color(super::palette::BAD)
+                    .strong(),
+            )
+            .on_hover_text(p.display().to_string());
+        }
+    });
+}

@@ -1,0 +1,177 @@
+//! The main window with egui_kittest: KILL from any state and on Space, mode buttons
+//! follow the state machine, plots and console render with data, every control named.
+
+mod common;
+
+use std::time::Duration;
+
+use common::Fake;
+use egui_kittest::Harness;
+use egui_kittest::kittest::{NodeT as _, Queryable as _};
+use hexa_gcs::app::StationApp;
+use hexa_protocol::{FlightMode, TokenId};
+
+fn app_in(mode: FlightMode) -> (Fake, StationApp) {
+    let (fake, mut station) = Fake::connected_station();
+    // Wait for the link thread to open the port.
+    for _ in 0..100 {
+        station.tick();
+        if station.link_state() != hexa_gcs::link::LinkState::Connecting {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let t = station.clock.now();
+    let store = &mut station.store;
+    store.record(t, TokenId::FlightMode, mode as i32);
+    store.record(
+        t,
+        TokenId::MotorsArmed,
+        i32::from(mode != FlightMode::Ground),
+    );
+    store.record(t, TokenId::FailsafeFlags, 0);
+    store.record(t, TokenId::VisionDetected, 1);
+    for (k, id) in [
+        TokenId::Cell1,
+        TokenId::Cell2,
+        TokenId::Cell3,
+        TokenId::Cell4,
+        TokenId::Cell5,
+        TokenId::Cell6,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        store.record(t, id, 4100 - k as i32);
+    }
+    store.record(t, TokenId::PackVoltage, 24_585);
+    // Keep the link "heard" for the preconditions.
+    fake.with(|l| l.to_station.extend(b"[tm1]".iter()));
+    let mut app = StationApp::new(station);
+    app.fixed_now = None;
+    (fake, app)
+}
+
+fn harness(app: StationApp) -> Harness<'static, StationApp> {
+    Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .build_ui_state(
+            |ui, app: &mut StationApp| {
+                app.station.tick();
+                app.frame_ui(ui)
+            },
+            app,
+        )
+}
+
+fn wait_sent(fake: &Fake, needle: &str) -> bool {
+    for _ in 0..100 {
+        if fake.sent_text().contains(needle) {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    false
+}
+
+#[test]
+fn kill_sends_kk1_from_every_state() {
+    for mode in FlightMode::ALL {
+        let (fake, app) = app_in(mode);
+        let mut h = harness(app);
+        h.run();
+        h.get_by_label("KILL").click();
+        h.run();
+        assert!(wait_sent(&fake, "Kk1*"), "{mode:?}: {}", fake.sent_text());
+    }
+}
+
+#[test]
+fn space_is_kill_whatever_has_focus() {
+    let (fake, app) = app_in(FlightMode::Tracking);
+    let mut h = harness(app);
+    h.run();
+    // Focus the console's text field, then press Space.
+    h.get_by_label("Send:").focus();
+    h.run();
+    h.key_press(egui::Key::Space);
+    h.run();
+    assert!(wait_sent(&fake, "Kk1*"), "{}", fake.sent_text());
+    // And with a flight button focused (Space would otherwise click it).
+    let before = fake.sent_text().matches("Kk1*").count();
+    h.get_by_label("Land").focus();
+    h.run();
+    h.key_press(egui::Key::Space);
+    h.run();
+    std::thread::sleep(Duration::from_millis(100));
+    h.run();
+    let text = fake.sent_text();
+    assert_eq!(text.matches("Kk1*").count(), before + 1, "{text}");
+    assert!(
+        !text.contains("Cl1"),
+        "Space did not press the focused Land button"
+    );
+}
+
+#[test]
+fn mode_buttons_are_enabled_only_where_the_state_machine_accepts_them() {
+    let expect: [(FlightMode, &[&str]); 5] = [
+        (FlightMode::Ground, &["Take off", "Manual"]),
+        (FlightMode::Preflight, &["Land", "Manual"]),
+        (
+            FlightMode::Tracking,
+            &["Land", "Proceed", "Retreat", "Manual"],
+        ),
+        (FlightMode::Landing, &["Land"]),
+        (FlightMode::Manual, &["Land", "Leave manual"]),
+    ];
+    for (mode, enabled) in expect {
+        let (_fake, app) = app_in(mode);
+        let mut h = harness(app);
+        h.run();
+        for label in [
+            "Take off",
+            "Land",
+            "Proceed",
+            "Retreat",
+            "Manual",
+            "Leave manual",
+        ] {
+            let node = h.get_by_label(label);
+            let is_enabled = !node.accesskit_node().is_disabled();
+            assert_eq!(is_enabled, enabled.contains(&label), "{mode:?}: '{label}'");
+        }
+    }
+}
+
+#[test]
+fn plots_and_console_render_with_data() {
+    let (_fake, mut app) = app_in(FlightMode::Tracking);
+    let now = app.station.clock.now();
+    for k in 0..600 {
+        let t = now - 30.0 + f64::from(k) * 0.05;
+        app.station
+            .store
+            .record(t, TokenId::EstRoll, (k % 200) * 10 - 1000);
+        app.station.store.record(t, TokenId::GyroX, (k % 50) * 20);
+        app.station.store.record(t, TokenId::PosX, -1500 + (k % 30));
+        app.station.store.record(t, TokenId::SetX, -1500);
+        app.station.store.record(t, TokenId::PosY, 20);
+        app.station.store.record(t, TokenId::SetY, 0);
+    }
+    app.station
+        .store
+        .record_command(now - 10.0, TokenId::Proceed, 1);
+    app.station.console_verbose = true;
+    let _ = app.station.send(TokenId::Retreat, 1);
+    let mut h = harness(app);
+    h.run();
+    // The legends name the series drawn; the console shows the sent command decoded.
+    h.get_by_label("est_roll");
+    h.get_by_label("gyro_x");
+    h.get_by_label("pos_x");
+    assert!(h.query_all_by_label_contains("cmd_retreat = 1").count() >= 1);
+    assert!(h.query_by_label_contains("Mode: Tracking").is_some());
+    h.get_by_label_contains("Attitude: roll");
+    h.get_by_label_contains("Position view: vehicle");
+}

@@ -175,3 +175,27 @@ fn plots_and_console_render_with_data() {
     h.get_by_label_contains("Attitude: roll");
     h.get_by_label_contains("Position view: vehicle");
 }
+
+#[test]
+fn link_lost_banner_within_a_second_of_silence() {
+    let (fake, app) = app_in(FlightMode::Tracking);
+    let mut h = harness(app);
+    fake.with(|l| l.to_station.extend(b"[tm2]".iter()));
+    h.run();
+    assert!(
+        h.query_by_label_contains("LINK LOST").is_none(),
+        "no banner while the vehicle talks"
+    );
+    let start = std::time::Instant::now();
+    let mut shown_after = None;
+    while start.elapsed() < Duration::from_secs(3) {
+        h.run();
+        if h.query_by_label_contains("LINK LOST").is_some() {
+            shown_after = Some(start.elapsed().as_secs_f64());
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let t = shown_after.expect("banner shown");
+    assert!(t <= 1.5, "banner after {t:.2} s of silence");
+}

@@ -4,6 +4,7 @@
 
 pub mod app;
 pub mod export;
+pub mod joystick;
 pub mod link;
 pub mod monitor;
 pub mod recording;

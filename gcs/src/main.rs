@@ -98,35 +98,46 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             hexa_gcs::monitor::run(station(!no_record), LinkTarget::Serial { path: port, baud })
         }
         None => {
-            if let Some(file) = cli.replay {
-                let rec = Recording::open(&file)?;
-                let mut app = StationApp::new(Station::new());
-                hexa_gcs::replay::replay_all(&mut app.station, &rec);
-                let end = rec.span().map_or(0.0, |s| s.1);
-                app.view.paused_at = Some(end);
-                app.view.window_s = rec.span().map_or(60.0, |(a, b)| (b - a).max(10.0));
-                let name = file.display().to_string();
-                app.replay_name = Some(name.clone());
-                return run_window(app, &format!("Hexa GCS — replay {name}"));
+            if let Some(path) = &cli.port
+                && !std::path::Path::new(path).exists()
+            {
+                anyhow::bail!("{path} does not exist (connect a vehicle, or run `hexa-sim pty`)");
             }
-            let mut app = StationApp::new(station(!cli.no_record));
-            match cli.port {
-                Some(path) => {
-                    if !std::path::Path::new(&path).exists() {
-                        anyhow::bail!(
-                            "{path} does not exist (connect a vehicle, or run `hexa-sim pty`)"
-                        );
+            let replay = match &cli.replay {
+                // Opened here too so that a bad file is an error before any window.
+                Some(file) => Some((file.clone(), Recording::open(file)?)),
+                None => None,
+            };
+            let record = !cli.no_record;
+            let (port, baud) = (cli.port, cli.baud);
+            run_window("Hexa GCS", move |settings| {
+                let mut app = StationApp::new(station(record));
+                app.apply_settings(&settings);
+                match hexa_gcs::joystick::gamepad::Gamepads::new() {
+                    Ok(g) => app.gamepads = Some(Box::new(g)),
+                    Err(e) => {
+                        log::warn!("no gamepad support: {e}");
+                        app.gamepad_error = Some(e);
                     }
-                    app.form.path = path.clone();
-                    app.form.baud = cli.baud;
-                    app.station.connect(LinkTarget::Serial {
-                        path,
-                        baud: cli.baud,
-                    });
                 }
-                None => app.station.connect(LinkTarget::Simulator),
-            }
-            run_window(app, "Hexa GCS")
+                if let Some((file, _)) = replay {
+                    if let Err(e) = app.open_replay(&file) {
+                        app.notice = Some(e);
+                    }
+                    return app;
+                }
+                let (target, notice) = match port {
+                    Some(path) => (LinkTarget::Serial { path, baud }, None),
+                    None => settings.startup_link(),
+                };
+                app.notice = notice;
+                if let LinkTarget::Serial { path, baud } = &target {
+                    app.form.path = path.clone();
+                    app.form.baud = *baud;
+                }
+                app.station.connect(target);
+                app
+            })
         }
     }
 }

@@ -145,7 +145,10 @@ impl Station {
 
     pub fn disconnect(&mut self) {
         if let Some(l) = self.link.take() {
-            l.close();
+            // What arrived before the close is in the recording: keep it in the store too.
+            for e in l.close() {
+                self.apply(e);
+            }
         }
         self.target = None;
         self.port_open = false;

@@ -128,9 +128,11 @@ impl LinkHandle {
         self.commands.send(bytes).is_ok()
     }
 
-    /// Stop the thread and wait for it (the recording is flushed and closed).
-    pub fn close(mut self) {
+    /// Stop the thread and wait for it (the recording is flushed and closed); returns
+    /// the events it sent that were not taken yet.
+    pub fn close(mut self) -> Vec<LinkEvent> {
         self.shutdown();
+        self.events.try_iter().collect()
     }
 
     fn shutdown(&mut self) {

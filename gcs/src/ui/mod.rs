@@ -8,7 +8,10 @@ pub mod commands;
 pub mod connection_bar;
 pub mod console;
 pub mod dictionary_view;
+pub mod joystick;
+pub mod motor_test;
 pub mod plots;
+pub mod replay;
 pub mod status;
 pub mod xy_view;
 

@@ -1,0 +1,100 @@
+//! What the station remembers between runs (eframe's storage): the last link, the
+//! joystick mapping and calibration, the panel layout, the plot window.
+
+use serde::{Deserialize, Serialize};
+
+use crate::joystick::Mapping;
+use crate::station::LinkTarget;
+
+/// Key in eframe's storage.
+pub const KEY: &str = "hexa-gcs-settings-v1";
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Tab {
+    #[default]
+    Plots,
+    MotorTest,
+    Joystick,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum SavedLink {
+    Simulator,
+    Serial { path: String, baud: u32 },
+}
+
+impl SavedLink {
+    pub fn from_target(t: &LinkTarget) -> SavedLink {
+        match t {
+            LinkTarget::Simulator => SavedLink::Simulator,
+            LinkTarget::Serial { path, baud } => SavedLink::Serial {
+                path: path.clone(),
+                baud: *baud,
+            },
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    pub last_link: Option<SavedLink>,
+    pub mapping: Mapping,
+    pub plot_window_s: f64,
+    pub tab: Tab,
+    pub show_console: bool,
+    pub show_views: bool,
+    pub show_dictionary: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Settings {
+        Settings {
+            last_link: None,
+            mapping: Mapping::default(),
+            plot_window_s: 30.0,
+            tab: Tab::Plots,
+            show_console: true,
+            show_views: true,
+            show_dictionary: false,
+        }
+    }
+}
+
+impl Settings {
+    pub fn load(storage: Option<&dyn eframe::Storage>) -> Settings {
+        storage
+            .and_then(|s| eframe::get_value(s, KEY))
+            .unwrap_or_default()
+    }
+
+    pub fn save(&self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, KEY, self);
+    }
+
+    /// What to connect to at start-up, and a notice when the remembered port is gone
+    /// (the station then flies the simulator rather than failing).
+    pub fn startup_link(&self) -> (LinkTarget, Option<String>) {
+        match &self.last_link {
+            Some(SavedLink::Serial { path, baud }) => {
+                if std::path::Path::new(path).exists() {
+                    (
+                        LinkTarget::Serial {
+                            path: path.clone(),
+                            baud: *baud,
+                        },
+                        None,
+                    )
+                } else {
+                    (
+                        LinkTarget::Simulator,
+                        Some(format!(
+                            "{path} (last used) is not here; connected to the simulator instead"
+                        )),
+                    )
+                }
+            }
+            _ => (LinkTarget::Simulator, None),
+        }
+    }
+}

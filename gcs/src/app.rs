@@ -12,7 +12,7 @@ use crate::replay::ReplaySession;
 use crate::settings::{SavedLink, Settings, Tab};
 use crate::station::Station;
 use crate::ui;
-use crate::ui::connection_bar::ConnectionForm;
+use crate::ui::connection_bar::{BarAction, ConnectionForm};
 use crate::ui::console::ConsoleForm;
 use crate::ui::plots::{PlotGroup, PlotView};
 use crate::ui::replay::OpenDialog;
@@ -294,7 +294,16 @@ impl StationApp {
                 }
             } else {
                 ui.separator();
-                ui::connection_bar::connection_bar_ui(ui, &mut self.station, &mut self.form, now);
+                match ui::connection_bar::connection_bar_ui(ui, &self.station, &mut self.form, now)
+                {
+                    Some(BarAction::Connect(target)) => self.station.connect(target),
+                    Some(BarAction::Disconnect) => {
+                        self.motor_test
+                            .reset(&mut self.station, Reset::Disconnected);
+                        self.station.disconnect();
+                    }
+                    None => {}
+                }
             }
         });
         if let Some(session) = self.replay.as_mut() {

@@ -57,8 +57,9 @@ impl MotorTest {
     pub fn reset(&mut self, station: &mut Station, why: Reset) {
         let was_active = self.consent || self.enabled || self.outputs.iter().any(|&o| o != 1000);
         *self = MotorTest::default();
+        // `Xm0` whenever a link exists, even a lost one: if it comes back, the vehicle
+        // hears it (and on link loss the vehicle turns motor test off by itself).
         if was_active
-            && why != Reset::Disconnected
             && station.is_connected()
             && let Err(e) = station.send(TokenId::MotorTest, 0)
         {

@@ -125,7 +125,12 @@ fn motor_test_zeroes_on_disconnect() {
     h2.run();
     h2.run();
     assert!(!h2.state().motor_test.consent && h2.state().motor_test.outputs == [1000; 6]);
-    let _ = fake;
+    assert_eq!(xm0_count(&fake2), 1, "Xm0 goes out before the link closes");
+    assert_eq!(
+        xm0_count(&fake),
+        1,
+        "and when the link was lost (queued for its return)"
+    );
 }
 
 #[test]

@@ -190,6 +190,19 @@ fn link_thread(
         });
         let failure = loop {
             if stop.load(Ordering::Relaxed) {
+                // Commands queued before the close still go out (e.g. `Xm0`, `Kk1`).
+                while let Ok(bytes) = commands.try_recv() {
+                    if port.write_all(&bytes).is_err() {
+                        break;
+                    }
+                    if let Some(r) = recorder.as_mut() {
+                        r.write(Direction::Tx, clock.now(), &bytes);
+                    }
+                    let _ = events.send(LinkEvent::Sent {
+                        t: clock.now(),
+                        bytes,
+                    });
+                }
                 break None;
             }
             match port.read_timeout(&mut buf, Duration::from_millis(5)) {

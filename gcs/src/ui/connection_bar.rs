@@ -28,12 +28,21 @@ pub const BAUDS: [u32; 6] = [9600, 19_200, 38_400, 57_600, 115_200, 230_400];
 /// Ports are listed again this often, s.
 const REFRESH_S: f64 = 2.0;
 
+/// What the operator asked for in the bar; the app carries it out (so it can make the
+/// motor test safe before a disconnect).
+#[derive(Debug, Clone, PartialEq)]
+pub enum BarAction {
+    Connect(LinkTarget),
+    Disconnect,
+}
+
 pub fn connection_bar_ui(
     ui: &mut egui::Ui,
-    station: &mut Station,
+    station: &Station,
     form: &mut ConnectionForm,
     now: f64,
-) {
+) -> Option<BarAction> {
+    let mut action = None;
     if now - form.last_refresh > REFRESH_S {
         form.ports = list_serial_ports();
         form.last_refresh = now;
@@ -45,7 +54,7 @@ pub fn connection_bar_ui(
             .on_hover_text("Fly the embedded simulated vehicle")
             .clicked()
         {
-            station.connect(LinkTarget::Simulator);
+            action = Some(BarAction::Connect(LinkTarget::Simulator));
         }
         ui.separator();
         egui::ComboBox::from_label("ports")
@@ -75,15 +84,15 @@ pub fn connection_bar_ui(
             });
         if connected {
             if ui.button("Disconnect").clicked() {
-                station.disconnect();
+                action = Some(BarAction::Disconnect);
             }
         } else {
             let ok = !form.path.trim().is_empty();
             if ui.add_enabled(ok, egui::Button::new("Connect")).clicked() {
-                station.connect(LinkTarget::Serial {
+                action = Some(BarAction::Connect(LinkTarget::Serial {
                     path: form.path.trim().to_owned(),
                     baud: form.baud,
-                });
+                }));
             }
         }
         ui.separator();
@@ -117,4 +126,5 @@ pub fn connection_bar_ui(
             .on_hover_text(p.display().to_string());
         }
     });
+    action
 }

@@ -89,5 +89,24 @@ pub fn joystick_ui(ui: &mut egui::Ui, control: &mut ManualControl, backend: Opti
             control.mapping = mapping;
         });
     ui.separator();
-    ui.label("Buttons (standard gamepad): South take off · East land · North proceed · West retreat · Select manual on/off · both shoulder buttons together: KILL");
+    ui.label("Buttons (standard gamepad numbering: 0 South, 1 East, 2 North, 3 West, 4 Select, 5 left shoulder, 6 right shoulder). KILL needs both kill buttons held together.");
+    egui::Grid::new("button-mapping")
+        .num_columns(2)
+        .show(ui, |ui| {
+            for (action, button) in control.mapping.buttons.iter_mut() {
+                let name = match action {
+                    crate::joystick::Action::TakeOff => "take off",
+                    crate::joystick::Action::Land => "land",
+                    crate::joystick::Action::Proceed => "proceed",
+                    crate::joystick::Action::Retreat => "retreat",
+                    crate::joystick::Action::Manual => "manual on/off",
+                    crate::joystick::Action::KillA => "kill (first of two)",
+                    crate::joystick::Action::KillB => "kill (second of two)",
+                };
+                ui.label(name);
+                ui.add(egui::DragValue::new(button).range(0..=6))
+                    .on_hover_text(format!("button for {name}"));
+                ui.end_row();
+            }
+        });
 }

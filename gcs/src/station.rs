@@ -230,6 +230,7 @@ impl Station {
                 self.on_decoded(t, result);
             }
             LinkEvent::Sent { t, bytes } => self.quality.on_sent(t, bytes.len()),
+            LinkEvent::Noise { bytes, .. } => self.quality.counters.noise += bytes,
         }
     }
 

@@ -46,6 +46,10 @@ struct Common {
     /// vision-drop (s).
     #[arg(long = "fault", global = true, value_name = "NAME=VALUE")]
     faults: Vec<Fault>,
+    /// `serve`/`pty`: run simulated time this many times faster than the wall clock
+    /// (for tests that do not measure timing).
+    #[arg(long, global = true, default_value_t = 1.0, value_parser = parse_speed)]
+    speed: f64,
     /// Link baud rate (8N1); the telemetry schedule is sized to it.
     #[arg(long, global = true, default_value_t = 115_200, value_parser = clap::value_parser!(u32).range(1200..=4_000_000))]
     baud: u32,
@@ -103,6 +107,13 @@ fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
     Ok(v)
 }
 
+fn parse_speed(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (0.1..=50.0).contains(&v) => Ok(v),
+        _ => Err(format!("'{s}' is not a speed factor between 0.1 and 50")),
+    }
+}
+
 fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
@@ -111,9 +122,9 @@ fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
     Ok(stop)
 }
 
-fn serve(mut v: Vehicle, port: &mut dyn Port) -> anyhow::Result<()> {
+fn serve(mut v: Vehicle, port: &mut dyn Port, speed: f64) -> anyhow::Result<()> {
     let stop = stop_flag()?;
-    transport::run_realtime(&mut v, port, &stop).context("link")?;
+    transport::run_scaled(&mut v, port, &stop, speed).context("link")?;
     log::info!("stopped after {:.1} s", v.now().as_secs_f64());
     Ok(())
 }
@@ -126,7 +137,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let mut dev = SerialDevice::open(&port, common.baud)
                 .with_context(|| format!("cannot open {port}"))?;
             log::info!("serving on {port} at {} baud", common.baud);
-            serve(v, &mut dev)
+            serve(v, &mut dev, common.speed)
         }
         Command::Pty => {
             let v = vehicle(&common)?;
@@ -135,7 +146,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             println!("PTY {}", host.path.display());
             use std::io::Write;
             std::io::stdout().flush().context("stdout")?;
-            serve(v, &mut host)
+            serve(v, &mut host, common.speed)
         }
         Command::Run { script, out } => {
             let lines = script::parse_file(&script)?;

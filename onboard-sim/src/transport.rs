@@ -206,6 +206,18 @@ pub fn run_realtime(
     port: &mut dyn Port,
     stop: &AtomicBool,
 ) -> io::Result<()> {
+    run_scaled(vehicle, port, stop, 1.0)
+}
+
+/// As [`run_realtime`], with simulated time running `speed` times faster than the
+/// wall clock (tests that do not measure timing run the vehicle faster). The UART
+/// paces in simulated time, so bytes per simulated second stay those of the baud.
+pub fn run_scaled(
+    vehicle: &mut Vehicle,
+    port: &mut dyn Port,
+    stop: &AtomicBool,
+    speed: f64,
+) -> io::Result<()> {
     let start = Instant::now();
     let sim_start = vehicle.now();
     let mut buf = [0u8; 4096];
@@ -218,9 +230,9 @@ pub fn run_realtime(
             }
             vehicle.receive(&buf[..n]);
         }
-        let target = sim_start.saturating_add_secs(start.elapsed().as_secs_f64());
-        // After a stall (a suspended process) catch up at most one second at once.
-        let mut budget = 1000;
+        let target = sim_start.saturating_add_secs(start.elapsed().as_secs_f64() * speed);
+        // After a stall (a suspended process) catch up at most a second at once.
+        let mut budget = (1000.0 * speed.max(1.0)) as u32;
         while vehicle.now() < target && budget > 0 {
             vehicle.step();
             budget -= 1;

@@ -63,6 +63,8 @@ pub enum LinkEvent {
     },
     /// Bytes written to the port.
     Sent { t: f64, bytes: Vec<u8> },
+    /// Bytes the decoder found outside any token.
+    Noise { t: f64, bytes: u64 },
 }
 
 /// The station's clock: seconds since it started. Shared by the link thread and the
@@ -213,9 +215,14 @@ fn link_thread(
                         r.write(Direction::Rx, t, &buf[..n]);
                     }
                     let _ = events.send(LinkEvent::Received { t, bytes: n });
+                    let noise_before = decoder.counters().noise;
                     decoder.feed(&buf[..n], |result| {
                         let _ = events.send(LinkEvent::Decoded { t, result });
                     });
+                    let noise = decoder.counters().noise - noise_before;
+                    if noise > 0 {
+                        let _ = events.send(LinkEvent::Noise { t, bytes: noise });
+                    }
                 }
                 Err(e) => break Some(e),
             }

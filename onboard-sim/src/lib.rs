@@ -14,6 +14,7 @@ pub mod clock;
 pub mod faults;
 pub mod firmware;
 pub mod hal;
+pub mod imu_eval;
 pub mod params;
 pub mod plant;
 pub mod script;

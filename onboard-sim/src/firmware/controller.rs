@@ -4,6 +4,7 @@
 
 use nalgebra::Vector3;
 
+use super::ahrs::AttitudeFilter;
 use super::attitude_pid::{AttitudePid, AttitudeTarget};
 use super::dcm::Dcm;
 use super::imu::Imu;
@@ -15,11 +16,6 @@ use super::vision::{self, AttitudeHistory};
 use crate::clock::{Micros, Rate};
 use crate::hal::{PWM_OFF, Pwm, Sample};
 use crate::params::FirmwareParams;
-
-/// Below this body rate with the motors off, the vehicle counts as standing still, °/s.
-const REST_RATE_DPS: f64 = 3.0;
-/// …and the specific force within this of 1 g.
-const REST_ACCEL_BAND_G: f64 = 0.05;
 
 /// Standard gravity, m/s² (the firmware's own constant).
 const G: f64 = 9.80665;
@@ -103,7 +99,7 @@ pub struct Status {
 pub struct Controller {
     params: FirmwareParams,
     imu: Imu,
-    dcm: Dcm,
+    ahrs: AttitudeFilter,
     history: AttitudeHistory,
     estimator: PositionEstimator,
     attitude_pid: AttitudePid,
@@ -127,12 +123,12 @@ impl Controller {
                 params.mag_lpf_tau_s,
                 params.mag_hard_iron_counts,
             ),
-            dcm: Dcm::new(
+            ahrs: AttitudeFilter::new(Dcm::new(
                 params.dcm_kp,
                 params.dcm_ki,
                 params.dcm_kp_rest,
                 params.dcm_ki_rest,
-            ),
+            )),
             history: AttitudeHistory::new(48),
             estimator: PositionEstimator::new(params.vision_filter_hz, params.height_filter_hz),
             attitude_pid: AttitudePid::new(params),
@@ -166,7 +162,11 @@ impl Controller {
     }
 
     pub fn dcm(&self) -> &Dcm {
-        &self.dcm
+        &self.ahrs.dcm
+    }
+
+    pub fn ahrs(&self) -> &AttitudeFilter {
+        &self.ahrs
     }
 
     pub fn attitude_pid_mut(&mut self) -> &mut AttitudePid {
@@ -207,7 +207,7 @@ impl Controller {
             Sample::Ultrasonic { t, range_m } => {
                 self.status.ultrasonic_m = range_m;
                 if let Some(r) = range_m {
-                    let down = self.dcm.rotation()[(2, 2)];
+                    let down = self.ahrs.dcm.rotation()[(2, 2)];
                     if down > 0.5 {
                         self.estimator
                             .on_height(t, r * down - self.params.ultrasonic_mount_m);
@@ -242,35 +242,26 @@ impl Controller {
         let dt = self.last_attitude.map_or(0.0, |t0| now.secs_since(t0));
         self.last_attitude = Some(now);
         self.status.time = now;
-        let (Some(gyro), Some(accel)) = (self.imu.gyro_dps(), self.imu.accel_g()) else {
+        let (Some(raw_gyro), Some(accel)) = (self.imu.gyro_dps(), self.imu.accel_g()) else {
             return; // sensors not up yet: outputs stay as they are (off at boot)
         };
         // The 10 Hz field is low-passed and held: used at every step, its correction
         // has the same time constant as the accelerometer's.
         let mag = self.imu.mag_ut();
-        if !self.dcm.is_initialised() {
-            if mag.is_some() {
-                self.dcm.initialise(&accel, mag.as_ref(), now);
-            }
-            return;
+        if !self.ahrs.dcm.is_initialised() && mag.is_none() {
+            return; // start from accelerometer and magnetometer together
         }
-        // Standing still: motors off, (all but) no rotation and only gravity sensed.
-        let still = matches!(self.mode, ControlMode::Off)
-            && gyro.norm() < REST_RATE_DPS
-            && (accel.norm() - 1.0).abs() < REST_ACCEL_BAND_G;
-        if still && let Some(raw) = self.imu.raw_gyro_dps() {
-            self.imu.rest_bias.learn(&raw, dt);
-        }
-        self.dcm.set_at_rest(still);
-        let gyro = self.imu.gyro_dps().unwrap_or(gyro);
-        let gyro_rad = gyro.map(f64::to_radians);
-        self.dcm.update(now, &gyro_rad, Some(&accel), mag.as_ref());
-        let r = *self.dcm.rotation();
+        // The vehicle can only be standing still with its motors off.
+        let rest_allowed = matches!(self.mode, ControlMode::Off);
+        self.ahrs
+            .update(now, &raw_gyro, &accel, mag.as_ref(), rest_allowed);
+        let gyro = self.ahrs.corrected_dps(&raw_gyro);
+        let r = *self.ahrs.dcm.rotation();
         self.history.push(now, r);
         let accel_ned = r * accel * G + Vector3::new(0.0, 0.0, G);
         self.estimator.predict(now, &accel_ned, dt);
 
-        let (roll, pitch, yaw) = self.dcm.euler();
+        let (roll, pitch, yaw) = self.ahrs.dcm.euler();
         let est = (roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees());
         self.status.attitude_deg = [est.0, est.1, est.2];
         self.status.gyro_dps = gyro.into();
@@ -332,7 +323,7 @@ impl Controller {
         let vel = self.estimator.relative_velocity();
         let set = Vector3::new(sp.north_m, sp.east_m, rel.z);
         let horizontal = self.estimator.vision_valid().then_some((&rel, &vel, &set));
-        let (_, _, yaw) = self.dcm.euler();
+        let (_, _, yaw) = self.ahrs.dcm.euler();
         let out = self.position_pid.update(
             horizontal,
             yaw,

@@ -24,9 +24,9 @@ pub struct Dcm {
     initialised: bool,
 }
 
-/// Accelerometer readings further than this from 1 g carry no attitude information
-/// worth trusting (thrust transients, bumps).
-const ACCEL_TRUST_BAND_G: f64 = 0.5;
+/// The accelerometer's weight falls linearly to zero as |a| moves this far from 1 g:
+/// away from 1 g it measures motion as much as gravity.
+const ACCEL_TRUST_BAND_G: f64 = 0.15;
 
 impl Dcm {
     /// `kp`/`ki` in flight; `kp_rest`/`ki_rest` while the vehicle stands still with the
@@ -93,10 +93,11 @@ impl Dcm {
         let mut e_earth = Vector3::zeros();
         if let Some(a) = accel_g {
             let norm = a.norm();
-            if norm > 1e-6 && (norm - 1.0).abs() < ACCEL_TRUST_BAND_G {
+            let weight = (1.0 - (norm - 1.0).abs() / ACCEL_TRUST_BAND_G).max(0.0);
+            if norm > 1e-6 && weight > 0.0 {
                 // eq 3.20: earth-frame specific force × gravity direction (up, −z).
                 let u = self.r * a / norm;
-                e_earth += u.cross(&Vector3::new(0.0, 0.0, -1.0));
+                e_earth += u.cross(&Vector3::new(0.0, 0.0, -1.0)) * weight;
             }
         }
         if let Some(m) = mag_ut {
@@ -115,9 +116,19 @@ impl Dcm {
         };
         self.integral += e_body * (ki * dt);
         let w = gyro_radps + e_body * kp + self.integral;
-        // eq 3.11: R ← R (I + [ω]× Δt)
+        // eq 3.11: R ← R (I + [ω]× Δt), with the rotation over the step taken exactly
+        // (Rodrigues: I + sin θ [u]× + (1 − cos θ) [u]×²). The first-order form loses
+        // (ωΔt)²/2 of every step, which at the 500 °/s of a fast hand-held rotation and
+        // 285 Hz sampling adds up to tens of degrees; the exact step costs a sin and a cos.
+        let angle = w.norm() * dt;
         let skew = Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0);
-        self.r += self.r * skew * dt;
+        let step = if angle > 1e-9 {
+            let k = skew / w.norm();
+            Matrix3::identity() + k * angle.sin() + k * k * (1.0 - angle.cos())
+        } else {
+            Matrix3::identity() + skew * dt
+        };
+        self.r *= step;
         self.orthonormalise();
     }
 

@@ -169,7 +169,6 @@ impl RestBias {
 #[derive(Debug, Clone)]
 pub struct Imu {
     pub gyro: BoardPair,
-    pub rest_bias: RestBias,
     accel_raw: BoardPair,
     accel: AverageFilter,
     hard_iron: HardIron,
@@ -180,7 +179,6 @@ impl Imu {
     pub fn new(accel_len: usize, mag_tau_s: f64, hard_iron_counts: [f64; 3]) -> Imu {
         Imu {
             gyro: BoardPair::default(),
-            rest_bias: RestBias::default(),
             accel_raw: BoardPair::default(),
             accel: AverageFilter::new(accel_len),
             hard_iron: HardIron::new(hard_iron_counts),
@@ -206,13 +204,9 @@ impl Imu {
         self.mag.update(t, ut);
     }
 
-    /// Body rate, °/s, less the bias learnt at rest.
+    /// Body rate as the boards report it (averaged), °/s; the attitude filter removes
+    /// the bias it learnt at rest.
     pub fn gyro_dps(&self) -> Option<Vector3<f64>> {
-        self.gyro.mean().map(|g| g - self.rest_bias.bias_dps())
-    }
-
-    /// Body rate as the boards report it, °/s.
-    pub fn raw_gyro_dps(&self) -> Option<Vector3<f64>> {
         self.gyro.mean()
     }
 

@@ -8,6 +8,7 @@
 //! - [`failsafe`]: what the vehicle decides on its own;
 //! - [`telemetry`]: the downlink schedule.
 
+pub mod ahrs;
 pub mod attitude_pid;
 pub mod commands;
 pub mod controller;

@@ -1,0 +1,293 @@
+//! `hexa-sim imu-eval`: the firmware's attitude filter on real IMU recordings with
+//! optical ground truth (the BROAD benchmark: D. Laidig, M. Caruso, A. Cereatti, T. Seel,
+//! "BROAD — A Benchmark for Robust Inertial Orientation Estimation", Data 6(7), 2021,
+//! doi:10.3390/data6070072; data CC BY 4.0), scored exactly as the benchmark defines,
+//! beside the `ahrs` crate's Madgwick and Mahony filters.
+//!
+//! Frames: the dataset's earth frame is ENU, ours is NED. The firmware estimates the
+//! sensor-to-NED rotation; it is turned into sensor-to-ENU by the fixed rotation
+//! NED → ENU (x_enu = y_ned, y_enu = x_ned, z_enu = −z_ned) before scoring. The sensor
+//! axes are the sensor's own on both sides. Accelerometer readings are specific force in
+//! m/s² (+9.8 up at rest) and go to the firmware in g unchanged in direction.
+
+use std::path::Path;
+
+use ahrs::Ahrs;
+use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
+
+use crate::clock::Micros;
+use crate::firmware::ahrs::AttitudeFilter;
+use crate::firmware::dcm::Dcm;
+use crate::params::FirmwareParams;
+
+const G: f64 = 9.80665;
+
+/// One trial.
+#[derive(Debug, Clone, Default)]
+pub struct Trial {
+    pub t: Vec<f64>,
+    pub gyr: Vec<Vector3<f64>>,
+    pub acc: Vec<Vector3<f64>>,
+    pub mag: Vec<Vector3<f64>>,
+    /// Optical reference, sensor-to-ENU.
+    pub opt: Vec<Option<UnitQuaternion<f64>>>,
+    pub movement: Vec<bool>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum EvalError {
+    #[error("{0}")]
+    Io(String),
+    #[error("missing column '{0}'")]
+    MissingColumn(&'static str),
+    #[error("line {line}: '{value}' in column {column} is not a number")]
+    BadNumber {
+        line: usize,
+        column: &'static str,
+        value: String,
+    },
+    #[error("line {line}: NaN in the IMU data ({column})")]
+    NaN { line: usize, column: &'static str },
+    #[error("no movement phase (no row with movement = 1 and an optical reference)")]
+    NoMovement,
+    #[error("no samples")]
+    Empty,
+}
+
+const IMU_COLUMNS: [&str; 10] = [
+    "t_s", "gyr_x", "gyr_y", "gyr_z", "acc_x", "acc_y", "acc_z", "mag_x", "mag_y", "mag_z",
+];
+const OPT_COLUMNS: [&str; 4] = ["opt_qw", "opt_qx", "opt_qy", "opt_qz"];
+
+pub fn load(path: &Path) -> Result<Trial, EvalError> {
+    let mut rdr = csv::Reader::from_path(path).map_err(|e| EvalError::Io(e.to_string()))?;
+    let headers = rdr
+        .headers()
+        .map_err(|e| EvalError::Io(e.to_string()))?
+        .clone();
+    let col = |name: &'static str| {
+        headers
+            .iter()
+            .position(|h| h.trim() == name)
+            .ok_or(EvalError::MissingColumn(name))
+    };
+    let imu: Vec<usize> = IMU_COLUMNS
+        .iter()
+        .map(|c| col(c))
+        .collect::<Result<_, _>>()?;
+    let opt: Vec<usize> = OPT_COLUMNS
+        .iter()
+        .map(|c| col(c))
+        .collect::<Result<_, _>>()?;
+    let movement = col("movement")?;
+    let mut trial = Trial::default();
+    for (i, rec) in rdr.records().enumerate() {
+        let line = i + 2;
+        let rec = rec.map_err(|e| EvalError::Io(format!("line {line}: {e}")))?;
+        let mut v = [0.0f64; 10];
+        for (k, &c) in imu.iter().enumerate() {
+            let s = rec.get(c).unwrap_or("").trim();
+            let x: f64 = s.parse().map_err(|_| EvalError::BadNumber {
+                line,
+                column: IMU_COLUMNS[k],
+                value: s.to_owned(),
+            })?;
+            if x.is_nan() {
+                return Err(EvalError::NaN {
+                    line,
+                    column: IMU_COLUMNS[k],
+                });
+            }
+            v[k] = x;
+        }
+        let q: Option<Vec<f64>> = opt
+            .iter()
+            .map(|&c| {
+                rec.get(c)
+                    .and_then(|s| s.trim().parse::<f64>().ok())
+                    .filter(|x| x.is_finite())
+            })
+            .collect();
+        let q = q.map(|q| UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])));
+        let m = rec
+            .get(movement)
+            .and_then(|s| s.trim().parse::<f64>().ok())
+            .unwrap_or(0.0)
+            > 0.5;
+        trial.t.push(v[0]);
+        trial.gyr.push(Vector3::new(v[1], v[2], v[3]));
+        trial.acc.push(Vector3::new(v[4], v[5], v[6]));
+        trial.mag.push(Vector3::new(v[7], v[8], v[9]));
+        trial.opt.push(q);
+        trial.movement.push(m);
+    }
+    if trial.t.is_empty() {
+        return Err(EvalError::Empty);
+    }
+    if !trial
+        .movement
+        .iter()
+        .zip(&trial.opt)
+        .any(|(m, q)| *m && q.is_some())
+    {
+        return Err(EvalError::NoMovement);
+    }
+    Ok(trial)
+}
+
+/// NED → ENU as a rotation: x_enu = y_ned, y_enu = x_ned, z_enu = −z_ned.
+pub fn ned_to_enu() -> UnitQuaternion<f64> {
+    let m = Matrix3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0);
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m))
+}
+
+/// NWU (Madgwick's and Mahony's earth frame: x magnetic north, z up) → ENU.
+pub fn nwu_to_enu() -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2)
+}
+
+/// The firmware's filter over a trial: sensor-to-ENU for every sample.
+pub fn run_hexa(trial: &Trial, params: &FirmwareParams, use_mag: bool) -> Vec<UnitQuaternion<f64>> {
+    let mut f = AttitudeFilter::new(Dcm::new(
+        params.dcm_kp,
+        params.dcm_ki,
+        params.dcm_kp_rest,
+        params.dcm_ki_rest,
+    ));
+    let to_enu = ned_to_enu();
+    let mut out = Vec::with_capacity(trial.t.len());
+    for i in 0..trial.t.len() {
+        let t = Micros::from_secs_f64(trial.t[i]);
+        let gyro_dps = trial.gyr[i].map(f64::to_degrees);
+        let acc_g = trial.acc[i] / G;
+        let mag = use_mag.then_some(&trial.mag[i]);
+        f.update(t, &gyro_dps, &acc_g, mag, true);
+        let r = Rotation3::from_matrix_unchecked(*f.dcm.rotation());
+        out.push(to_enu * UnitQuaternion::from_rotation_matrix(&r));
+    }
+    out
+}
+
+/// A peer filter from the `ahrs` crate, started at the same attitude as ours.
+pub fn run_peer(trial: &Trial, which: Peer, use_mag: bool) -> Vec<UnitQuaternion<f64>> {
+    let dt = if trial.t.len() > 1 {
+        (trial.t[trial.t.len() - 1] - trial.t[0]) / (trial.t.len() - 1) as f64
+    } else {
+        1.0 / 285.714
+    };
+    let start = initial_nwu(trial, use_mag);
+    let to_enu = nwu_to_enu();
+    let mut out = Vec::with_capacity(trial.t.len());
+    let mut madgwick = ahrs::Madgwick::new_with_quat(dt, 0.12, start);
+    let mut mahony = ahrs::Mahony::new_with_quat(dt, 0.74, 0.0012, start);
+    for i in 0..trial.t.len() {
+        let (g, a, m) = (&trial.gyr[i], &trial.acc[i], &trial.mag[i]);
+        let f: &mut dyn Ahrs<f64> = match which {
+            Peer::Madgwick => &mut madgwick,
+            Peer::Mahony => &mut mahony,
+        };
+        let q = if use_mag {
+            f.update(g, a, m).copied()
+        } else {
+            f.update_imu(g, a).copied()
+        };
+        let q = q.unwrap_or_else(|_| *f.update_gyro(g));
+        out.push(to_enu * q);
+    }
+    out
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Peer {
+    Madgwick,
+    Mahony,
+}
+
+/// The attitude the first sample shows, sensor-to-NWU (for the peers' start).
+fn initial_nwu(trial: &Trial, use_mag: bool) -> UnitQuaternion<f64> {
+    let mut d = Dcm::new(0.0, 0.0, 0.0, 0.0);
+    d.initialise(
+        &(trial.acc[0] / G),
+        use_mag.then_some(&trial.mag[0]),
+        Micros::ZERO,
+    );
+    let ned =
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*d.rotation()));
+    nwu_to_enu().inverse() * ned_to_enu() * ned
+}
+
+/// RMSE in degrees over the movement phase.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scores {
+    pub inclination_deg: f64,
+    pub heading_deg: f64,
+    pub total_deg: f64,
+    pub samples: usize,
+}
+
+/// The benchmark's error angles of one estimate against one reference (both
+/// sensor-to-earth in the same frame): q_e = q_imu ⊗ q_opt⁻¹.
+pub fn errors(q_imu: &UnitQuaternion<f64>, q_opt: &UnitQuaternion<f64>) -> (f64, f64, f64) {
+    let e = (q_imu * q_opt.inverse()).into_inner();
+    let (w, z) = (e.w, e.k);
+    let inclination = 2.0 * (w * w + z * z).sqrt().clamp(0.0, 1.0).acos();
+    let heading = 2.0
+        * if w.abs() < 1e-15 {
+            std::f64::consts::FRAC_PI_2
+        } else {
+            (z / w).abs().atan()
+        };
+    let total = 2.0 * w.abs().clamp(0.0, 1.0).acos();
+    (inclination, heading, total)
+}
+
+pub fn score(est: &[UnitQuaternion<f64>], trial: &Trial) -> Scores {
+    let (mut si, mut sh, mut st, mut n) = (0.0, 0.0, 0.0, 0usize);
+    for ((q_est, moving), q_opt) in est.iter().zip(&trial.movement).zip(&trial.opt) {
+        let (true, Some(q_opt)) = (*moving, q_opt) else {
+            continue;
+        };
+        let (a, b, c) = errors(q_est, q_opt);
+        si += a * a;
+        sh += b * b;
+        st += c * c;
+        n += 1;
+    }
+    let rmse = |s: f64| {
+        if n == 0 {
+            f64::NAN
+        } else {
+            (s / n as f64).sqrt().to_degrees()
+        }
+    };
+    Scores {
+        inclination_deg: rmse(si),
+        heading_deg: rmse(sh),
+        total_deg: rmse(st),
+        samples: n,
+    }
+}
+
+/// Write `t_s,qw,qx,qy,qz` (sensor-to-ENU) for every sample.
+pub fn write_quats(
+    path: &Path,
+    trial: &Trial,
+    est: &[UnitQuaternion<f64>],
+) -> Result<(), EvalError> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| EvalError::Io(e.to_string()))?;
+    let io = |e: csv::Error| EvalError::Io(e.to_string());
+    w.write_record(["t_s", "qw", "qx", "qy", "qz"])
+        .map_err(io)?;
+    for (t, q) in trial.t.iter().zip(est) {
+        let q = q.quaternion();
+        w.write_record([
+            format!("{t:.6}"),
+            format!("{:.8}", q.w),
+            format!("{:.8}", q.i),
+            format!("{:.8}", q.j),
+            format!("{:.8}", q.k),
+        ])
+        .map_err(io)?;
+    }
+    w.flush().map_err(|e| EvalError::Io(e.to_string()))
+}

@@ -102,6 +102,7 @@ pub enum Group {
     FlightCommand,
     ManualReference,
     MotorTest,
+    StepTest,
 }
 
 impl Group {
@@ -127,6 +128,7 @@ impl Group {
             Group::FlightCommand => "Flight commands",
             Group::ManualReference => "Manual references",
             Group::MotorTest => "Motor test",
+            Group::StepTest => "Step test",
         }
     }
 }
@@ -324,6 +326,13 @@ dictionary! {
     ManualYawRate = b'R' b'z', "manual_yaw_rate", "yaw-rate reference in Manual", ManualReference, DegPerSecond, 0.01, "0.01 °/s", -9000, 9000, Uplink;
     ManualThrottle = b'T' b'c', "manual_throttle", "collective throttle in Manual", ManualReference, Microsecond, 1.0, "µs", 1000, 2000, Uplink;
     MotorTest = b'X' b'm', "motor_test", "motor test: 1 enable, 0 disable", MotorTest, None, 1.0, "—", 0, 1, Uplink;
+    StepRoll = b'S' b'r', "step_roll", "step test: add to the roll reference", StepTest, Degree, 0.01, "0.01°", -2000, 2000, Uplink;
+    StepPitch = b'S' b'p', "step_pitch", "step test: add to the pitch reference", StepTest, Degree, 0.01, "0.01°", -2000, 2000, Uplink;
+    StepYaw = b'S' b'h', "step_yaw", "step test: add to the yaw reference", StepTest, Degree, 0.01, "0.01°", -9000, 9000, Uplink;
+    StepX = b'S' b'x', "step_x", "step test: add to the x (north) setpoint", StepTest, Metre, 0.001, "mm", -1000, 1000, Uplink;
+    StepY = b'S' b'y', "step_y", "step test: add to the y (east) setpoint", StepTest, Metre, 0.001, "mm", -1000, 1000, Uplink;
+    StepZ = b'S' b'z', "step_z", "step test: add to the height setpoint (up positive)", StepTest, Metre, 0.001, "mm", -500, 500, Uplink;
+    StepDuration = b'S' b'd', "step_duration", "step test: how long the next step lasts", StepTest, Seconds, 0.001, "ms", 200, 10000, Uplink;
 }
 
 /// Number of dictionary entries.

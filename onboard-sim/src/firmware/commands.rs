@@ -113,6 +113,38 @@ pub(crate) fn handle(fw: &mut Firmware, item: Result<Token, DecodeError>, now: M
                 Err(RejectReason::WrongState)
             }
         }
+        TokenId::StepDuration => {
+            fw.step_duration_s = token.id.entry().to_physical(v);
+            Ok(())
+        }
+        id @ (TokenId::StepRoll
+        | TokenId::StepPitch
+        | TokenId::StepYaw
+        | TokenId::StepX
+        | TokenId::StepY
+        | TokenId::StepZ) => {
+            // Attitude steps in Tracking or Manual hover; position steps need the position
+            // loop, so Tracking only.
+            let axis = match id {
+                TokenId::StepRoll => LoopAxis::Roll,
+                TokenId::StepPitch => LoopAxis::Pitch,
+                TokenId::StepYaw => LoopAxis::Yaw,
+                TokenId::StepX => LoopAxis::X,
+                TokenId::StepY => LoopAxis::Y,
+                _ => LoopAxis::Z,
+            };
+            let attitude = matches!(axis, LoopAxis::Roll | LoopAxis::Pitch | LoopAxis::Yaw);
+            let allowed =
+                state == FlightMode::Tracking || (attitude && state == FlightMode::Manual);
+            if allowed && fw.override_mode.is_none() {
+                fw.controller_mut()
+                    .set_step(Some((axis, id.entry().to_physical(v))));
+                fw.step_until = Some(now.saturating_add_secs(fw.step_duration_s));
+                Ok(())
+            } else {
+                Err(RejectReason::WrongState)
+            }
+        }
         id if id.entry().group == hexa_protocol::Group::Gains => {
             set_gain(fw, id, v);
             let echo = gain_wire(fw, id);

@@ -112,6 +112,9 @@ pub struct Controller {
     mode: ControlMode,
     target: AttitudeTarget,
     height_set: f64,
+    /// A step test in progress: the loop and what is added to its setpoint (degrees
+    /// for attitude, metres for position, up positive for height).
+    step: Option<(hexa_protocol::LoopAxis, f64)>,
     status: Status,
 }
 
@@ -141,6 +144,7 @@ impl Controller {
             mode: ControlMode::Off,
             target: AttitudeTarget::default(),
             height_set: 0.0,
+            step: None,
             status: Status {
                 pwm: PWM_OFF,
                 ..Status::default()
@@ -175,6 +179,27 @@ impl Controller {
 
     pub fn position_pid_mut(&mut self) -> &mut PositionPid {
         &mut self.position_pid
+    }
+
+    /// Start (`Some`) or end (`None`) a step test.
+    pub fn set_step(&mut self, step: Option<(hexa_protocol::LoopAxis, f64)>) {
+        self.step = step;
+    }
+
+    pub fn step(&self) -> Option<(hexa_protocol::LoopAxis, f64)> {
+        self.step
+    }
+
+    /// Gains now in effect per loop: roll, pitch, yaw, x, y, z.
+    pub fn gains(&mut self) -> [crate::params::Gains; 6] {
+        [
+            self.attitude_pid.roll.gains,
+            self.attitude_pid.pitch.gains,
+            self.attitude_pid.yaw.gains,
+            self.position_pid.x.gains,
+            self.position_pid.y.gains,
+            self.position_pid.z.gains,
+        ]
     }
 
     /// Change how outputs are computed. Entering a flying mode from a non-flying one
@@ -295,7 +320,15 @@ impl Controller {
     }
 
     fn fly(&mut self, est: (f64, f64, f64), gyro: [f64; 3], dt: f64) {
-        let demand = self.attitude_pid.update(&self.target, est, gyro, dt);
+        use hexa_protocol::LoopAxis;
+        let mut target = self.target;
+        match self.step {
+            Some((LoopAxis::Roll, d)) => target.roll_deg += d,
+            Some((LoopAxis::Pitch, d)) => target.pitch_deg += d,
+            Some((LoopAxis::Yaw, d)) => target.yaw_deg = pid::wrap_deg(target.yaw_deg + d),
+            _ => {}
+        }
+        let demand = self.attitude_pid.update(&target, est, gyro, dt);
         let (out, _) = self.mixer.mix(demand);
         let mut pwm = [1000u16; 6];
         for (p, o) in pwm.iter_mut().zip(out) {
@@ -321,25 +354,45 @@ impl Controller {
         self.height_set += (sp.height_m - self.height_set).clamp(-step, step);
         let rel = self.estimator.relative();
         let vel = self.estimator.relative_velocity();
-        let set = Vector3::new(sp.north_m, sp.east_m, rel.z);
-        let horizontal = self.estimator.vision_valid().then_some((&rel, &vel, &set));
+        let (dx, dy, dz) = match self.step {
+            Some((hexa_protocol::LoopAxis::X, d)) => (d, 0.0, 0.0),
+            Some((hexa_protocol::LoopAxis::Y, d)) => (0.0, d, 0.0),
+            Some((hexa_protocol::LoopAxis::Z, d)) => (0.0, 0.0, d),
+            _ => (0.0, 0.0, 0.0),
+        };
+        let set = Vector3::new(sp.north_m + dx, sp.east_m + dy, rel.z);
+        // During an attitude step the horizontal loop is held where it was (not run, so
+        // it neither fights the step being measured nor winds up); height keeps being held.
+        let attitude_step = matches!(
+            self.step,
+            Some((
+                hexa_protocol::LoopAxis::Roll
+                    | hexa_protocol::LoopAxis::Pitch
+                    | hexa_protocol::LoopAxis::Yaw,
+                _
+            ))
+        );
+        let horizontal =
+            (self.estimator.vision_valid() && !attitude_step).then_some((&rel, &vel, &set));
         let (_, _, yaw) = self.ahrs.dcm.euler();
         let out = self.position_pid.update(
             horizontal,
             yaw,
             self.estimator.height(),
             self.estimator.climb_rate(),
-            self.height_set,
+            self.height_set + dz,
             dt,
         );
-        self.target.roll_deg = out.roll_deg;
-        self.target.pitch_deg = out.pitch_deg;
+        if !attitude_step {
+            self.target.roll_deg = out.roll_deg;
+            self.target.pitch_deg = out.pitch_deg;
+        }
         self.target.collective_us = out.collective_us;
-        self.status.height_setpoint_m = self.height_set;
+        self.status.height_setpoint_m = self.height_set + dz;
         self.status.setpoint_m = [
-            sp.north_m,
-            sp.east_m,
-            rel.z + (self.estimator.height() - self.height_set),
+            set.x,
+            set.y,
+            rel.z + (self.estimator.height() - self.height_set - dz),
         ];
     }
 }

@@ -102,6 +102,9 @@ pub struct Firmware {
     low_range_count: u8,
     /// The target has been seen since Tracking was entered.
     vision_seen: bool,
+    /// Step tests: how long the next lasts, and when the running one ends.
+    pub(crate) step_duration_s: f64,
+    pub(crate) step_until: Option<Micros>,
     plan: Plan,
     cycle_rate: Rate,
     cycle: u64,
@@ -140,6 +143,8 @@ impl Firmware {
             last_range: None,
             low_range_count: 0,
             vision_seen: false,
+            step_duration_s: 2.0,
+            step_until: None,
             cycle_rate: Rate::with_offset(plan.cycle_hz, Micros(250)),
             plan,
             cycle: 0,
@@ -280,6 +285,14 @@ impl Firmware {
         {
             self.motor_test.outputs = [1000; 6];
             self.motor_test.last_command = None;
+        }
+        // A step test ends after its time, or as soon as the state it ran in is left.
+        if let Some(until) = self.step_until
+            && (now >= until
+                || !matches!(self.fsm.state(), FlightMode::Tracking | FlightMode::Manual))
+        {
+            self.step_until = None;
+            self.controller.set_step(None);
         }
         if self.override_mode.is_some() {
             return;

@@ -57,7 +57,9 @@ impl Tier {
             | Group::Vision => Tier::Slower,
             Group::Field | Group::Counters | Group::Heartbeat => Tier::Slow,
             Group::Battery | Group::Gains => Tier::Slowest,
-            Group::FlightCommand | Group::ManualReference | Group::MotorTest => return None,
+            Group::FlightCommand | Group::ManualReference | Group::MotorTest | Group::StepTest => {
+                return None;
+            }
         })
     }
 

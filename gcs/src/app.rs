@@ -27,6 +27,7 @@ pub struct StationApp {
     pub show_views: bool,
     pub show_dictionary: bool,
     pub motor_test: MotorTest,
+    pub tuning: crate::tuning::Tuning,
     pub joystick: ManualControl,
     pub gamepads: Option<Box<dyn InputSource>>,
     /// Why there is no gamepad support, if there is none.
@@ -55,6 +56,7 @@ impl StationApp {
             show_views: true,
             show_dictionary: false,
             motor_test: MotorTest::default(),
+            tuning: crate::tuning::Tuning::default(),
             joystick: ManualControl::new(crate::joystick::Mapping::default()),
             gamepads: None,
             gamepad_error: None,
@@ -234,6 +236,9 @@ impl StationApp {
                     ui.selectable_value(&mut tab, Tab::MotorTest, "Motor test");
                 }
                 ui.selectable_value(&mut tab, Tab::Joystick, "Joystick");
+                if self.replay.is_none() {
+                    ui.selectable_value(&mut tab, Tab::Tuning, "Tuning");
+                }
                 ui.separator();
                 ui.checkbox(&mut self.show_views, "views");
                 ui.checkbox(&mut self.show_console, "console");
@@ -251,6 +256,7 @@ impl StationApp {
                 Tab::Joystick => {
                     ui::joystick::joystick_ui(ui, &mut self.joystick, self.gamepad_error.as_deref())
                 }
+                Tab::Tuning => ui::tuning::tuning_ui(ui, &mut self.tuning, &mut self.station, now),
             }
         });
         if self.show_dictionary {

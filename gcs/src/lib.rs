@@ -13,4 +13,5 @@ pub mod replay;
 pub mod settings;
 pub mod station;
 pub mod store;
+pub mod tuning;
 pub mod ui;

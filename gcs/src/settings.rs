@@ -15,6 +15,7 @@ pub enum Tab {
     Plots,
     MotorTest,
     Joystick,
+    Tuning,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -34,7 +34,7 @@ pub enum StepError {
     Unstable(f64),
     #[error("the final value is zero: the metrics are undefined")]
     ZeroFinal,
-    #[error("need at least two samples with increasing time")]
+    #[error("need at least two samples, in time order")]
     TooFewSamples,
     #[error("coefficients must be finite numbers")]
     NotFinite,
@@ -220,7 +220,12 @@ pub fn from_samples(t: &[f64], y: &[f64], t0: f64) -> Result<StepInfo, StepError
         &t[start..t.len().min(y.len())],
         &y[start..t.len().min(y.len())],
     );
-    if t.len() < 2 || t.windows(2).any(|w| w[1] <= w[0]) || y.iter().any(|v| !v.is_finite()) {
+    // Times may repeat (values that arrived in one read share a stamp), not go back.
+    if t.len() < 2
+        || t.windows(2).any(|w| w[1] < w[0])
+        || t[t.len() - 1] <= t[0]
+        || y.iter().any(|v| !v.is_finite())
+    {
         return Err(StepError::TooFewSamples);
     }
     let base = y[0];

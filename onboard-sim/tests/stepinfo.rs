@@ -178,3 +178,15 @@ fn sampled_signals_and_bad_input() {
     assert!(TransferFunction::new(&[f64::NAN], &[1.0, 1.0]).is_err());
     assert!(from_samples(&[0.0], &[1.0], 0.0).is_err());
 }
+
+#[test]
+fn repeated_time_stamps_are_accepted() {
+    let t = [0.0, 0.1, 0.1, 0.2, 0.3, 0.3, 0.4];
+    let y = [0.0, 0.0, 0.5, 0.9, 1.0, 1.0, 1.0];
+    let s = from_samples(&t, &y, 0.0).expect("metrics");
+    assert!((s.steady_state - 1.0).abs() < 1e-12);
+    assert!(
+        from_samples(&[0.0, 0.2, 0.1], &[0.0, 1.0, 1.0], 0.0).is_err(),
+        "time going back"
+    );
+}

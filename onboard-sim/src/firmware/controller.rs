@@ -336,11 +336,8 @@ impl Controller {
         }
         self.status.pwm = pwm;
         self.status.collective_us = demand.collective;
-        self.status.reference_deg = [
-            self.target.roll_deg,
-            self.target.pitch_deg,
-            self.target.yaw_deg,
-        ];
+        // The reference as flown, step included, so telemetry shows what was asked.
+        self.status.reference_deg = [target.roll_deg, target.pitch_deg, target.yaw_deg];
     }
 
     fn position_step(&mut self, now: Micros) {

@@ -22,6 +22,9 @@ pub struct StepInfo {
 }
 
 pub const RISE_LIMITS: (f64, f64) = (0.1, 0.9);
+/// Highest denominator degree accepted (the exact response costs a matrix exponential
+/// of this size per evaluation).
+pub const MAX_ORDER: usize = 12;
 pub const SETTLING_THRESHOLD: f64 = 0.02;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -38,6 +41,8 @@ pub enum StepError {
     TooFewSamples,
     #[error("coefficients must be finite numbers")]
     NotFinite,
+    #[error("denominator of degree {0}: at most {MAX_ORDER} is supported")]
+    TooHighOrder(usize),
 }
 
 impl StepInfo {
@@ -76,6 +81,9 @@ impl TransferFunction {
         }
         if num.len() > den.len() {
             return Err(StepError::NotProper);
+        }
+        if den.len() - 1 > MAX_ORDER {
+            return Err(StepError::TooHighOrder(den.len() - 1));
         }
         let n = den.len() - 1;
         let lead = den[0];

@@ -176,6 +176,10 @@ fn sampled_signals_and_bad_input() {
     );
     assert!(TransferFunction::new(&[1.0], &[0.0]).is_err());
     assert!(TransferFunction::new(&[f64::NAN], &[1.0, 1.0]).is_err());
+    assert!(
+        TransferFunction::new(&[1.0], &[1.0; 20]).is_err(),
+        "order 19 refused"
+    );
     assert!(from_samples(&[0.0], &[1.0], 0.0).is_err());
 }
 

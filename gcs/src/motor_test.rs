@@ -11,15 +11,6 @@ pub const RESEND_S: f64 = 0.1;
 /// Highest output the panel offers, µs (a bench test, not a flight).
 pub const MAX_TEST_US: u16 = 1600;
 
-const MOTORS: [TokenId; 6] = [
-    TokenId::Motor1,
-    TokenId::Motor2,
-    TokenId::Motor3,
-    TokenId::Motor4,
-    TokenId::Motor5,
-    TokenId::Motor6,
-];
-
 #[derive(Debug, Clone, PartialEq)]
 pub struct MotorTest {
     /// The operator confirmed the propellers are off.
@@ -88,9 +79,9 @@ impl MotorTest {
         }
         if now >= self.next_send {
             self.next_send = now + RESEND_S;
-            for (k, id) in MOTORS.iter().enumerate() {
+            for (k, id) in (0..6).filter_map(TokenId::motor).enumerate() {
                 let v = self.outputs[k].clamp(1000, MAX_TEST_US);
-                if station.send(*id, i32::from(v)).is_err() {
+                if station.send(id, i32::from(v)).is_err() {
                     break;
                 }
             }
@@ -99,6 +90,6 @@ impl MotorTest {
 
     /// The vehicle's motor outputs as telemetry reports them.
     pub fn reported(station: &Station) -> [Option<i32>; 6] {
-        MOTORS.map(|id| station.store.latest_value(id))
+        std::array::from_fn(|k| TokenId::motor(k).and_then(|id| station.store.latest_value(id)))
     }
 }

@@ -366,17 +366,10 @@ impl Station {
 
     /// Lowest cell voltage, V.
     pub fn min_cell_volts(&self) -> Option<f64> {
-        [
-            TokenId::Cell1,
-            TokenId::Cell2,
-            TokenId::Cell3,
-            TokenId::Cell4,
-            TokenId::Cell5,
-            TokenId::Cell6,
-        ]
-        .iter()
-        .filter_map(|&c| self.store.latest_physical(c))
-        .reduce(f64::min)
+        (0..6)
+            .filter_map(TokenId::cell)
+            .filter_map(|c| self.store.latest_physical(c))
+            .reduce(f64::min)
     }
 }
 

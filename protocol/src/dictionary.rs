@@ -352,6 +352,18 @@ impl TokenId {
         TokenId::ALL.get(idx as usize).copied()
     }
 
+    /// Motor `i` (0 = M1 … 5 = M6).
+    pub fn motor(i: usize) -> Option<TokenId> {
+        let c = u8::try_from(i).ok().filter(|&i| i < 6)?;
+        TokenId::from_letters(b'M', b'1' + c)
+    }
+
+    /// Battery cell `i` (0 = b1 … 5 = b6).
+    pub fn cell(i: usize) -> Option<TokenId> {
+        let c = u8::try_from(i).ok().filter(|&i| i < 6)?;
+        TokenId::from_letters(b'b', b'1' + c)
+    }
+
     /// Tokens that a decoder of `link` accepts.
     pub fn on(link: Link) -> impl Iterator<Item = TokenId> {
         TokenId::ALL

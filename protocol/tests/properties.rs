@@ -186,5 +186,9 @@ fn dictionary_is_consistent() {
         }
     }
     assert_eq!(TokenId::from_letters(b'z', b'z'), None);
+    assert_eq!(TokenId::motor(0), Some(TokenId::Motor1));
+    assert_eq!(TokenId::motor(5), Some(TokenId::Motor6));
+    assert_eq!(TokenId::cell(3), Some(TokenId::Cell4));
+    assert_eq!((TokenId::motor(6), TokenId::cell(6)), (None, None));
     assert_eq!(TokenId::from_letters(0xff, b'x'), None);
 }

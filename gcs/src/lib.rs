@@ -3,6 +3,7 @@
 //! [`export`], [`monitor`]), and [`ui`], which only draws them.
 
 pub mod app;
+pub mod capture;
 pub mod export;
 pub mod joystick;
 pub mod link;

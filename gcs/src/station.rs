@@ -11,6 +11,7 @@ use hexa_protocol::{
 };
 use hexa_sim::VehicleConfig;
 
+use crate::capture::VehicleCapture;
 use crate::link::port::{SerialConnector, SimulatorConnector};
 use crate::link::quality::LinkQuality;
 use crate::link::{Connector, LOST_AFTER_S, LinkEvent, LinkHandle, LinkState, StationClock};
@@ -75,6 +76,9 @@ pub struct Station {
     pub recording_path: Option<PathBuf>,
     pub sim_config: VehicleConfig,
     pub last_error: Option<String>,
+    /// The vehicle clock of the telemetry cycle being decoded (its last `tm`), s.
+    vehicle_clock: Option<f64>,
+    capture: Option<VehicleCapture>,
 }
 
 impl Station {
@@ -98,6 +102,8 @@ impl Station {
             recording_path: None,
             sim_config: VehicleConfig::default(),
             last_error: None,
+            vehicle_clock: None,
+            capture: None,
         }
     }
 
@@ -154,6 +160,36 @@ impl Station {
         self.port_open = false;
         self.ever_open = false;
         self.hb_sent.clear();
+        // The next vehicle has its own clock.
+        self.vehicle_clock = None;
+        self.capture = None;
+    }
+
+    /// The vehicle clock of the newest telemetry cycle, s.
+    pub fn vehicle_clock(&self) -> Option<f64> {
+        self.vehicle_clock
+    }
+
+    /// Record `ids` against the vehicle's clock from now on (replacing any capture),
+    /// seeded with their newest values so the capture knows where they started.
+    pub fn start_capture(&mut self, ids: &[TokenId]) {
+        let mut c = VehicleCapture::new(ids);
+        if let Some(t) = self.vehicle_clock {
+            for id in ids {
+                if let Some(v) = self.store.latest_physical(*id) {
+                    c.push(t, *id, v);
+                }
+            }
+        }
+        self.capture = Some(c);
+    }
+
+    pub fn capture(&self) -> Option<&VehicleCapture> {
+        self.capture.as_ref()
+    }
+
+    pub fn stop_capture(&mut self) -> Option<VehicleCapture> {
+        self.capture.take()
     }
 
     pub fn is_connected(&self) -> bool {
@@ -256,6 +292,12 @@ impl Station {
                         decoded: describe(&tok),
                         error: false,
                     });
+                }
+                if tok.id == TokenId::Clock {
+                    self.vehicle_clock = Some(tok.id.entry().to_physical(tok.value));
+                }
+                if let (Some(c), Some(vt)) = (&mut self.capture, self.vehicle_clock) {
+                    c.push(vt, tok.id, tok.id.entry().to_physical(tok.value));
                 }
                 self.store.record(t, tok.id, tok.value);
             }

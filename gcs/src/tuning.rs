@@ -12,12 +12,32 @@ use crate::station::Station;
 pub struct StepRun {
     pub axis: LoopAxis,
     pub amplitude: f64,
-    pub t_start: f64,
+    /// Station time the step was sent, s (for the give-up timeout only).
+    pub t_sent: f64,
     pub duration_s: f64,
+    /// Vehicle time of the step, s: midway between the last telemetry cycle with the old
+    /// reference and the first with the new one. `None` until the reference is seen to move.
+    pub t_step: Option<f64>,
     /// `None` until the step is over (or when the response could not be measured).
     pub info: Option<StepInfo>,
+    /// Why a finished run has no metrics.
+    pub failure: Option<String>,
     pub gains: [Option<f64>; 3],
+    /// Response and setpoint in vehicle time since the step (sign: up positive for Z).
+    pub response: Vec<[f64; 2]>,
+    pub setpoint: Vec<[f64; 2]>,
 }
+
+impl StepRun {
+    pub fn is_measuring(&self) -> bool {
+        self.info.is_none() && self.failure.is_none()
+    }
+}
+
+/// How long after its end a step's data may take to arrive before the run gives up, s.
+pub const GIVE_UP_AFTER_S: f64 = 3.0;
+/// Telemetry kept after the step's end for the plot, s.
+pub const TAIL_S: f64 = 0.3;
 
 /// The thesis's identified closed loops (SPEC §5; ch. 5) as b/(s² + a1 s + a0).
 pub const THESIS_LOOPS: [(&str, Option<LoopAxis>, f64, f64, f64); 5] = [
@@ -100,7 +120,10 @@ impl Tuning {
 
     /// Start a step test now (duration first, then the step).
     pub fn run_step(&mut self, station: &mut Station) -> Result<(), String> {
-        let (step, _, _) = tokens(self.axis);
+        if self.runs.last().is_some_and(StepRun::is_measuring) {
+            return Err("a step is still being measured".into());
+        }
+        let (step, response, setpoint) = tokens(self.axis);
         let e = step.entry();
         let wire = e.from_physical(self.amplitude).ok_or_else(|| {
             format!(
@@ -109,10 +132,14 @@ impl Tuning {
                 e.to_physical(e.max)
             )
         })?;
+        if wire == 0 {
+            return Err("a step of zero amplitude measures nothing".into());
+        }
         let d = TokenId::StepDuration
             .entry()
             .from_physical(self.duration_s)
             .ok_or("duration outside 0.2 … 10 s")?;
+        station.start_capture(&[response, setpoint]);
         station
             .send(TokenId::StepDuration, d)
             .map_err(|e| e.to_string())?;
@@ -120,30 +147,68 @@ impl Tuning {
         self.runs.push(StepRun {
             axis: self.axis,
             amplitude: self.amplitude,
-            t_start: station.clock.now(),
+            t_sent: station.clock.now(),
             duration_s: self.duration_s,
+            t_step: None,
             info: None,
+            failure: None,
             gains: Self::reported_gains(station, self.axis),
+            response: Vec::new(),
+            setpoint: Vec::new(),
         });
         Ok(())
     }
 
-    /// Measure finished runs from the store (call every frame).
-    pub fn update(&mut self, station: &Station, now: f64) {
-        for run in self.runs.iter_mut().filter(|r| r.info.is_none()) {
-            if now < run.t_start + run.duration_s + 0.3 {
-                continue;
+    /// Follow the running step in the vehicle's clock; measure it once the telemetry
+    /// has passed its end (call every frame; `now` is station time).
+    pub fn update(&mut self, station: &mut Station, now: f64) {
+        let Some(run) = self.runs.last_mut().filter(|r| r.is_measuring()) else {
+            return;
+        };
+        let Some(capture) = station.capture() else {
+            run.failure = Some("the link closed during the step".into());
+            return;
+        };
+        let (_, response, setpoint) = tokens(run.axis);
+        let sign = if run.axis == LoopAxis::Z { -1.0 } else { 1.0 };
+        let refs = capture.series(setpoint);
+        let resp = capture.series(response);
+        // The step is the first jump of at least half its amplitude between two cycles:
+        // what the outer loop does to the reference between cycles is far smaller.
+        let jump = 0.5 * run.amplitude.abs();
+        run.t_step = refs
+            .windows(2)
+            .find(|w| (w[1].1 - w[0].1).abs() >= jump)
+            .map(|w| 0.5 * (w[0].0 + w[1].0));
+        let relative = |s: &[(f64, f64)], t0: f64| -> Vec<[f64; 2]> {
+            s.iter().map(|(t, v)| [t - t0, v * sign]).collect()
+        };
+        let t0 = run
+            .t_step
+            .unwrap_or_else(|| resp.first().map_or(0.0, |s| s.0));
+        run.response = relative(&resp, t0);
+        run.setpoint = relative(&refs, t0);
+        let end = run.t_step.map(|t| t + run.duration_s);
+        if let (Some(t0), Some(end)) = (run.t_step, end)
+            && station.vehicle_clock().is_some_and(|v| v >= end + TAIL_S)
+        {
+            let (t, y): (Vec<f64>, Vec<f64>) = resp
+                .iter()
+                .filter(|(t, _)| *t <= end)
+                .map(|(t, v)| (*t, v * sign))
+                .unzip();
+            match from_samples(&t, &y, t0) {
+                Ok(info) => run.info = Some(info),
+                Err(e) => run.failure = Some(format!("the response could not be measured: {e}")),
             }
-            let (_, response, _) = tokens(run.axis);
-            let (t, y) = window(
-                station,
-                response,
-                run.t_start - 0.2,
-                run.t_start + run.duration_s,
-            );
-            let sign = if run.axis == LoopAxis::Z { -1.0 } else { 1.0 };
-            let y: Vec<f64> = y.iter().map(|v| v * sign).collect();
-            run.info = from_samples(&t, &y, run.t_start).ok();
+            station.stop_capture();
+        } else if now > run.t_sent + run.duration_s + GIVE_UP_AFTER_S {
+            run.failure = Some(if run.t_step.is_some() {
+                "the telemetry stopped before the step ended".into()
+            } else {
+                "the vehicle did not apply the step (a rejection is in the console)".into()
+            });
+            station.stop_capture();
         }
     }
 
@@ -198,15 +263,4 @@ fn send_gains(station: &mut Station, axis: LoopAxis, gains: [f64; 3]) -> Result<
         station.send(id, wire).map_err(|e| e.to_string())?;
     }
     Ok(())
-}
-
-/// Samples of a series in [a, b].
-pub fn window(station: &Station, id: TokenId, a: f64, b: f64) -> (Vec<f64>, Vec<f64>) {
-    station
-        .store
-        .series(id)
-        .iter()
-        .filter(|(t, _)| *t >= a && *t <= b)
-        .map(|(t, v)| (t, f64::from(v)))
-        .unzip()
 }

@@ -5,7 +5,7 @@ mod common;
 use std::time::{Duration, Instant};
 
 use common::Fake;
-use hexa_gcs::link::LinkState;
+use hexa_gcs::link::{LOST_AFTER_S, LinkState};
 use hexa_gcs::station::{LinkTarget, Station};
 
 /// Tick the station until `pred` holds, feeding `[tm…]` tokens while `talking`.
@@ -64,12 +64,16 @@ fn lost_after_silence_back_when_heard_and_no_stuck_state_after_replugs() {
     }) - before;
     assert!((3..=7).contains(&sent), "{sent} heartbeats in 0.55 s");
 
-    // Silence: Lost after a second, not before.
+    // Silence: Lost after LOST_AFTER_S (0.75 s), not before; the upper bound is loose
+    // because a busy machine delays this thread, not the station's logic.
     let t = until(&mut station, &fake, false, 3.0, |s| {
         s.link_state() == LinkState::Lost
     })
     .expect("lost");
-    assert!((0.9..2.5).contains(&t), "lost after {t:.2} s");
+    assert!(
+        (LOST_AFTER_S - 0.05..2.5).contains(&t),
+        "lost after {t:.2} s"
+    );
     assert!(
         until(&mut station, &fake, true, 1.0, |s| s.link_state()
             == LinkState::Connected)

@@ -1,7 +1,13 @@
 //! The tuning assistant against the embedded simulator: a step, its metrics, gains
-//! uploaded, confirmed by the echo, and reverted.
+//! uploaded, confirmed by the echo, and reverted; and against a scripted vehicle whose
+//! telemetry arrives smoothly or in bursts.
+
+mod common;
 
 use std::time::{Duration, Instant};
+
+use hexa_gcs::link::LinkEvent;
+use hexa_protocol::Token;
 
 use hexa_gcs::station::{LinkTarget, Station};
 use hexa_gcs::tuning::{Tuning, thesis_metrics};
@@ -49,7 +55,17 @@ fn step_metrics_and_gain_upload_through_the_station() {
             .is_some_and(|r| r.info.is_some())),
         "measured"
     );
-    let info = t.runs.last().and_then(|r| r.info).expect("metrics");
+    let run = t.runs.last().expect("a run");
+    assert!(
+        run.t_step.is_some(),
+        "the step was seen in the vehicle's reference"
+    );
+    assert!(
+        run.response.len() > 20,
+        "{} response samples",
+        run.response.len()
+    );
+    let info = run.info.expect("metrics");
     println!(
         "station-measured pitch step: rise {:.3} s, overshoot {:.1} %, final {:.2}°",
         info.rise_time, info.overshoot_pct, info.steady_state
@@ -79,4 +95,117 @@ fn step_metrics_and_gain_upload_through_the_station() {
     );
     assert_eq!(Tuning::reported_gains(&station, LoopAxis::Pitch), before);
     station.kill().expect("kill");
+}
+
+/// Telemetry cycles of a scripted vehicle at 30 Hz from vehicle time 10 s: the pitch
+/// reference steps by 5° at 10.5 s and the pitch follows the thesis's identified loop,
+/// sampled from its exact step response.
+fn scripted_cycles() -> Vec<(f64, [(TokenId, f64); 3])> {
+    let tf = hexa_sim::stepinfo::TransferFunction::new(&[101.0], &[1.0, 6.848, 95.52]).expect("tf");
+    let at = |dt: f64| if dt <= 0.0 { 0.0 } else { tf.step_at(dt) };
+    (0..60)
+        .map(|k| {
+            let tv = 10.0 + k as f64 / 30.0;
+            let stepped = tv >= 10.5;
+            let reference = if stepped { 5.0 } else { 0.0 };
+            (
+                tv,
+                [
+                    (TokenId::Clock, tv),
+                    (TokenId::RefPitch, reference),
+                    (TokenId::EstPitch, 5.0 * at(tv - 10.5)),
+                ],
+            )
+        })
+        .collect()
+}
+
+/// Run one step against the scripted vehicle, each cycle arriving at `arrival(k)` in
+/// station time, and return the run.
+fn scripted_step(arrival: impl Fn(usize) -> f64) -> hexa_gcs::tuning::StepRun {
+    let (_fake, mut station) = common::Fake::connected_station();
+    let mut t = Tuning {
+        axis: LoopAxis::Pitch,
+        amplitude: 5.0,
+        duration_s: 1.0,
+        ..Tuning::default()
+    };
+    let cycles = scripted_cycles();
+    // One cycle before the step so the station knows the vehicle's clock.
+    for (id, v) in cycles[0].1 {
+        let tok = Token::new(id, id.entry().from_physical(v).expect("in range"));
+        station.apply(LinkEvent::Decoded {
+            t: 0.0,
+            result: Ok(tok),
+        });
+    }
+    t.run_step(&mut station).expect("sent");
+    let t_sent = t.runs[0].t_sent;
+    for (k, (_, tokens)) in cycles.iter().enumerate().skip(1) {
+        let at = t_sent + arrival(k);
+        for (id, v) in tokens {
+            let tok = Token::new(*id, id.entry().from_physical(*v).expect("in range"));
+            station.apply(LinkEvent::Decoded {
+                t: at,
+                result: Ok(tok),
+            });
+        }
+        t.update(&mut station, at);
+    }
+    t.runs.pop().expect("the run")
+}
+
+#[test]
+fn a_step_is_measured_in_vehicle_time_however_the_telemetry_arrives() {
+    let smooth = scripted_step(|k| k as f64 / 30.0 + 0.005);
+    // Bursts: ten cycles at once, up to a third of a second late.
+    let bursty = scripted_step(|k| (k / 10 + 1) as f64 * 10.0 / 30.0);
+    let a = smooth.info.expect("smooth measured");
+    let b = bursty.info.expect("bursty measured");
+    println!("smooth {a:?}\nbursty {b:?}");
+    assert_eq!(a, b, "the same response, whenever it arrived");
+    assert_eq!(smooth.t_step, bursty.t_step);
+    // The step lies between the cycles at 10.4667 s and 10.5 s.
+    let t_step = smooth.t_step.expect("step seen");
+    assert!((t_step - (10.5 - 1.0 / 60.0)).abs() < 1e-3, "{t_step}");
+    // Against the same loop sampled every millisecond over the same window: sampling at
+    // 30 Hz costs at most a cycle in time and a little of the peak.
+    let tf = hexa_sim::stepinfo::TransferFunction::new(&[101.0], &[1.0, 6.848, 95.52]).expect("tf");
+    let last = 10.0 + 44.0 / 30.0; // the last cycle before the step ends (11.483 s)
+    let dense_t: Vec<f64> = (0..)
+        .map(|i| 10.5 + f64::from(i) * 0.001)
+        .take_while(|t| *t <= last)
+        .collect();
+    let dense_y: Vec<f64> = dense_t.iter().map(|t| 5.0 * tf.step_at(t - 10.5)).collect();
+    let exact = hexa_sim::stepinfo::from_samples(&dense_t, &dense_y, 10.5).expect("dense");
+    println!("dense  {exact:?}");
+    assert!((a.rise_time - exact.rise_time).abs() < 1.0 / 30.0, "{a:?}");
+    assert!((a.overshoot_pct - exact.overshoot_pct).abs() < 5.0, "{a:?}");
+    assert!((a.peak_time - exact.peak_time).abs() < 1.0 / 30.0, "{a:?}");
+    assert!((a.steady_state - exact.steady_state).abs() < 0.01, "{a:?}");
+}
+
+#[test]
+fn a_step_the_vehicle_never_applies_is_reported_not_measured() {
+    let (_fake, mut station) = common::Fake::connected_station();
+    let mut t = Tuning::default();
+    t.run_step(&mut station).expect("sent");
+    assert_eq!(
+        t.run_step(&mut station).expect_err("one at a time"),
+        "a step is still being measured"
+    );
+    let t_sent = t.runs[0].t_sent;
+    t.update(&mut station, t_sent + 1.0);
+    assert!(t.runs[0].is_measuring());
+    t.update(&mut station, t_sent + 10.0);
+    let run = &t.runs[0];
+    assert!(run.info.is_none());
+    assert!(
+        run.failure
+            .as_deref()
+            .is_some_and(|f| f.contains("did not apply")),
+        "{run:?}"
+    );
+    assert!(station.capture().is_none(), "capture released");
+    t.run_step(&mut station).expect("the next step may run");
 }

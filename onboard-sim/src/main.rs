@@ -317,9 +317,11 @@ fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
     Ok(stop)
 }
 
-fn serve(mut v: Vehicle, port: &mut dyn Port, speed: f64) -> anyhow::Result<()> {
-    let stop = stop_flag()?;
-    transport::run_scaled(&mut v, port, &stop, speed).context("link")?;
+/// The stop flag must exist before anything announces the server (the `PTY` line, the
+/// "serving" log): a client that signals as soon as it reads the announcement would
+/// otherwise kill the process with the default SIGTERM action.
+fn serve(mut v: Vehicle, port: &mut dyn Port, speed: f64, stop: &AtomicBool) -> anyhow::Result<()> {
+    transport::run_scaled(&mut v, port, stop, speed).context("link")?;
     log::info!("stopped after {:.1} s", v.now().as_secs_f64());
     Ok(())
 }
@@ -328,20 +330,22 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     let common = cli.common;
     match cli.command {
         Command::Serve { port } => {
+            let stop = stop_flag()?;
             let v = vehicle(&common)?;
             let mut dev = SerialDevice::open(&port, common.baud)
                 .with_context(|| format!("cannot open {port}"))?;
             log::info!("serving on {port} at {} baud", common.baud);
-            serve(v, &mut dev, common.speed)
+            serve(v, &mut dev, common.speed, &stop)
         }
         Command::Pty => {
+            let stop = stop_flag()?;
             let v = vehicle(&common)?;
             let mut host = PtyHost::open().context("cannot open a pty pair")?;
             // The first stdout line is the contract: scripts and tests read it.
             println!("PTY {}", host.path.display());
             use std::io::Write;
             std::io::stdout().flush().context("stdout")?;
-            serve(v, &mut host, common.speed)
+            serve(v, &mut host, common.speed, &stop)
         }
         Command::Stepinfo {
             num,

@@ -44,8 +44,11 @@ impl LinkState {
     }
 }
 
-/// Silence after which an open link counts as lost, s.
-pub const LOST_AFTER_S: f64 = 1.0;
+/// Silence after which an open link counts as lost, s. The operator must see "link lost"
+/// within 1 s of the link dropping; the vehicle's own failsafe acts after 1.0 s (SPEC §4),
+/// so the station says it first. Full telemetry leaves no gap near this long even at
+/// 9600 baud (a token every few milliseconds), so a healthy link never shows lost.
+pub const LOST_AFTER_S: f64 = 0.75;
 /// How often a failed port is tried again, s.
 pub const RETRY_EVERY_S: f64 = 0.25;
 

@@ -32,47 +32,36 @@ pub fn tuning_ui(ui: &mut egui::Ui, t: &mut Tuning, station: &mut Station, now: 
     });
     ui.separator();
     ui.columns(2, |cols| {
-        response_plot(&mut cols[0], t, station);
+        response_plot(&mut cols[0], t);
         metrics_table(&mut cols[1], t);
         gains_editor(&mut cols[1], t, station);
     });
 }
 
-fn response_plot(ui: &mut egui::Ui, t: &Tuning, station: &Station) {
+fn response_plot(ui: &mut egui::Ui, t: &Tuning) {
     let (last, previous) = t.last_two();
     let running = t
         .runs
         .last()
-        .filter(|r| r.info.is_none() && r.axis == t.axis);
+        .filter(|r| r.is_measuring() && r.axis == t.axis);
     let Some(run) = running.or(last) else {
         ui.label("No step yet.");
         return;
     };
-    let (_, response, setpoint) = tuning::tokens(run.axis);
-    let sign = if run.axis == LoopAxis::Z { -1.0 } else { 1.0 };
-    let series = |id, r: &tuning::StepRun| -> Vec<[f64; 2]> {
-        let (ts, ys) = tuning::window(station, id, r.t_start - 0.3, r.t_start + r.duration_s + 0.3);
-        ts.iter()
-            .zip(ys)
-            .map(|(a, y)| [a - r.t_start, y * sign])
-            .collect()
-    };
+    if let Some(why) = t.runs.last().and_then(|r| r.failure.as_deref()) {
+        ui.colored_label(palette::WARN, format!("Last step not measured: {why}."));
+    }
+    let points = |s: &[[f64; 2]]| PlotPoints::new(s.to_vec());
     Plot::new("tuning-response")
         .height(260.0)
         .legend(Legend::default())
-        .x_axis_label("time since the step (s)")
+        .x_axis_label("vehicle time since the step (s)")
         .show(ui, |p| {
-            p.line(Line::new(
-                "response",
-                PlotPoints::new(series(response, run)),
-            ));
-            p.line(Line::new(
-                "setpoint",
-                PlotPoints::new(series(setpoint, run)),
-            ));
+            p.line(Line::new("response", points(&run.response)));
+            p.line(Line::new("setpoint", points(&run.setpoint)));
             if let Some(prev) = previous.filter(|p| !std::ptr::eq(*p, run)) {
                 p.line(
-                    Line::new("previous response", PlotPoints::new(series(response, prev)))
+                    Line::new("previous response", points(&prev.response))
                         .color(egui::Color32::from_gray(120)),
                 );
             }

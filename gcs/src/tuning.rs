@@ -88,8 +88,12 @@ pub struct Tuning {
     pub amplitude: f64,
     pub duration_s: f64,
     pub runs: Vec<StepRun>,
-    /// Gains being edited (physical), per term.
+    /// Gains being edited (physical), per term, for the loop `edit_axis`.
     pub edit: [f64; 3],
+    /// The loop whose gains `edit` holds: filled from the vehicle's report when a loop is
+    /// selected, so an upload never sends zeros or another loop's gains. `None` until the
+    /// vehicle has reported the selected loop's gains.
+    pub edit_axis: Option<LoopAxis>,
     /// What was in effect before the last upload, to revert to.
     pub previous: Option<(LoopAxis, [f64; 3])>,
     /// The last upload, waiting for the echo.
@@ -104,6 +108,7 @@ impl Default for Tuning {
             duration_s: 1.0,
             runs: Vec::new(),
             edit: [0.0; 3],
+            edit_axis: None,
             previous: None,
             uploaded: None,
         }
@@ -159,9 +164,24 @@ impl Tuning {
         Ok(())
     }
 
+    /// Fill the editor with the vehicle's gains of the selected loop.
+    pub fn load_reported(&mut self, station: &Station) -> bool {
+        if let [Some(p), Some(i), Some(d)] = Self::reported_gains(station, self.axis) {
+            self.edit = [p, i, d];
+            self.edit_axis = Some(self.axis);
+            true
+        } else {
+            false
+        }
+    }
+
     /// Follow the running step in the vehicle's clock; measure it once the telemetry
-    /// has passed its end (call every frame; `now` is station time).
+    /// has passed its end (call every frame; `now` is station time). Also loads the
+    /// editor when another loop was selected.
     pub fn update(&mut self, station: &mut Station, now: f64) {
+        if self.edit_axis != Some(self.axis) {
+            self.load_reported(station);
+        }
         let Some(run) = self.runs.last_mut().filter(|r| r.is_measuring()) else {
             return;
         };
@@ -224,6 +244,18 @@ impl Tuning {
 
     /// Upload the edited gains; the current ones are kept for revert.
     pub fn upload(&mut self, station: &mut Station) -> Result<(), String> {
+        if self.edit_axis != Some(self.axis) {
+            return Err(format!(
+                "the vehicle has not reported the {} gains yet",
+                axis_label(self.axis)
+            ));
+        }
+        if !self.edit.iter().all(|g| g.is_finite() && *g >= 0.0) {
+            return Err("gains must be finite and not negative".into());
+        }
+        if self.edit[0] <= 0.0 {
+            return Err("P = 0 leaves the loop without control: refused".into());
+        }
         let now = Self::reported_gains(station, self.axis);
         if let [Some(p), Some(i), Some(d)] = now {
             self.previous = Some((self.axis, [p, i, d]));
@@ -237,7 +269,9 @@ impl Tuning {
         let (axis, gains) = self.previous.ok_or("nothing to revert to")?;
         send_gains(station, axis, gains)?;
         self.uploaded = Some((axis, gains));
+        self.axis = axis;
         self.edit = gains;
+        self.edit_axis = Some(axis);
         Ok(())
     }
 

@@ -209,3 +209,52 @@ fn a_step_the_vehicle_never_applies_is_reported_not_measured() {
     assert!(station.capture().is_none(), "capture released");
     t.run_step(&mut station).expect("the next step may run");
 }
+
+#[test]
+fn the_gain_editor_never_uploads_zeros_or_another_loops_gains() {
+    use hexa_protocol::GainTerm;
+    let (fake, mut station) = common::Fake::connected_station();
+    let mut t = Tuning::default();
+    let report = |station: &mut Station, axis: LoopAxis, gains: [f64; 3]| {
+        for (term, g) in [GainTerm::P, GainTerm::I, GainTerm::D]
+            .into_iter()
+            .zip(gains)
+        {
+            let id = TokenId::gain(term, axis);
+            let tok = Token::new(id, id.entry().from_physical(g).expect("in range"));
+            station.apply(LinkEvent::Decoded {
+                t: 0.0,
+                result: Ok(tok),
+            });
+        }
+    };
+    // Nothing reported yet: nothing to upload, however the fields were touched.
+    t.edit = [0.0, 0.0, 0.0];
+    t.update(&mut station, 0.0);
+    assert!(t.upload(&mut station).unwrap_err().contains("not reported"));
+    report(&mut station, LoopAxis::Pitch, [4.5, 2.0, 0.8]);
+    report(&mut station, LoopAxis::Roll, [3.0, 1.0, 0.5]);
+    t.update(&mut station, 0.1);
+    assert_eq!(t.edit, [4.5, 2.0, 0.8], "loaded from the vehicle");
+    t.edit[0] = 6.0;
+    // Another loop selected: its own gains come in, not the pitch edit.
+    t.axis = LoopAxis::Roll;
+    t.update(&mut station, 0.2);
+    assert_eq!(t.edit, [3.0, 1.0, 0.5]);
+    t.edit = [0.0, 1.0, 0.5];
+    assert!(t.upload(&mut station).unwrap_err().contains("P = 0"));
+    t.edit = [f64::NAN, 1.0, 0.5];
+    assert!(t.upload(&mut station).is_err());
+    assert!(
+        !fake.sent_text().contains("Pp") && !fake.sent_text().contains("Pr"),
+        "nothing sent: {}",
+        fake.sent_text()
+    );
+    t.edit = [3.5, 1.0, 0.5];
+    t.upload(&mut station).expect("a real change goes");
+    std::thread::sleep(Duration::from_millis(50));
+    let sent = fake.sent_text();
+    let p_roll = TokenId::gain(GainTerm::P, LoopAxis::Roll).entry();
+    let wire = p_roll.from_physical(3.5).expect("in range");
+    assert!(sent.contains(&format!("Pr{wire}*")), "{sent}");
+}

@@ -113,10 +113,12 @@ fn gains_editor(ui: &mut egui::Ui, t: &mut Tuning, station: &mut Station) {
     ui.separator();
     ui.strong(format!("Gains of the {} loop", axis_label(t.axis)));
     let reported = Tuning::reported_gains(station, t.axis);
+    let loaded = t.edit_axis == Some(t.axis);
     ui.horizontal(|ui| {
         for (k, name) in ["P", "I", "D"].iter().enumerate() {
             ui.label(*name);
-            ui.add(
+            ui.add_enabled(
+                loaded,
                 egui::DragValue::new(&mut t.edit[k])
                     .speed(0.01)
                     .range(0.0..=1000.0),
@@ -128,14 +130,13 @@ fn gains_editor(ui: &mut egui::Ui, t: &mut Tuning, station: &mut Station) {
         }
     });
     ui.horizontal(|ui| {
-        if ui.button("Load vehicle's gains").clicked() {
-            for (e, r) in t.edit.iter_mut().zip(reported) {
-                if let Some(r) = r {
-                    *e = r;
-                }
-            }
+        if ui.button("Load vehicle's gains").clicked() && !t.load_reported(station) {
+            station.last_error = Some("the vehicle has not reported these gains yet".into());
         }
-        if ui.button("Upload").clicked()
+        if ui
+            .add_enabled(loaded, egui::Button::new("Upload"))
+            .on_disabled_hover_text("waiting for the vehicle to report this loop's gains")
+            .clicked()
             && let Err(e) = t.upload(station)
         {
             station.last_error = Some(format!("upload: {e}"));

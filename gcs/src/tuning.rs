@@ -144,11 +144,13 @@ impl Tuning {
             .entry()
             .from_physical(self.duration_s)
             .ok_or("duration outside 0.2 … 10 s")?;
-        station.start_capture(&[response, setpoint]);
         station
             .send(TokenId::StepDuration, d)
             .map_err(|e| e.to_string())?;
         station.send(step, wire).map_err(|e| e.to_string())?;
+        // Telemetry is decoded on this thread in `tick`, so nothing the step caused can
+        // have been taken in before this.
+        station.start_capture(&[response, setpoint]);
         self.runs.push(StepRun {
             axis: self.axis,
             amplitude: self.amplitude,

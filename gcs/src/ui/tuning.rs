@@ -23,7 +23,11 @@ pub fn tuning_ui(ui: &mut egui::Ui, t: &mut Tuning, station: &mut Station, now: 
         let unit = if matches!(t.axis, LoopAxis::Roll | LoopAxis::Pitch | LoopAxis::Yaw) { "°" } else { "m" };
         ui.add(egui::DragValue::new(&mut t.amplitude).speed(0.1).suffix(unit)).on_hover_text("step amplitude");
         ui.add(egui::DragValue::new(&mut t.duration_s).range(0.2..=10.0).speed(0.1).suffix(" s")).on_hover_text("step duration");
-        if ui.button("Run step").on_hover_text("Attitude steps in Tracking or Manual; position steps in Tracking").clicked()
+        let measuring = t.runs.last().is_some_and(|r| r.is_measuring());
+        if ui
+            .add_enabled(!measuring, egui::Button::new(if measuring { "Measuring…" } else { "Run step" }))
+            .on_hover_text("Attitude steps in Tracking or Manual; position steps in Tracking")
+            .clicked()
             && let Err(e) = t.run_step(station)
         {
             station.last_error = Some(format!("step: {e}"));

@@ -42,9 +42,11 @@ pub struct Record {
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {
-    #[error("{path}: {source}")]
-    Io { path: PathBuf, source: io::Error },
-    #[error("{path}: not a Hexa recording (bad magic)")]
+    /// The message carries the cause itself (not as `source`), so a chain printed with
+    /// `{:#}` says it once.
+    #[error("{}: {error}", path.display())]
+    Io { path: PathBuf, error: io::Error },
+    #[error("{}: not a Hexa recording (bad magic)", path.display())]
     NotARecording { path: PathBuf },
 }
 
@@ -60,9 +62,9 @@ pub struct Recorder {
 
 impl Recorder {
     pub fn create(path: &Path) -> Result<Recorder, RecordingError> {
-        let io_err = |source| RecordingError::Io {
+        let io_err = |error| RecordingError::Io {
             path: path.to_owned(),
-            source,
+            error,
         };
         if let Some(dir) = path.parent() {
             std::fs::create_dir_all(dir).map_err(io_err)?;
@@ -226,9 +228,9 @@ impl Recording {
         let mut data = Vec::new();
         File::open(path)
             .and_then(|mut f| f.read_to_end(&mut data))
-            .map_err(|source| RecordingError::Io {
+            .map_err(|error| RecordingError::Io {
                 path: path.to_owned(),
-                source,
+                error,
             })?;
         let rec = Recording::parse(&data).ok_or_else(|| RecordingError::NotARecording {
             path: path.to_owned(),

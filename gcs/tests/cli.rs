@@ -47,6 +47,12 @@ fn bad_input_exits_2_with_a_message() {
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains(needle), "{args:?}: {err}");
+        // Each cause said once (a chain printed with {:#} must not repeat itself).
+        let line = err.lines().find(|l| l.contains(needle)).unwrap_or_default();
+        let words: Vec<&str> = line.split(": ").collect();
+        for (i, w) in words.iter().enumerate() {
+            assert!(!words[i + 1..].contains(w), "{args:?}: repeated: {line}");
+        }
     }
     let o = Command::new(BIN).arg("--help").output().expect("help");
     assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("monitor"));

@@ -197,15 +197,13 @@ fn one_percent_byte_corruption_both_ways_for_a_simulated_minute() {
     );
     assert!(c.dropped() > 100, "the station counted what it dropped");
     assert!(vehicle_rejected > 10, "the vehicle counted what it dropped");
-    let mut killed = false;
-    for _ in 0..5 {
-        station.kill().expect("kill");
-        if wait_for(&mut station, 1.0, mode_is(FlightMode::Ground)).is_some() {
-            killed = true;
-            break;
-        }
-    }
-    assert!(killed, "kill obeyed");
+    // One press: the station repeats the kill until the vehicle confirms it.
+    station.kill().expect("kill");
+    let t = wait_for(&mut station, 3.0, |s| {
+        s.mode() == Some(FlightMode::Ground) && !s.kill_pending()
+    });
+    println!("corruption: one kill press obeyed and confirmed after {t:?} s");
+    assert!(t.is_some(), "kill obeyed");
 }
 
 #[test]

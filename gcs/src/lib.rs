@@ -6,6 +6,7 @@ pub mod app;
 pub mod capture;
 pub mod export;
 pub mod joystick;
+pub mod kill;
 pub mod link;
 pub mod monitor;
 pub mod motor_test;

@@ -12,6 +12,7 @@ use hexa_protocol::{
 use hexa_sim::VehicleConfig;
 
 use crate::capture::VehicleCapture;
+use crate::kill::{KILL_COPIES, KillStep, PendingKill, asks_for_motion};
 use crate::link::port::{SerialConnector, SimulatorConnector};
 use crate::link::quality::LinkQuality;
 use crate::link::{Connector, LOST_AFTER_S, LinkEvent, LinkHandle, LinkState, StationClock};
@@ -79,6 +80,8 @@ pub struct Station {
     /// The vehicle clock of the telemetry cycle being decoded (its last `tm`), s.
     vehicle_clock: Option<f64>,
     capture: Option<VehicleCapture>,
+    /// A kill being repeated until the vehicle confirms it (`kill.rs`).
+    pending_kill: Option<PendingKill>,
 }
 
 impl Station {
@@ -104,6 +107,7 @@ impl Station {
             last_error: None,
             vehicle_clock: None,
             capture: None,
+            pending_kill: None,
         }
     }
 
@@ -163,6 +167,7 @@ impl Station {
         // The next vehicle has its own clock.
         self.vehicle_clock = None;
         self.capture = None;
+        self.pending_kill = None;
     }
 
     /// The vehicle clock of the newest telemetry cycle, s.
@@ -239,6 +244,7 @@ impl Station {
             self.apply(e);
         }
         self.quality.expire(now);
+        self.repeat_kill(now);
         if self.port_open && now >= self.next_heartbeat {
             self.next_heartbeat = now + HEARTBEAT_PERIOD_S;
             self.hb_seq = self.hb_seq.wrapping_add(1).max(0);
@@ -321,20 +327,39 @@ impl Station {
     /// The one command sender: encode with a checksum, queue for the link, keep it on
     /// the telemetry's time axis.
     pub fn send(&mut self, id: TokenId, value: i32) -> Result<(), SendError> {
+        if id == TokenId::Kill {
+            // Every way to kill (button, Space, joystick, typed) gets the same treatment.
+            return self.kill();
+        }
+        self.send_copies(id, value, 1)
+    }
+
+    /// `copies` of one token in one write (logged and recorded once).
+    fn send_copies(&mut self, id: TokenId, value: i32, copies: usize) -> Result<(), SendError> {
         let link = self.link.as_ref().ok_or(SendError::NotConnected)?;
         let mut bytes = Vec::new();
-        push_token(&mut bytes, Link::Uplink, id, value, true)?;
+        for _ in 0..copies {
+            push_token(&mut bytes, Link::Uplink, id, value, true)?;
+        }
         if !link.send(bytes) {
             return Err(SendError::NotConnected);
+        }
+        if asks_for_motion(id) {
+            self.pending_kill = None;
         }
         let t = self.clock.now();
         self.store.record_command(t, id, value);
         if id != TokenId::Heartbeat || self.console_verbose {
             let tok = Token::new(id, value);
+            let raw = wire_text(Link::Uplink, &tok);
             self.log(ConsoleLine {
                 t,
                 outgoing: true,
-                raw: wire_text(Link::Uplink, &tok),
+                raw: if copies > 1 {
+                    format!("{raw} ×{copies}")
+                } else {
+                    raw
+                },
                 decoded: describe(&tok),
                 error: false,
             });
@@ -342,9 +367,42 @@ impl Station {
         Ok(())
     }
 
-    /// Kill: the one command that goes out whatever the station believes.
+    /// Kill: the one command that goes out whatever the station believes. Sent three
+    /// times at once, then repeated until the vehicle reports Ground with motors off
+    /// (see `kill.rs`).
     pub fn kill(&mut self) -> Result<(), SendError> {
-        self.send(TokenId::Kill, 1)
+        self.send_copies(TokenId::Kill, 1, KILL_COPIES)?;
+        self.pending_kill = Some(PendingKill::new(self.clock.now()));
+        Ok(())
+    }
+
+    /// A kill is being repeated, waiting for the vehicle's confirmation.
+    pub fn kill_pending(&self) -> bool {
+        self.pending_kill.is_some()
+    }
+
+    fn repeat_kill(&mut self, now: f64) {
+        let Some(mut k) = self.pending_kill else {
+            return;
+        };
+        self.pending_kill = match k.step(now, &self.store) {
+            KillStep::Wait => Some(k),
+            KillStep::Repeat => {
+                // A failed send (port away) is retried at the next repeat.
+                let _ = self.send_copies(TokenId::Kill, 1, 1);
+                Some(k)
+            }
+            KillStep::Confirmed => None,
+            KillStep::Unconfirmed => {
+                let msg = format!(
+                    "kill not confirmed by the vehicle after {:.0} s: check it",
+                    crate::kill::KILL_REPEAT_FOR_S
+                );
+                log::error!("{msg}");
+                self.last_error = Some(msg);
+                None
+            }
+        };
     }
 
     /// Send what a person typed in the console: one or more uplink tokens, `;`

@@ -150,7 +150,7 @@ impl Tuning {
         station.send(step, wire).map_err(|e| e.to_string())?;
         // Telemetry is decoded on this thread in `tick`, so nothing the step caused can
         // have been taken in before this.
-        station.start_capture(&[response, setpoint]);
+        station.start_capture(&[response, setpoint, TokenId::StepRunning]);
         self.runs.push(StepRun {
             axis: self.axis,
             amplitude: self.amplitude,
@@ -195,13 +195,12 @@ impl Tuning {
         let sign = if run.axis == LoopAxis::Z { -1.0 } else { 1.0 };
         let refs = capture.series(setpoint);
         let resp = capture.series(response);
-        // The step is the first jump of at least half its amplitude between two cycles:
-        // what the outer loop does to the reference between cycles is far smaller.
-        let jump = 0.5 * run.amplitude.abs();
-        run.t_step = refs
-            .windows(2)
-            .find(|w| (w[1].1 - w[0].1).abs() >= jump)
-            .map(|w| 0.5 * (w[0].0 + w[1].0));
+        run.t_step = step_instant(
+            &capture.series(TokenId::StepRunning),
+            &refs,
+            run.axis,
+            run.amplitude,
+        );
         let relative = |s: &[(f64, f64)], t0: f64| -> Vec<[f64; 2]> {
             s.iter().map(|(t, v)| [t - t0, v * sign]).collect()
         };
@@ -287,6 +286,38 @@ impl Tuning {
                 .all(|(r, want)| r.is_some_and(|r| (r - want).abs() < 0.0005)),
         )
     }
+}
+
+/// When the step began, in vehicle time: midway between the last cycle without it and
+/// the first with it. A vehicle that reports `sr` (step running) says exactly which cycle
+/// that was. For one that does not, the step is the first jump of the reference by at
+/// least half the amplitude in the step's direction; the outer loop's own movement of
+/// the reference between two cycles is usually smaller, but not always (a jittery
+/// position loop), which is why `sr` exists.
+pub fn step_instant(
+    running: &[(f64, f64)],
+    reference: &[(f64, f64)],
+    axis: LoopAxis,
+    amplitude: f64,
+) -> Option<f64> {
+    let code = f64::from(axis.code());
+    let mid = |w: &[(f64, f64)]| 0.5 * (w[0].0 + w[1].0);
+    if !running.is_empty() {
+        return running
+            .windows(2)
+            .find(|w| w[0].1 != code && w[1].1 == code)
+            .map(mid);
+    }
+    // Height steps are up positive; the setpoint `qz` is down positive.
+    let direction = if axis == LoopAxis::Z {
+        -amplitude
+    } else {
+        amplitude
+    };
+    reference
+        .windows(2)
+        .find(|w| (w[1].1 - w[0].1) * direction.signum() >= 0.5 * amplitude.abs())
+        .map(mid)
 }
 
 fn send_gains(station: &mut Station, axis: LoopAxis, gains: [f64; 3]) -> Result<(), String> {

@@ -71,7 +71,39 @@ fn step_metrics_and_gain_upload_through_the_station() {
         info.rise_time, info.overshoot_pct, info.steady_state
     );
     assert!(info.rise_time > 0.05 && info.rise_time < 0.5, "{info:?}");
-    assert!((info.steady_state - 5.0).abs() < 2.5, "{info:?}");
+    // The loop sees the step from wherever the position loop had the reference (held at
+    // its last output, which moves by degrees a cycle while the vehicle settles), so the
+    // change in pitch is not 5° but what the reference asked: at the step's end the
+    // pitch is where the reference is, and the reference is 5° above its held base.
+    let before_end = |s: &[[f64; 2]]| {
+        s.iter()
+            .rev()
+            .find(|p| p[0] <= 0.98)
+            .map(|p| p[1])
+            .expect("a sample before the end")
+    };
+    let (pitch_end, reference_end) = (before_end(&run.response), before_end(&run.setpoint));
+    println!("at the step's end: pitch {pitch_end:.2}°, reference {reference_end:.2}°");
+    assert!(
+        (pitch_end - reference_end).abs() < 1.0,
+        "pitch {pitch_end:.2}° vs reference {reference_end:.2}°"
+    );
+    let during: Vec<f64> = run
+        .setpoint
+        .iter()
+        .filter(|p| (0.0..0.98).contains(&p[0]))
+        .map(|p| p[1])
+        .collect();
+    assert!(
+        during.iter().all(|r| (r - reference_end).abs() < 0.01),
+        "the reference held during an attitude step: {during:?}"
+    );
+    // `sr` dated the step: the first sample after it already carries it.
+    let first_after = run.setpoint.iter().find(|p| p[0] > 0.0).expect("after");
+    assert!(
+        (first_after[1] - reference_end).abs() < 0.01,
+        "{first_after:?}"
+    );
     assert!(thesis_metrics(LoopAxis::Pitch).is_some_and(|m| (m.overshoot_pct - 30.88).abs() < 0.1));
     // Wait for the gains in the (slowest) telemetry, then upload new ones.
     assert!(wait(&mut station, &mut t, 3.0, |s, _| {
@@ -99,30 +131,38 @@ fn step_metrics_and_gain_upload_through_the_station() {
 
 /// Telemetry cycles of a scripted vehicle at 30 Hz from vehicle time 10 s: the pitch
 /// reference steps by 5° at 10.5 s and the pitch follows the thesis's identified loop,
-/// sampled from its exact step response.
-fn scripted_cycles() -> Vec<(f64, [(TokenId, f64); 3])> {
+/// sampled from its exact step response. Before the step the reference may jitter by
+/// ±`jitter`° from cycle to cycle (a restless position loop); `sr` is reported when
+/// `running` is set.
+fn scripted_cycles(running: bool, jitter: f64) -> Vec<(f64, Vec<(TokenId, f64)>)> {
     let tf = hexa_sim::stepinfo::TransferFunction::new(&[101.0], &[1.0, 6.848, 95.52]).expect("tf");
     let at = |dt: f64| if dt <= 0.0 { 0.0 } else { tf.step_at(dt) };
     (0..60)
         .map(|k| {
             let tv = 10.0 + k as f64 / 30.0;
-            let stepped = tv >= 10.5;
-            let reference = if stepped { 5.0 } else { 0.0 };
-            (
-                tv,
-                [
-                    (TokenId::Clock, tv),
-                    (TokenId::RefPitch, reference),
-                    (TokenId::EstPitch, 5.0 * at(tv - 10.5)),
-                ],
-            )
+            let stepped = (10.5..11.5).contains(&tv);
+            let wobble = if k % 2 == 0 { jitter } else { -jitter };
+            let reference = if stepped { 5.0 } else { wobble };
+            let mut cycle = vec![
+                (TokenId::Clock, tv),
+                (TokenId::RefPitch, reference),
+                (TokenId::EstPitch, 5.0 * at(tv - 10.5)),
+            ];
+            if running {
+                let code = if stepped { LoopAxis::Pitch.code() } else { 0 };
+                cycle.push((TokenId::StepRunning, f64::from(code)));
+            }
+            (tv, cycle)
         })
         .collect()
 }
 
 /// Run one step against the scripted vehicle, each cycle arriving at `arrival(k)` in
 /// station time, and return the run.
-fn scripted_step(arrival: impl Fn(usize) -> f64) -> hexa_gcs::tuning::StepRun {
+fn scripted_step(
+    cycles: &[(f64, Vec<(TokenId, f64)>)],
+    arrival: impl Fn(usize) -> f64,
+) -> hexa_gcs::tuning::StepRun {
     let (_fake, mut station) = common::Fake::connected_station();
     let mut t = Tuning {
         axis: LoopAxis::Pitch,
@@ -130,19 +170,7 @@ fn scripted_step(arrival: impl Fn(usize) -> f64) -> hexa_gcs::tuning::StepRun {
         duration_s: 1.0,
         ..Tuning::default()
     };
-    let cycles = scripted_cycles();
-    // One cycle before the step so the station knows the vehicle's clock.
-    for (id, v) in cycles[0].1 {
-        let tok = Token::new(id, id.entry().from_physical(v).expect("in range"));
-        station.apply(LinkEvent::Decoded {
-            t: 0.0,
-            result: Ok(tok),
-        });
-    }
-    t.run_step(&mut station).expect("sent");
-    let t_sent = t.runs[0].t_sent;
-    for (k, (_, tokens)) in cycles.iter().enumerate().skip(1) {
-        let at = t_sent + arrival(k);
+    let feed = |station: &mut Station, at: f64, tokens: &[(TokenId, f64)]| {
         for (id, v) in tokens {
             let tok = Token::new(*id, id.entry().from_physical(*v).expect("in range"));
             station.apply(LinkEvent::Decoded {
@@ -150,6 +178,14 @@ fn scripted_step(arrival: impl Fn(usize) -> f64) -> hexa_gcs::tuning::StepRun {
                 result: Ok(tok),
             });
         }
+    };
+    // One cycle before the step so the station knows the vehicle's clock.
+    feed(&mut station, 0.0, &cycles[0].1);
+    t.run_step(&mut station).expect("sent");
+    let t_sent = t.runs[0].t_sent;
+    for (k, (_, tokens)) in cycles.iter().enumerate().skip(1) {
+        let at = t_sent + arrival(k);
+        feed(&mut station, at, tokens);
         t.update(&mut station, at);
     }
     t.runs.pop().expect("the run")
@@ -157,9 +193,10 @@ fn scripted_step(arrival: impl Fn(usize) -> f64) -> hexa_gcs::tuning::StepRun {
 
 #[test]
 fn a_step_is_measured_in_vehicle_time_however_the_telemetry_arrives() {
-    let smooth = scripted_step(|k| k as f64 / 30.0 + 0.005);
+    let cycles = scripted_cycles(false, 0.0);
+    let smooth = scripted_step(&cycles, |k| k as f64 / 30.0 + 0.005);
     // Bursts: ten cycles at once, up to a third of a second late.
-    let bursty = scripted_step(|k| (k / 10 + 1) as f64 * 10.0 / 30.0);
+    let bursty = scripted_step(&cycles, |k| (k / 10 + 1) as f64 * 10.0 / 30.0);
     let a = smooth.info.expect("smooth measured");
     let b = bursty.info.expect("bursty measured");
     println!("smooth {a:?}\nbursty {b:?}");
@@ -183,6 +220,29 @@ fn a_step_is_measured_in_vehicle_time_however_the_telemetry_arrives() {
     assert!((a.overshoot_pct - exact.overshoot_pct).abs() < 5.0, "{a:?}");
     assert!((a.peak_time - exact.peak_time).abs() < 1.0 / 30.0, "{a:?}");
     assert!((a.steady_state - exact.steady_state).abs() < 0.01, "{a:?}");
+}
+
+#[test]
+fn the_vehicles_step_report_dates_the_step_where_the_reference_jitters() {
+    let exact = 10.5 - 1.0 / 60.0;
+    let smooth = |k: usize| k as f64 / 30.0 + 0.005;
+    // Without `sr`, a position loop moving the reference by 3° a cycle looks like the
+    // 5° step: the fallback dates it too early (the documented limit of the fallback).
+    let fooled = scripted_step(&scripted_cycles(false, 3.0), smooth);
+    assert!(
+        fooled.t_step.is_some_and(|t| t < exact - 0.01),
+        "{:?}",
+        fooled.t_step
+    );
+    // With `sr` the vehicle says which cycle had the step.
+    let told = scripted_step(&scripted_cycles(true, 3.0), smooth);
+    let t = told.t_step.expect("step seen");
+    assert!((t - exact).abs() < 1e-3, "{t}");
+    let calm = scripted_step(&scripted_cycles(false, 0.0), smooth);
+    assert_eq!(
+        told.info, calm.info,
+        "the same metrics as without the jitter"
+    );
 }
 
 #[test]

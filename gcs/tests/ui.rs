@@ -106,7 +106,10 @@ fn space_is_kill_whatever_has_focus() {
     std::thread::sleep(Duration::from_millis(100));
     h.run();
     let text = fake.sent_text();
-    assert_eq!(text.matches("Kk1*").count(), before + 1, "{text}");
+    assert!(
+        text.matches("Kk1*").count() >= before + hexa_gcs::kill::KILL_COPIES,
+        "a kill burst for the press: {text}"
+    );
     assert!(
         !text.contains("Cl1"),
         "Space did not press the focused Land button"

@@ -333,6 +333,7 @@ dictionary! {
     StepY = b'S' b'y', "step_y", "step test: add to the y (east) setpoint", StepTest, Metre, 0.001, "mm", -1000, 1000, Uplink;
     StepZ = b'S' b'z', "step_z", "step test: add to the height setpoint (up positive)", StepTest, Metre, 0.001, "mm", -500, 500, Uplink;
     StepDuration = b'S' b'd', "step_duration", "step test: how long the next step lasts", StepTest, Seconds, 0.001, "ms", 200, 10000, Uplink;
+    StepRunning = b's' b'r', "step_running", "step test being applied in this cycle: 0 none, 1 roll, 2 pitch, 3 yaw, 4 x, 5 y, 6 z", StepTest, None, 1.0, "code", 0, 6, Downlink;
 }
 
 /// Number of dictionary entries.
@@ -413,6 +414,17 @@ impl LoopAxis {
         LoopAxis::Y,
         LoopAxis::Z,
     ];
+
+    /// The loop's code in `sr` (step running): 1 … 6 in [`LoopAxis::ALL`]'s order; 0 is none.
+    pub const fn code(self) -> i32 {
+        self as i32 + 1
+    }
+
+    pub fn from_code(code: i32) -> Option<LoopAxis> {
+        usize::try_from(code - 1)
+            .ok()
+            .and_then(|i| LoopAxis::ALL.get(i).copied())
+    }
 
     pub const fn letter(self) -> u8 {
         match self {

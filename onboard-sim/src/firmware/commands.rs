@@ -318,6 +318,7 @@ pub(crate) fn wire_value(fw: &mut Firmware, id: TokenId) -> i32 {
         TokenId::RejectCode => i32::from(fw.commands.last_reason),
         TokenId::HeartbeatEcho => fw.commands.last_heartbeat_seq.min(i32::MAX as u32) as i32,
         TokenId::TelemetryLoad => phys(fw.load_pct().min(100.0)),
+        TokenId::StepRunning => fw.controller().step().map_or(0, |(axis, _)| axis.code()),
         id if e.group == hexa_protocol::Group::Gains => gain_wire(fw, id),
         _ => 0,
     }

@@ -48,7 +48,9 @@ impl Tier {
             Group::Clock => return None, // the cycle header
             Group::Attitude => Tier::Attitude,
             Group::Mode => Tier::State,
-            Group::Reference | Group::Rates | Group::Collective => Tier::Fast,
+            // The step-test state rides with the reference it changes, so a station
+            // can date a step to the cycle.
+            Group::Reference | Group::Rates | Group::Collective | Group::StepTest => Tier::Fast,
             Group::Motors
             | Group::Acceleration
             | Group::Position
@@ -57,7 +59,7 @@ impl Tier {
             | Group::Vision => Tier::Slower,
             Group::Field | Group::Counters | Group::Heartbeat => Tier::Slow,
             Group::Battery | Group::Gains => Tier::Slowest,
-            Group::FlightCommand | Group::ManualReference | Group::MotorTest | Group::StepTest => {
+            Group::FlightCommand | Group::ManualReference | Group::MotorTest => {
                 return None;
             }
         })

@@ -1,6 +1,6 @@
 //! Step tests over the link and gain upload, in the seeded simulator.
 
-use hexa_protocol::{Decoder, FlightMode, Link, RejectReason, TokenId, push_token};
+use hexa_protocol::{Decoder, FlightMode, Link, LoopAxis, RejectReason, TokenId, push_token};
 use hexa_sim::stepinfo::from_samples;
 use hexa_sim::{Vehicle, VehicleConfig};
 
@@ -82,10 +82,20 @@ fn step_test_refused_on_the_ground_run_in_tracking_and_gains_echoed() {
         b.v.firmware().controller().step().is_some(),
         "step still on at 1.45 s"
     );
+    assert_eq!(
+        b.last.get(&TokenId::StepRunning),
+        Some(&LoopAxis::Pitch.code()),
+        "telemetry says a pitch step runs"
+    );
     b.run(0.1, |_| {});
     assert!(
         b.v.firmware().controller().step().is_none(),
         "step over after its duration"
+    );
+    assert_eq!(
+        b.last.get(&TokenId::StepRunning),
+        Some(&0),
+        "and that it is over"
     );
     // Measure over the first second (the position loop slowly pulls the reference back).
     let end = t.partition_point(|&x| x < t0 + 1.0);

@@ -421,8 +421,8 @@ impl LoopAxis {
     }
 
     pub fn from_code(code: i32) -> Option<LoopAxis> {
-        usize::try_from(code - 1)
-            .ok()
+        code.checked_sub(1)
+            .and_then(|i| usize::try_from(i).ok())
             .and_then(|i| LoopAxis::ALL.get(i).copied())
     }
 

@@ -233,3 +233,16 @@ fn checksum_policy_auto_locks_after_the_first_checksummed_token() {
         vec![(TokenId::TakeOff, 1), (TokenId::Motor1, 1200)]
     );
 }
+
+#[test]
+fn loop_codes_of_the_step_running_token_round_trip_and_fit_its_range() {
+    let e = hexa_protocol::TokenId::StepRunning.entry();
+    for axis in hexa_protocol::LoopAxis::ALL {
+        let code = axis.code();
+        assert!(code > e.min && code <= e.max, "{axis:?}");
+        assert_eq!(hexa_protocol::LoopAxis::from_code(code), Some(axis));
+    }
+    for bad in [0, -1, 7, i32::MIN, i32::MAX] {
+        assert_eq!(hexa_protocol::LoopAxis::from_code(bad), None, "{bad}");
+    }
+}

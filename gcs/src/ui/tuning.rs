@@ -60,6 +60,13 @@ fn response_plot(ui: &mut egui::Ui, t: &Tuning) {
         .height(260.0)
         .legend(Legend::default())
         .x_axis_label("vehicle time since the step (s)")
+        .y_axis_label(
+            if matches!(run.axis, LoopAxis::Roll | LoopAxis::Pitch | LoopAxis::Yaw) {
+                format!("{} (°)", axis_label(run.axis))
+            } else {
+                format!("{} (m)", axis_label(run.axis))
+            },
+        )
         .show(ui, |p| {
             p.line(Line::new("response", points(&run.response)));
             p.line(Line::new("setpoint", points(&run.setpoint)));

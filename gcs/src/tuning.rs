@@ -68,6 +68,14 @@ pub fn axis_label(a: LoopAxis) -> &'static str {
     }
 }
 
+/// Unit of a loop's amplitude and response.
+pub fn axis_unit(a: LoopAxis) -> &'static str {
+    match a {
+        LoopAxis::Roll | LoopAxis::Pitch | LoopAxis::Yaw => "°",
+        LoopAxis::X | LoopAxis::Y | LoopAxis::Z => "m",
+    }
+}
+
 /// The step token, the measured response and its setpoint for a loop.
 pub fn tokens(a: LoopAxis) -> (TokenId, TokenId, TokenId) {
     match a {

@@ -7,7 +7,7 @@ use hexa_protocol::LoopAxis;
 use hexa_sim::stepinfo::StepInfo;
 
 use crate::station::Station;
-use crate::tuning::{self, Tuning, axis_label};
+use crate::tuning::{self, Tuning, axis_label, axis_unit};
 
 use super::palette;
 
@@ -20,7 +20,7 @@ pub fn tuning_ui(ui: &mut egui::Ui, t: &mut Tuning, station: &mut Station, now: 
                 ui.selectable_value(&mut t.axis, a, axis_label(a));
             }
         });
-        let unit = if matches!(t.axis, LoopAxis::Roll | LoopAxis::Pitch | LoopAxis::Yaw) { "°" } else { "m" };
+        let unit = axis_unit(t.axis);
         ui.add(egui::DragValue::new(&mut t.amplitude).speed(0.1).suffix(unit)).on_hover_text("step amplitude");
         ui.add(egui::DragValue::new(&mut t.duration_s).range(0.2..=10.0).speed(0.1).suffix(" s")).on_hover_text("step duration");
         let measuring = t.runs.last().is_some_and(|r| r.is_measuring());
@@ -60,13 +60,11 @@ fn response_plot(ui: &mut egui::Ui, t: &Tuning) {
         .height(260.0)
         .legend(Legend::default())
         .x_axis_label("vehicle time since the step (s)")
-        .y_axis_label(
-            if matches!(run.axis, LoopAxis::Roll | LoopAxis::Pitch | LoopAxis::Yaw) {
-                format!("{} (°)", axis_label(run.axis))
-            } else {
-                format!("{} (m)", axis_label(run.axis))
-            },
-        )
+        .y_axis_label(format!(
+            "{} ({})",
+            axis_label(run.axis),
+            axis_unit(run.axis)
+        ))
         .show(ui, |p| {
             p.line(Line::new("response", points(&run.response)));
             p.line(Line::new("setpoint", points(&run.setpoint)));

@@ -38,8 +38,8 @@ fn app_with(seconds: f64) -> StationApp {
     }
     let mut app = StationApp::new(station);
     app.fixed_now = Some(seconds);
-    app.view.window_s = seconds.max(10.0);
-    app.view.paused_at = Some(seconds);
+    app.plots.view.window_s = seconds.max(10.0);
+    app.plots.view.paused_at = Some(seconds);
     app
 }
 
@@ -76,21 +76,21 @@ fn bench(c: &mut Criterion) {
     // Live: each frame 1/30 s later, with the samples that arrived meanwhile, the
     // window following the clock.
     let mut live = app_with(3600.0);
-    live.view.paused_at = None;
+    live.plots.view.paused_at = None;
     let ctx_live = egui::Context::default();
     let mut k: u32 = 3600 * 150;
     let mut live_frame = |app: &mut StationApp| {
         for _ in 0..5 {
             let t = f64::from(k) / 150.0;
             for &id in &SERIES {
-                app.station.store.record(t, id, (k % 1000) as i32);
+                app.core().station.store.record(t, id, (k % 1000) as i32);
             }
             k += 1;
         }
         app.fixed_now = Some(f64::from(k) / 150.0);
         frame(&ctx_live, app)
     };
-    live.view.window_s = 3600.0;
+    live.plots.view.window_s = 3600.0;
     for _ in 0..3 {
         live_frame(&mut live);
     }
@@ -118,10 +118,11 @@ fn bench(c: &mut Criterion) {
         );
     }
     let hour = app_with(3600.0);
+    let core = hour.core();
     eprintln!(
         "store after 1 h of 12 series at 150 Hz: {} samples, {:.1} MB",
-        hour.station.store.total_samples(),
-        hour.station.store.bytes() as f64 / 1e6
+        core.station.store.total_samples(),
+        core.station.store.bytes() as f64 / 1e6
     );
 }
 

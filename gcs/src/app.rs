@@ -1,83 +1,105 @@
-//! The eframe application: the station plus the window's own state, laid out in
-//! panels. `StationApp::frame_ui` draws one frame and is what the UI tests drive.
+//! The eframe application: the window's own state around the shared station core,
+//! laid out in panels. `StationApp::frame_ui` draws one frame and is what the UI tests
+//! drive. The window never runs a safety duty: the core thread (`station_core.rs`) does, and
+//! the window only draws the core and hands it the operator's intents.
 
 use std::path::Path;
+use std::sync::MutexGuard;
 use std::time::Duration;
 
-use crate::joystick::manual::{ManualControl, VehicleView};
-use crate::joystick::{InputEvent, InputSource};
-use crate::motor_test::{MotorTest, Reset};
 use crate::recording::Recording;
 use crate::replay::ReplaySession;
-use crate::settings::{SavedLink, Settings, Tab};
+use crate::settings::{Layout, SavedLink, Settings, Tab};
 use crate::station::Station;
+use crate::station_core::{CoreThread, GamepadFactory, SharedCore, StationCore};
 use crate::ui;
 use crate::ui::connection_bar::{BarAction, ConnectionForm};
 use crate::ui::console::ConsoleForm;
-use crate::ui::plots::{PlotGroup, PlotView};
 use crate::ui::replay::OpenDialog;
+use crate::ui::tabs::{JoystickTab, MotorTestTab, PlotsTab, TabContext, TabView, TuningTab};
+
+/// Redraw period while the window is focused and live data arrive, s (30 Hz).
+pub const REDRAW_FOCUSED_S: f64 = 1.0 / 30.0;
+/// … while it is visible but another window has the focus, s.
+pub const REDRAW_UNFOCUSED_S: f64 = 0.1;
+/// … while it is minimised or hidden, s (only the title and the taskbar change).
+pub const REDRAW_HIDDEN_S: f64 = 1.0;
 
 pub struct StationApp {
-    pub station: Station,
+    core: SharedCore,
+    /// The thread that steps the core; `None` in tests, which step it in `logic_step`.
+    core_thread: Option<CoreThread>,
     pub form: ConnectionForm,
     pub console: ConsoleForm,
-    pub view: PlotView,
-    pub tab: Tab,
-    pub show_console: bool,
-    pub show_views: bool,
-    pub show_dictionary: bool,
-    pub motor_test: MotorTest,
-    pub tuning: crate::tuning::Tuning,
-    pub joystick: ManualControl,
-    pub gamepads: Option<Box<dyn InputSource>>,
-    /// Why there is no gamepad support, if there is none.
-    pub gamepad_error: Option<String>,
+    pub layout: Layout,
+    pub plots: PlotsTab,
+    motor_test_tab: MotorTestTab,
+    joystick_tab: JoystickTab,
+    tuning_tab: TuningTab,
     pub replay: Option<ReplaySession>,
     pub open_dialog: OpenDialog,
     /// A notice for the operator (e.g. why the station fell back to the simulator).
     pub notice: Option<String>,
-    groups: Vec<PlotGroup>,
     /// The station clock at which the frame is drawn; tests pin it.
     pub fixed_now: Option<f64>,
-    was_focused: bool,
+    focused: bool,
     last_logic: Option<f64>,
-    events: Vec<InputEvent>,
 }
 
 impl StationApp {
+    /// A window around `station` with no core thread: the caller steps the core with
+    /// [`logic_step`](Self::logic_step) (tests and benchmarks, deterministic).
     pub fn new(station: Station) -> StationApp {
+        StationApp::around(SharedCore::new(StationCore::new(station)), None)
+    }
+
+    /// The real window: the core runs on its own thread from now on.
+    pub fn with_core_thread(
+        station: Station,
+        gamepads: Option<GamepadFactory>,
+    ) -> std::io::Result<StationApp> {
+        let shared = SharedCore::new(StationCore::new(station));
+        let thread = CoreThread::spawn(shared.clone(), gamepads)?;
+        Ok(StationApp::around(shared, Some(thread)))
+    }
+
+    fn around(core: SharedCore, core_thread: Option<CoreThread>) -> StationApp {
         StationApp {
-            station,
+            core,
+            core_thread,
             form: ConnectionForm::default(),
             console: ConsoleForm::default(),
-            view: PlotView::default(),
-            tab: Tab::Plots,
-            show_console: true,
-            show_views: true,
-            show_dictionary: false,
-            motor_test: MotorTest::default(),
-            tuning: crate::tuning::Tuning::default(),
-            joystick: ManualControl::new(crate::joystick::Mapping::default()),
-            gamepads: None,
-            gamepad_error: None,
+            layout: Layout::default(),
+            plots: PlotsTab::default(),
+            motor_test_tab: MotorTestTab,
+            joystick_tab: JoystickTab,
+            tuning_tab: TuningTab,
             replay: None,
             open_dialog: OpenDialog::default(),
             notice: None,
-            groups: ui::plots::groups(),
             fixed_now: None,
-            was_focused: true,
+            focused: true,
             last_logic: None,
-            events: Vec::new(),
         }
     }
 
+    /// The station core (a short lock: do not hold it across frames).
+    pub fn core(&self) -> MutexGuard<'_, StationCore> {
+        self.core.lock()
+    }
+
+    pub fn shared_core(&self) -> &SharedCore {
+        &self.core
+    }
+
+    pub fn core_thread(&self) -> Option<&CoreThread> {
+        self.core_thread.as_ref()
+    }
+
     pub fn apply_settings(&mut self, s: &Settings) {
-        self.joystick.mapping = s.mapping.clone();
-        self.view.window_s = s.plot_window_s;
-        self.tab = s.tab;
-        self.show_console = s.show_console;
-        self.show_views = s.show_views;
-        self.show_dictionary = s.show_dictionary;
+        self.core().joystick.mapping = s.mapping.clone();
+        self.layout = s.layout.clone();
+        self.plots.view.window_s = s.layout.plot_window_s;
         if let Some(SavedLink::Serial { path, baud }) = &s.last_link {
             self.form.path = path.clone();
             self.form.baud = *baud;
@@ -85,101 +107,78 @@ impl StationApp {
     }
 
     pub fn settings(&self) -> Settings {
+        let core = self.core();
         Settings {
-            last_link: self.station.target().map(SavedLink::from_target),
-            mapping: self.joystick.mapping.clone(),
-            plot_window_s: self.view.window_s,
-            // Never reopen on the motor test panel.
-            tab: if self.tab == Tab::MotorTest {
-                Tab::Plots
-            } else {
-                self.tab
+            last_link: core.station.target().map(SavedLink::from_target),
+            mapping: core.joystick.mapping.clone(),
+            layout: Layout {
+                plot_window_s: self.plots.view.window_s,
+                ..self.layout.to_save()
             },
-            show_console: self.show_console,
-            show_views: self.show_views,
-            show_dictionary: self.show_dictionary,
         }
     }
 
-    fn now(&self) -> f64 {
-        self.fixed_now.unwrap_or_else(|| self.station.clock.now())
+    fn now(&self, core: &StationCore) -> f64 {
+        self.fixed_now.unwrap_or_else(|| core.station.clock.now())
     }
 
     /// Switch to viewing a recording (the live link is closed first).
     pub fn open_replay(&mut self, path: &Path) -> Result<(), String> {
         let rec = Recording::open(path).map_err(|e| e.to_string())?;
-        self.motor_test
-            .reset(&mut self.station, Reset::Disconnected);
-        self.station.disconnect();
-        self.station = Station::new();
+        let shared = self.core.clone();
+        let mut core = shared.lock();
+        core.disconnect();
+        let dir = core.station.recording_dir.clone();
+        core.station = Station::new();
+        core.station.recording_dir = dir;
         let mut session = ReplaySession::new(rec, path.display().to_string());
         let (a, b) = session.span();
-        session.seek(&mut self.station, b);
-        self.view.window_s = (b - a).max(10.0);
-        self.view.paused_at = Some(b);
-        self.view.cache.clear();
+        session.seek(&mut core.station, b);
+        self.plots.view.window_s = (b - a).max(10.0);
+        self.plots.view.paused_at = Some(b);
+        self.plots.view.cache.clear();
         self.replay = Some(session);
         Ok(())
     }
 
-    /// Per-frame logic that is not drawing: link, replay, joystick, motor-test safety.
+    /// Per-frame logic that is not drawing: the replay's clock, and — without a core
+    /// thread (tests) — one core step.
     pub fn logic_step(&mut self, focused: bool) {
-        self.station.tick();
-        let now = self.station.clock.now();
+        self.focused = focused;
+        let shared = self.core.clone();
+        let mut core = shared.lock();
+        let now = core.station.clock.now();
+        if self.core_thread.is_none() {
+            core.step(now, &[]);
+        }
         let dt = self.last_logic.map_or(0.0, |t| now - t);
         self.last_logic = Some(now);
         if let Some(r) = self.replay.as_mut() {
-            r.tick(&mut self.station, dt);
+            r.tick(&mut core.station, dt);
             if r.playing {
-                self.view.paused_at = Some(r.position);
+                self.plots.view.paused_at = Some(r.position);
             }
-        }
-        if let Some(src) = self.gamepads.as_mut() {
-            self.events.clear();
-            src.poll(&mut self.events);
-        }
-        let view = VehicleView {
-            mode: self.station.mode(),
-            collective_us: self
-                .station
-                .store
-                .latest_physical(hexa_protocol::TokenId::Collective),
-        };
-        let commands = self.joystick.update(now, &self.events, &view);
-        self.events.clear();
-        for (id, v) in commands {
-            if let Err(e) = self.station.send(id, v) {
-                log::debug!("joystick {}: {e}", id.entry().name);
-            }
-        }
-        self.motor_test_safety(focused);
-    }
-
-    /// Motor test outputs never outlive the panel, the window's focus or the link.
-    fn motor_test_safety(&mut self, focused: bool) {
-        if self.tab != Tab::MotorTest {
-            return;
-        }
-        if !focused && self.was_focused {
-            self.motor_test.reset(&mut self.station, Reset::FocusLost);
-        }
-        self.was_focused = focused;
-        let linked = self.station.link_state() == crate::link::LinkState::Connected;
-        if !linked && self.motor_test.consent {
-            self.motor_test
-                .reset(&mut self.station, Reset::Disconnected);
-        }
-        if self.motor_test.consent {
-            let now = self.station.clock.now();
-            self.motor_test.tick(now, &mut self.station);
         }
     }
 
-    fn set_tab(&mut self, tab: Tab) {
-        if self.tab == Tab::MotorTest && tab != Tab::MotorTest {
-            self.motor_test.reset(&mut self.station, Reset::LeftPanel);
+    fn tab_view(&mut self, tab: Tab) -> &mut dyn TabView {
+        match tab {
+            Tab::Plots => &mut self.plots,
+            Tab::MotorTest => &mut self.motor_test_tab,
+            Tab::Joystick => &mut self.joystick_tab,
+            Tab::Tuning => &mut self.tuning_tab,
         }
-        self.tab = tab;
+    }
+
+    /// Switch tabs; the tab left makes itself safe first.
+    pub fn set_tab(&mut self, tab: Tab) {
+        if tab != self.layout.tab {
+            let shared = self.core.clone();
+            let mut core = shared.lock();
+            let old = self.layout.tab;
+            self.tab_view(old).on_leave(&mut core);
+        }
+        self.layout.tab = tab;
     }
 
     /// One frame of the whole window.
@@ -188,11 +187,11 @@ impl StationApp {
         let space = ui
             .ctx()
             .input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Space));
-        if space
-            && self.replay.is_none()
-            && let Err(e) = self.station.kill()
-        {
-            self.station.last_error = Some(format!("kill: {e}"));
+        if space && self.replay.is_none() {
+            let mut core = self.core();
+            if let Err(e) = core.station.kill() {
+                core.station.last_error = Some(format!("kill: {e}"));
+            }
         }
         let dropped: Vec<std::path::PathBuf> = ui.ctx().input(|i| {
             i.raw
@@ -207,61 +206,67 @@ impl StationApp {
         {
             self.notice = Some(e);
         }
-        let now = self.now();
-        egui::Panel::top("top").show(ui, |ui| self.top_ui(ui, now));
-        if self.show_views {
-            egui::Panel::right("views")
-                .default_size(300.0)
-                .show(ui, |ui| {
-                    ui.heading("Attitude");
-                    ui::attitude::attitude_ui(ui, &self.station.store, 260.0);
-                    ui.heading("Position (from above)");
-                    ui::xy_view::xy_view_ui(ui, &self.station.store, 260.0);
+        let mut tab = self.layout.tab;
+        {
+            let shared = self.core.clone();
+            let mut core = shared.lock();
+            let now = self.now(&core);
+            egui::Panel::top("top").show(ui, |ui| self.top_ui(ui, &mut core, now));
+            if self.layout.show_views {
+                egui::Panel::right("views")
+                    .default_size(300.0)
+                    .show(ui, |ui| {
+                        ui.heading("Attitude");
+                        ui::attitude::attitude_ui(ui, &core.station.store, 260.0);
+                        ui.heading("Position (from above)");
+                        ui::xy_view::xy_view_ui(ui, &core.station.store, 260.0);
+                    });
+            }
+            if self.layout.show_console {
+                egui::Panel::bottom("console")
+                    .resizable(true)
+                    .default_size(180.0)
+                    .show(ui, |ui| {
+                        ui.heading("Console");
+                        ui::console::console_ui(ui, &mut core.station, &mut self.console);
+                    });
+            }
+            egui::CentralPanel::default().show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    for t in [Tab::Plots, Tab::MotorTest, Tab::Joystick, Tab::Tuning] {
+                        let replay = self.replay.is_some();
+                        let view = self.tab_view(t);
+                        if !replay || view.in_replay() {
+                            let title = view.title();
+                            ui.selectable_value(&mut tab, t, title);
+                        }
+                    }
+                    ui.separator();
+                    ui.checkbox(&mut self.layout.show_views, "views");
+                    ui.checkbox(&mut self.layout.show_console, "console");
+                    ui.checkbox(&mut self.layout.show_dictionary, "dictionary");
                 });
-        }
-        if self.show_console {
-            egui::Panel::bottom("console")
-                .resizable(true)
-                .default_size(180.0)
-                .show(ui, |ui| {
-                    ui.heading("Console");
-                    ui::console::console_ui(ui, &mut self.station, &mut self.console);
-                });
-        }
-        egui::CentralPanel::default().show(ui, |ui| {
-            ui.horizontal(|ui| {
-                let mut tab = self.tab;
-                ui.selectable_value(&mut tab, Tab::Plots, "Plots");
-                if self.replay.is_none() {
-                    ui.selectable_value(&mut tab, Tab::MotorTest, "Motor test");
-                }
-                ui.selectable_value(&mut tab, Tab::Joystick, "Joystick");
-                if self.replay.is_none() {
-                    ui.selectable_value(&mut tab, Tab::Tuning, "Tuning");
-                }
                 ui.separator();
-                ui.checkbox(&mut self.show_views, "views");
-                ui.checkbox(&mut self.show_console, "console");
-                ui.checkbox(&mut self.show_dictionary, "dictionary");
-                if tab != self.tab {
-                    self.set_tab(tab);
+                if tab == self.layout.tab {
+                    let focused = self.focused;
+                    let replay = self.replay.take();
+                    let mut cx = TabContext {
+                        core: &mut core,
+                        now,
+                        focused,
+                        replay: replay.as_ref(),
+                    };
+                    self.tab_view(tab).ui(ui, &mut cx);
+                    self.replay = replay;
                 }
             });
-            ui.separator();
-            match self.tab {
-                Tab::Plots => self.plots_ui(ui, now),
-                Tab::MotorTest => {
-                    ui::motor_test::motor_test_ui(ui, &mut self.motor_test, &mut self.station)
-                }
-                Tab::Joystick => {
-                    ui::joystick::joystick_ui(ui, &mut self.joystick, self.gamepad_error.as_deref())
-                }
-                Tab::Tuning => ui::tuning::tuning_ui(ui, &mut self.tuning, &mut self.station, now),
-            }
-        });
-        if self.show_dictionary {
+        }
+        if tab != self.layout.tab {
+            self.set_tab(tab);
+        }
+        if self.layout.show_dictionary {
             egui::Window::new("Protocol dictionary")
-                .open(&mut self.show_dictionary)
+                .open(&mut self.layout.show_dictionary)
                 .default_height(500.0)
                 .show(ui.ctx(), ui::dictionary_view::dictionary_ui);
         }
@@ -278,12 +283,12 @@ impl StationApp {
         }
     }
 
-    fn top_ui(&mut self, ui: &mut egui::Ui, now: f64) {
+    fn top_ui(&mut self, ui: &mut egui::Ui, core: &mut StationCore, now: f64) {
         ui.add_space(2.0);
         ui.horizontal(|ui| {
             if ui.button("Open recording…").clicked() {
                 self.open_dialog.open = true;
-                if let Some(dir) = &self.station.recording_dir {
+                if let Some(dir) = &core.station.recording_dir {
                     self.open_dialog.refresh(dir);
                 } else {
                     self.open_dialog.refresh(&crate::recording::default_dir());
@@ -292,43 +297,39 @@ impl StationApp {
             if self.replay.is_some() {
                 if ui.button("Back to live").clicked() {
                     self.replay = None;
-                    let dir = self.station.recording_dir.clone();
-                    self.station = Station::new();
-                    self.station.recording_dir = dir;
-                    self.view.paused_at = None;
-                    self.view.cache.clear();
+                    let dir = core.station.recording_dir.clone();
+                    core.station = Station::new();
+                    core.station.recording_dir = dir;
+                    self.plots.view.paused_at = None;
+                    self.plots.view.cache.clear();
                 }
             } else {
                 ui.separator();
-                match ui::connection_bar::connection_bar_ui(ui, &self.station, &mut self.form, now)
+                match ui::connection_bar::connection_bar_ui(ui, &core.station, &mut self.form, now)
                 {
-                    Some(BarAction::Connect(target)) => self.station.connect(target),
-                    Some(BarAction::Disconnect) => {
-                        self.motor_test
-                            .reset(&mut self.station, Reset::Disconnected);
-                        self.station.disconnect();
-                    }
+                    Some(BarAction::Connect(target)) => core.station.connect(target),
+                    Some(BarAction::Disconnect) => core.disconnect(),
                     None => {}
                 }
             }
         });
         if let Some(session) = self.replay.as_mut() {
-            ui::replay::replay_controls_ui(ui, session, &mut self.station);
+            ui::replay::replay_controls_ui(ui, session, &mut core.station);
             ui.separator();
             // A recording cannot be commanded: status only.
-            ui::status::status_ui(ui, &self.station, now);
+            ui::status::status_ui(ui, &core.station, now);
         } else {
             ui.separator();
             ui.horizontal(|ui| {
-                ui::commands::kill_ui(ui, &mut self.station);
+                ui::commands::kill_ui(ui, &mut core.station);
                 ui.vertical(|ui| {
-                    ui::status::status_ui(ui, &self.station, now);
-                    ui::commands::flight_commands_ui(ui, &mut self.station);
+                    ui::status::status_ui(ui, &core.station, now);
+                    ui::commands::flight_commands_ui(ui, &mut core.station);
                 });
             });
         }
-        ui::banner::link_banner_ui(ui, &self.station, now);
-        for msg in [self.notice.clone(), self.station.last_error.clone()]
+        ui::banner::link_banner_ui(ui, &core.station, now);
+        for msg in [self.notice.clone(), core.station.last_error.clone()]
             .into_iter()
             .flatten()
         {
@@ -336,51 +337,35 @@ impl StationApp {
                 ui.colored_label(ui::palette::WARN, msg);
                 if ui.small_button("dismiss").clicked() {
                     self.notice = None;
-                    self.station.last_error = None;
+                    core.station.last_error = None;
                 }
             });
         }
         ui.add_space(2.0);
     }
 
-    fn plots_ui(&mut self, ui: &mut egui::Ui, now: f64) {
-        let now = self.replay.as_ref().map_or(now, |r| r.position);
-        ui::plots::plot_controls_ui(ui, &mut self.view, now);
-        egui::ScrollArea::vertical()
-            .auto_shrink([false, false])
-            .show(ui, |ui| {
-                let width = (ui.available_width() - 12.0) / 2.0;
-                egui::Grid::new("plots")
-                    .num_columns(2)
-                    .spacing([12.0, 8.0])
-                    .show(ui, |ui| {
-                        for (k, g) in self.groups.iter().enumerate() {
-                            ui.vertical(|ui| {
-                                ui.set_width(width);
-                                ui::plots::plot_group_ui(
-                                    ui,
-                                    &self.station.store,
-                                    g,
-                                    &mut self.view,
-                                    now,
-                                    150.0,
-                                );
-                            });
-                            if k % 2 == 1 {
-                                ui.end_row();
-                            }
-                        }
-                    });
-            });
+    /// How soon the window should draw again: 30 Hz while focused, slower when another
+    /// window has the focus, 1 Hz when minimised. Nothing safety-related depends on it.
+    pub fn redraw_after(&self, focused: bool, minimised: bool) -> Duration {
+        let s = if minimised {
+            REDRAW_HIDDEN_S
+        } else if focused || self.replay.as_ref().is_some_and(|r| r.playing) {
+            REDRAW_FOCUSED_S
+        } else {
+            REDRAW_UNFOCUSED_S
+        };
+        Duration::from_secs_f64(s)
     }
 }
 
 impl eframe::App for StationApp {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
-        let focused = ctx.input(|i| i.viewport().focused.unwrap_or(true));
+        let (focused, minimised) = ctx.input(|i| {
+            let v = i.viewport();
+            (v.focused.unwrap_or(true), v.minimized.unwrap_or(false))
+        });
         self.logic_step(focused);
-        // Keep ticking (heartbeats, the lost-link banner) even with nothing to draw.
-        ctx.request_repaint_after(Duration::from_millis(33));
+        ctx.request_repaint_after(self.redraw_after(focused, minimised));
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
@@ -392,8 +377,11 @@ impl eframe::App for StationApp {
     }
 
     fn on_exit(&mut self) {
-        self.motor_test.reset(&mut self.station, Reset::LeftPanel);
-        self.station.disconnect();
+        let tab = self.layout.tab;
+        let shared = self.core.clone();
+        let mut core = shared.lock();
+        self.tab_view(tab).on_leave(&mut core);
+        core.disconnect();
     }
 }
 
@@ -401,7 +389,7 @@ impl eframe::App for StationApp {
 /// the settings saved last time.
 pub fn run_window(
     title: &str,
-    build: impl FnOnce(Settings) -> StationApp + 'static,
+    build: impl FnOnce(Settings) -> anyhow::Result<StationApp> + 'static,
 ) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
@@ -416,7 +404,8 @@ pub fn run_window(
         options,
         Box::new(move |cc| {
             let settings = Settings::load(cc.storage);
-            Ok(Box::new(build(settings)))
+            let app = build(settings).map_err(|e| format!("{e:#}"))?;
+            Ok(Box::new(app))
         }),
     )
     .map_err(|e| anyhow::anyhow!("could not open the window: {e}"))

@@ -111,20 +111,19 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let record = !cli.no_record;
             let (port, baud) = (cli.port, cli.baud);
             run_window("Hexa GCS", move |settings| {
-                let mut app = StationApp::new(station(record));
+                // gilrs is made and polled on the core thread, beside the Manual stream.
+                let gamepads: hexa_gcs::station_core::GamepadFactory = Box::new(|| {
+                    hexa_gcs::joystick::gamepad::Gamepads::new()
+                        .map(|g| Box::new(g) as Box<dyn hexa_gcs::joystick::InputSource>)
+                });
+                let mut app = StationApp::with_core_thread(station(record), Some(gamepads))
+                    .context("cannot start the station core")?;
                 app.apply_settings(&settings);
-                match hexa_gcs::joystick::gamepad::Gamepads::new() {
-                    Ok(g) => app.gamepads = Some(Box::new(g)),
-                    Err(e) => {
-                        log::warn!("no gamepad support: {e}");
-                        app.gamepad_error = Some(e);
-                    }
-                }
                 if let Some((file, _)) = replay {
                     if let Err(e) = app.open_replay(&file) {
                         app.notice = Some(e);
                     }
-                    return app;
+                    return Ok(app);
                 }
                 let (target, notice) = match port {
                     Some(path) => (LinkTarget::Serial { path, baud }, None),
@@ -135,8 +134,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     app.form.path = path.clone();
                     app.form.baud = *baud;
                 }
-                app.station.connect(target);
-                app
+                app.core().station.connect(target);
+                Ok(app)
             })
         }
     }

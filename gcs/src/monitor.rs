@@ -1,5 +1,5 @@
-//! `hexa-gcs monitor`: a headless station — connect, send heartbeats, record, print a
-//! status line per second, stop cleanly on Ctrl-C.
+//! `hexa-gcs monitor`: a headless station — the same core as the window (connect,
+//! heartbeats, record), a status line per second, a clean stop on Ctrl-C.
 
 use std::io::Write;
 use std::sync::Arc;
@@ -7,6 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use crate::station::{LinkTarget, Station};
+use crate::station_core::{CoreThread, SharedCore, StationCore};
 
 /// One status line: mode, battery, link quality.
 pub fn status_line(s: &Station, now: f64) -> String {
@@ -42,6 +43,8 @@ pub fn status_line(s: &Station, now: f64) -> String {
     )
 }
 
+/// Run the station core on its own thread (as the window does) and print a status
+/// line per second until Ctrl-C.
 pub fn run(mut station: Station, target: LinkTarget) -> anyhow::Result<()> {
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
@@ -50,20 +53,27 @@ pub fn run(mut station: Station, target: LinkTarget) -> anyhow::Result<()> {
     if let Some(p) = &station.recording_path {
         eprintln!("recording to {}", p.display());
     }
+    let core = CoreThread::spawn(SharedCore::new(StationCore::new(station)), None)?;
     let mut next_line = 1.0;
     let out = std::io::stdout();
     while !stop.load(Ordering::Relaxed) {
-        station.tick();
-        let now = station.clock.now();
-        if now >= next_line {
-            next_line += 1.0;
+        let line = {
+            let c = core.shared().lock();
+            let now = c.station.clock.now();
+            (now >= next_line).then(|| {
+                next_line += 1.0;
+                status_line(&c.station, now)
+            })
+        };
+        if let Some(line) = line {
             let mut o = out.lock();
-            writeln!(o, "{}", status_line(&station, now))?;
+            writeln!(o, "{line}")?;
             o.flush()?;
         }
-        std::thread::sleep(Duration::from_millis(10));
+        std::thread::sleep(Duration::from_millis(20));
     }
-    station.disconnect();
+    core.shared().lock().disconnect();
+    drop(core);
     eprintln!("monitor stopped");
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! The motor test panel's logic: behind a "propellers removed" consent, per-motor and
 //! master outputs sent as `Xm1` + `M1`…`M6`; everything back to 1000 µs and `Xm0` on
-//! leaving the panel, on window focus loss and on disconnect.
+//! leaving the panel, on window focus loss, when the window stops drawing the panel,
+//! and on disconnect. The station core (`station_core.rs`) runs the stream, not the window.
 
 use hexa_protocol::TokenId;
 
@@ -41,12 +42,19 @@ pub enum Reset {
     FocusLost,
     Disconnected,
     ConsentWithdrawn,
+    /// The window stopped drawing the panel (frozen, hidden, minimised).
+    WindowStopped,
 }
 
 impl MotorTest {
+    /// Consent given, `Xm1` sent, or an output above 1000 µs.
+    pub fn is_active(&self) -> bool {
+        self.consent || self.enabled || self.outputs.iter().any(|&o| o != 1000)
+    }
+
     /// Zero everything, withdraw consent, and tell the vehicle (`Xm0`) when the link can.
     pub fn reset(&mut self, station: &mut Station, why: Reset) {
-        let was_active = self.consent || self.enabled || self.outputs.iter().any(|&o| o != 1000);
+        let was_active = self.is_active();
         *self = MotorTest::default();
         // `Xm0` whenever a link exists, even a lost one: if it comes back, the vehicle
         // hears it (and on link loss the vehicle turns motor test off by itself).
@@ -65,7 +73,7 @@ impl MotorTest {
         self.outputs = [self.master; 6];
     }
 
-    /// Call every frame while the panel is shown.
+    /// Called by the station core each step while the panel is shown and focused.
     pub fn tick(&mut self, now: f64, station: &mut Station) {
         if !self.consent || !station.is_connected() {
             return;

@@ -7,7 +7,9 @@ use crate::joystick::Mapping;
 use crate::station::LinkTarget;
 
 /// Key in eframe's storage.
-pub const KEY: &str = "hexa-gcs-settings-v1";
+/// v2: the layout became one nested value (v1's settings are not read; the defaults
+/// apply once).
+pub const KEY: &str = "hexa-gcs-settings-v2";
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum Tab {
@@ -36,30 +38,50 @@ impl SavedLink {
     }
 }
 
+/// The window's layout: which tab and panels are shown, the plot window. The app holds
+/// this value itself, so saving and restoring copy it whole.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
-pub struct Settings {
-    pub last_link: Option<SavedLink>,
-    pub mapping: Mapping,
-    pub plot_window_s: f64,
+pub struct Layout {
     pub tab: Tab,
     pub show_console: bool,
     pub show_views: bool,
     pub show_dictionary: bool,
+    pub plot_window_s: f64,
 }
 
-impl Default for Settings {
-    fn default() -> Settings {
-        Settings {
-            last_link: None,
-            mapping: Mapping::default(),
-            plot_window_s: 30.0,
+impl Default for Layout {
+    fn default() -> Layout {
+        Layout {
             tab: Tab::Plots,
             show_console: true,
             show_views: true,
             show_dictionary: false,
+            plot_window_s: 30.0,
         }
     }
+}
+
+impl Layout {
+    /// What to save: never reopen on the motor test panel.
+    pub fn to_save(&self) -> Layout {
+        Layout {
+            tab: if self.tab == Tab::MotorTest {
+                Tab::Plots
+            } else {
+                self.tab
+            },
+            ..self.clone()
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default)]
+pub struct Settings {
+    pub last_link: Option<SavedLink>,
+    pub mapping: Mapping,
+    pub layout: Layout,
 }
 
 impl Settings {

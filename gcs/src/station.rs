@@ -86,8 +86,13 @@ pub struct Station {
 
 impl Station {
     pub fn new() -> Station {
+        Station::with_clock(StationClock::new())
+    }
+
+    /// A station on `clock` (tests pass a manual one).
+    pub fn with_clock(clock: StationClock) -> Station {
         Station {
-            clock: StationClock::new(),
+            clock,
             store: TelemetryStore::default(),
             quality: LinkQuality::default(),
             console: VecDeque::with_capacity(CONSOLE_LINES),
@@ -142,7 +147,7 @@ impl Station {
                 }
             });
         self.recording_path = recorder.as_ref().map(|r| r.path().to_owned());
-        match LinkHandle::spawn(connector, self.clock, recorder) {
+        match LinkHandle::spawn(connector, self.clock.clone(), recorder) {
             Ok(h) => {
                 self.link = Some(h);
                 self.target = Some(target);
@@ -227,9 +232,10 @@ impl Station {
         &self.port_detail
     }
 
-    /// Take in what the link reported and send what is due. Call every frame (or at
-    /// least at 10 Hz: the heartbeat depends on it, so a frozen station lets the
-    /// vehicle's link-loss failsafe act).
+    /// Take in what the link reported and send what is due. The station core
+    /// (`station_core.rs`) calls this on its own thread every few milliseconds, whether or not
+    /// a window draws; a stalled core stops the heartbeats, so the vehicle's link-loss
+    /// failsafe acts.
     pub fn tick(&mut self) {
         let now = self.clock.now();
         self.tick_at(now);
@@ -246,7 +252,7 @@ impl Station {
         self.quality.expire(now);
         self.repeat_kill(now);
         if self.port_open && now >= self.next_heartbeat {
-            self.next_heartbeat = now + HEARTBEAT_PERIOD_S;
+            self.next_heartbeat = next_on_grid(self.next_heartbeat, HEARTBEAT_PERIOD_S, now);
             self.hb_seq = self.hb_seq.wrapping_add(1).max(0);
             let seq = self.hb_seq;
             if self.send(TokenId::Heartbeat, seq).is_ok() {
@@ -493,6 +499,21 @@ pub enum SendError {
     Encode(#[from] EncodeError),
     #[error("{0}")]
     Typed(DecodeError),
+}
+
+/// The next slot of a fixed grid of `period` after `now`, keeping the grid's phase
+/// (`due + period`, not `now + period`, so the rate does not drift with the caller's
+/// timing). Slots missed while the caller stalled are skipped, not sent in a burst.
+pub fn next_on_grid(due: f64, period: f64, now: f64) -> f64 {
+    let mut next = due + period;
+    if next <= now {
+        // Stalled past one or more slots: the first slot after `now`, on the same grid.
+        next += ((now - next) / period).floor() * period;
+        while next <= now {
+            next += period;
+        }
+    }
+    next
 }
 
 /// Tokens that report events (answers, mode, flags, gains): the console shows them

@@ -9,7 +9,7 @@ use common::Fake;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use hexa_gcs::app::StationApp;
-use hexa_gcs::settings::{Settings, Tab};
+use hexa_gcs::settings::{Layout, Settings, Tab};
 use hexa_protocol::{FlightMode, TokenId};
 
 fn connected_app() -> (Fake, StationApp) {
@@ -50,7 +50,7 @@ fn start_motor_test(h: &mut Harness<'static, StationApp>, fake: &Fake) {
     h.run();
     h.get_by_label_contains("Propellers removed").click();
     h.run();
-    h.state_mut().motor_test.set_master(1300);
+    h.state_mut().core().motor_test.set_master(1300);
     for _ in 0..20 {
         fake.with(|l| l.to_station.extend(b"[tm1]".iter()));
         h.run();
@@ -61,6 +61,12 @@ fn start_motor_test(h: &mut Harness<'static, StationApp>, fake: &Fake) {
         sent.contains("Xm1*") && sent.contains("M11300*") && sent.contains("M61300*"),
         "{sent}"
     );
+}
+
+/// Consent withdrawn and every output at 1000 µs (one lock).
+fn zeroed(app: &StationApp) -> bool {
+    let core = app.core();
+    !core.motor_test.consent && core.motor_test.outputs == [1000; 6]
 }
 
 fn xm0_count(fake: &Fake) -> usize {
@@ -78,7 +84,7 @@ fn motor_test_zeroes_on_leaving_the_panel() {
     h.get_by_label("Plots").click();
     h.run();
     assert_eq!(xm0_count(&fake), 1, "Xm0 on leaving");
-    assert!(!h.state().motor_test.consent && h.state().motor_test.outputs == [1000; 6]);
+    assert!(zeroed(h.state()));
 }
 
 #[test]
@@ -91,7 +97,7 @@ fn motor_test_zeroes_on_focus_loss() {
     focused.set(false);
     h.run();
     assert_eq!(xm0_count(&fake), 1, "Xm0 on focus loss");
-    assert!(!h.state().motor_test.consent && h.state().motor_test.outputs == [1000; 6]);
+    assert!(zeroed(h.state()));
     // Nothing more goes out while consent is withdrawn.
     let before = fake.sent_text().matches("M1").count();
     focused.set(true);
@@ -110,12 +116,15 @@ fn motor_test_zeroes_on_disconnect() {
     start_motor_test(&mut h, &fake);
     // Silence: the link is lost after a second; the panel zeroes and says Xm0 while it can.
     let start = std::time::Instant::now();
-    while start.elapsed() < Duration::from_secs(3) && h.state().motor_test.consent {
+    while start.elapsed() < Duration::from_secs(3) && h.state().core().motor_test.consent {
         h.run();
         std::thread::sleep(Duration::from_millis(20));
     }
-    assert!(!h.state().motor_test.consent, "reset when the link went");
-    assert_eq!(h.state().motor_test.outputs, [1000; 6]);
+    assert!(
+        !h.state().core().motor_test.consent,
+        "reset when the link went"
+    );
+    assert_eq!(h.state().core().motor_test.outputs, [1000; 6]);
     // Disconnecting by hand while testing zeroes as well.
     let (fake2, app2) = connected_app();
     let mut h2 = harness(app2, std::rc::Rc::new(std::cell::Cell::new(true)));
@@ -124,7 +133,7 @@ fn motor_test_zeroes_on_disconnect() {
     h2.get_by_label("Disconnect").click();
     h2.run();
     h2.run();
-    assert!(!h2.state().motor_test.consent && h2.state().motor_test.outputs == [1000; 6]);
+    assert!(zeroed(h2.state()));
     assert_eq!(xm0_count(&fake2), 1, "Xm0 goes out before the link closes");
     assert_eq!(
         xm0_count(&fake),
@@ -198,9 +207,12 @@ fn settings_round_trip_through_storage() {
             path: "/dev/ttyUSB7".into(),
             baud: 57_600,
         }),
-        plot_window_s: 300.0,
-        tab: Tab::Joystick,
-        show_console: false,
+        layout: Layout {
+            plot_window_s: 300.0,
+            tab: Tab::Joystick,
+            show_console: false,
+            ..Layout::default()
+        },
         ..Settings::default()
     };
     s.mapping.axes[0].2.expo = 0.7;
@@ -219,6 +231,6 @@ fn settings_round_trip_through_storage() {
     let mut back = app.settings();
     back.last_link = s.last_link.clone();
     assert_eq!(back, s);
-    app.tab = Tab::MotorTest;
-    assert_eq!(app.settings().tab, Tab::Plots);
+    app.layout.tab = Tab::MotorTest;
+    assert_eq!(app.settings().layout.tab, Tab::Plots);
 }

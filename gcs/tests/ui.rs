@@ -57,7 +57,7 @@ fn harness(app: StationApp) -> Harness<'static, StationApp> {
         .with_size(egui::vec2(1400.0, 900.0))
         .build_ui_state(
             |ui, app: &mut StationApp| {
-                app.station.tick();
+                app.logic_step(true);
                 app.frame_ui(ui)
             },
             app,
@@ -149,24 +149,27 @@ fn mode_buttons_are_enabled_only_where_the_state_machine_accepts_them() {
 
 #[test]
 fn plots_and_console_render_with_data() {
-    let (_fake, mut app) = app_in(FlightMode::Tracking);
-    let now = app.station.clock.now();
+    let (_fake, app) = app_in(FlightMode::Tracking);
+    let mut core = app.core();
+    let station = &mut core.station;
+    let now = station.clock.now();
     for k in 0..600 {
         let t = now - 30.0 + f64::from(k) * 0.05;
-        app.station
+        station
             .store
             .record(t, TokenId::EstRoll, (k % 200) * 10 - 1000);
-        app.station.store.record(t, TokenId::GyroX, (k % 50) * 20);
-        app.station.store.record(t, TokenId::PosX, -1500 + (k % 30));
-        app.station.store.record(t, TokenId::SetX, -1500);
-        app.station.store.record(t, TokenId::PosY, 20);
-        app.station.store.record(t, TokenId::SetY, 0);
+        station.store.record(t, TokenId::GyroX, (k % 50) * 20);
+        station.store.record(t, TokenId::PosX, -1500 + (k % 30));
+        station.store.record(t, TokenId::SetX, -1500);
+        station.store.record(t, TokenId::PosY, 20);
+        station.store.record(t, TokenId::SetY, 0);
     }
-    app.station
+    station
         .store
         .record_command(now - 10.0, TokenId::Proceed, 1);
-    app.station.console_verbose = true;
-    let _ = app.station.send(TokenId::Retreat, 1);
+    station.console_verbose = true;
+    let _ = station.send(TokenId::Retreat, 1);
+    drop(core);
     let mut h = harness(app);
     h.run();
     // The legends name the series drawn; the console shows the sent command decoded.

@@ -227,7 +227,7 @@ impl ManualControl {
             self.land_sent = true;
         }
         if manual && self.state == StickState::Live && now >= self.next_send {
-            self.next_send = now + SEND_PERIOD_S;
+            self.next_send = crate::station::next_on_grid(self.next_send, SEND_PERIOD_S, now);
             if let (Some(r), Some(p), Some(y), Some(t)) = (
                 self.stick(Stick::Roll),
                 self.stick(Stick::Pitch),

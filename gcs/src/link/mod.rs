@@ -7,7 +7,7 @@ pub mod quality;
 
 use std::io;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -70,22 +70,53 @@ pub enum LinkEvent {
     Noise { t: f64, bytes: u64 },
 }
 
-/// The station's clock: seconds since it started. Shared by the link thread and the
-/// station so that every event is on one time axis.
-#[derive(Debug, Clone, Copy)]
+/// The station's clock: seconds since it started. Shared by the link thread, the
+/// station core and the window so that every event is on one time axis. Tests can use
+/// a manual clock that only moves when they advance it.
+#[derive(Debug, Clone)]
 pub struct StationClock {
-    epoch: Instant,
+    source: ClockSource,
+}
+
+#[derive(Debug, Clone)]
+enum ClockSource {
+    Wall(Instant),
+    /// Microseconds, moved by [`StationClock::advance`].
+    Manual(Arc<AtomicU64>),
 }
 
 impl StationClock {
+    /// The wall clock, from now.
     pub fn new() -> StationClock {
         StationClock {
-            epoch: Instant::now(),
+            source: ClockSource::Wall(Instant::now()),
+        }
+    }
+
+    /// A clock at 0 s that moves only when [`advance`](Self::advance) is called (every
+    /// clone shares it).
+    pub fn manual() -> StationClock {
+        StationClock {
+            source: ClockSource::Manual(Arc::new(AtomicU64::new(0))),
         }
     }
 
     pub fn now(&self) -> f64 {
-        self.epoch.elapsed().as_secs_f64()
+        match &self.source {
+            ClockSource::Wall(epoch) => epoch.elapsed().as_secs_f64(),
+            ClockSource::Manual(us) => us.load(Ordering::Acquire) as f64 * 1e-6,
+        }
+    }
+
+    pub fn is_manual(&self) -> bool {
+        matches!(self.source, ClockSource::Manual(_))
+    }
+
+    /// Move a manual clock on by `secs` (a wall clock ignores it).
+    pub fn advance(&self, secs: f64) {
+        if let ClockSource::Manual(us) = &self.source {
+            us.fetch_add((secs.max(0.0) * 1e6).round() as u64, Ordering::AcqRel);
+        }
     }
 }
 

@@ -13,6 +13,7 @@ pub mod motor_test;
 pub mod plots;
 pub mod replay;
 pub mod status;
+pub mod tabs;
 pub mod tuning;
 pub mod xy_view;
 

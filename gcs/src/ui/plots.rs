@@ -179,3 +179,33 @@ pub fn plot_group_ui(
         }
     });
 }
+
+/// The plots tab: the controls, then every group.
+pub fn plots_tab_ui(
+    ui: &mut egui::Ui,
+    store: &TelemetryStore,
+    groups: &[PlotGroup],
+    view: &mut PlotView,
+    now: f64,
+) {
+    plot_controls_ui(ui, view, now);
+    egui::ScrollArea::vertical()
+        .auto_shrink([false, false])
+        .show(ui, |ui| {
+            let width = (ui.available_width() - 12.0) / 2.0;
+            egui::Grid::new("plots")
+                .num_columns(2)
+                .spacing([12.0, 8.0])
+                .show(ui, |ui| {
+                    for (k, g) in groups.iter().enumerate() {
+                        ui.vertical(|ui| {
+                            ui.set_width(width);
+                            plot_group_ui(ui, store, g, view, now, 150.0);
+                        });
+                        if k % 2 == 1 {
+                            ui.end_row();
+                        }
+                    }
+                });
+        });
+}

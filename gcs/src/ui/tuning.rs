@@ -11,8 +11,8 @@ use crate::tuning::{self, Tuning, axis_label, axis_unit};
 
 use super::palette;
 
-pub fn tuning_ui(ui: &mut egui::Ui, t: &mut Tuning, station: &mut Station, now: f64) {
-    t.update(station, now);
+/// The station core updates `t` each step (`Tuning::update`); this only draws it.
+pub fn tuning_ui(ui: &mut egui::Ui, t: &mut Tuning, station: &mut Station) {
     ui.heading("PID tuning");
     ui.horizontal_wrapped(|ui| {
         egui::ComboBox::from_label("loop").selected_text(axis_label(t.axis)).show_ui(ui, |ui| {

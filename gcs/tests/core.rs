@@ -1,0 +1,265 @@
+//! The station core on its own thread, with no window and no frame drawn: heartbeats,
+//! the Manual stream and kill repeats keep their rates; a stalled core lets the
+//! vehicle's own failsafe act.
+
+mod common;
+
+use std::thread;
+use std::time::{Duration, Instant};
+
+use common::Fake;
+use hexa_gcs::joystick::{InputEvent, InputSource};
+use hexa_gcs::station::{LinkTarget, Station};
+use hexa_gcs::station_core::{CoreThread, GamepadFactory, SharedCore, StationCore};
+use hexa_protocol::{FlightMode, TokenId};
+
+/// A gamepad that is plugged in with its sticks centred and the throttle stick at the
+/// bottom, then held still.
+struct StillPad {
+    sent: bool,
+}
+
+impl InputSource for StillPad {
+    fn poll(&mut self, out: &mut Vec<InputEvent>) {
+        if std::mem::replace(&mut self.sent, true) {
+            return;
+        }
+        out.push(InputEvent::Connected {
+            device: 0,
+            name: "still pad".into(),
+        });
+        for (axis, value) in [(0, 0.0), (1, -1.0), (2, 0.0), (3, 0.0)] {
+            out.push(InputEvent::Axis {
+                device: 0,
+                axis,
+                value,
+            });
+        }
+    }
+}
+
+fn still_pad() -> GamepadFactory {
+    Box::new(|| Ok(Box::new(StillPad { sent: false }) as Box<dyn InputSource>))
+}
+
+/// A fake vehicle: telemetry every 33 ms, `mode(t)` deciding `fm` and `fa`.
+fn fake_vehicle(
+    fake: Fake,
+    run_for: Duration,
+    mode: impl Fn(f64) -> (FlightMode, i32) + Send + 'static,
+) -> thread::JoinHandle<()> {
+    thread::spawn(move || {
+        let start = Instant::now();
+        while start.elapsed() < run_for {
+            let t = start.elapsed().as_secs_f64();
+            let (fm, fa) = mode(t);
+            let line = format!(
+                "[tm{}][fm{}][fa{fa}][ct1500][ff0]",
+                (t * 1000.0) as i64,
+                fm as i32
+            );
+            fake.with(|l| l.to_station.extend(line.bytes()));
+            thread::sleep(Duration::from_millis(33));
+        }
+    })
+}
+
+/// Times (station clock) of every command of `id` the station sent.
+fn sent_times(core: &SharedCore, id: TokenId) -> Vec<f64> {
+    core.lock()
+        .station
+        .store
+        .commands()
+        .iter()
+        .filter(|c| c.id == id)
+        .map(|c| c.t)
+        .collect()
+}
+
+fn max_gap(times: &[f64]) -> f64 {
+    times.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max)
+}
+
+/// Sequence numbers of `Hb` as written to the port.
+fn heartbeat_seqs(wire: &str) -> Vec<i64> {
+    wire.split(';')
+        .filter_map(|tok| tok.strip_prefix("Hb"))
+        .filter_map(|rest| rest.split('*').next()?.parse().ok())
+        .collect()
+}
+
+#[test]
+fn ten_seconds_without_a_frame_heartbeats_and_manual_stream_keep_their_rates() {
+    let (fake, station) = Fake::connected_station();
+    let core = SharedCore::new(StationCore::new(station));
+    let vehicle = fake_vehicle(fake.clone(), Duration::from_secs(11), |_| {
+        (FlightMode::Manual, 1)
+    });
+    let thread = CoreThread::spawn(core.clone(), Some(still_pad())).expect("core thread");
+    // No window, no frame: only the core thread runs.
+    thread::sleep(Duration::from_secs(10));
+    drop(thread);
+    let _ = vehicle.join();
+
+    let hb = sent_times(&core, TokenId::Heartbeat);
+    let span = hb.last().copied().unwrap_or(0.0) - hb.first().copied().unwrap_or(0.0);
+    let rate = (hb.len() as f64 - 1.0) / span;
+    println!(
+        "heartbeats: {} in {span:.3} s = {rate:.2} Hz, max gap {:.3} s",
+        hb.len(),
+        max_gap(&hb)
+    );
+    assert!(
+        (97..=102).contains(&hb.len()),
+        "{} heartbeats in 10 s",
+        hb.len()
+    );
+    assert!((rate - 10.0).abs() < 0.1, "heartbeat rate {rate:.3} Hz");
+    assert!(max_gap(&hb) < 0.2, "heartbeat gap {:.3} s", max_gap(&hb));
+    let seqs = heartbeat_seqs(&fake.sent_text());
+    assert_eq!(seqs.len(), hb.len(), "every heartbeat reached the port");
+    assert!(
+        seqs.windows(2).all(|w| w[1] == w[0] + 1),
+        "sequence numbers consecutive: {seqs:?}"
+    );
+
+    // The stick stream in Manual: 25 Hz of Rx Ry Rz Tc throughout.
+    for id in [
+        TokenId::ManualRoll,
+        TokenId::ManualPitch,
+        TokenId::ManualYawRate,
+        TokenId::ManualThrottle,
+    ] {
+        let t = sent_times(&core, id);
+        let span = t.last().copied().unwrap_or(0.0) - t.first().copied().unwrap_or(0.0);
+        let rate = (t.len() as f64 - 1.0) / span;
+        println!(
+            "{}: {} sent, {rate:.2} Hz, max gap {:.3} s",
+            id.entry().name,
+            t.len(),
+            max_gap(&t)
+        );
+        assert!(
+            span > 9.5,
+            "{} streamed throughout: {span:.2} s",
+            id.entry().name
+        );
+        assert!(
+            (rate - 25.0).abs() < 0.25,
+            "{} at {rate:.3} Hz",
+            id.entry().name
+        );
+        assert!(
+            max_gap(&t) < 0.1,
+            "{} gap {:.3} s",
+            id.entry().name,
+            max_gap(&t)
+        );
+    }
+    let wire = fake.sent_text();
+    assert!(
+        wire.contains("Tc1000*"),
+        "throttle stick at the bottom: {wire:.200}"
+    );
+}
+
+#[test]
+fn a_kill_pressed_before_the_window_stops_repeats_until_the_vehicle_confirms() {
+    let (fake, station) = Fake::connected_station();
+    let core = SharedCore::new(StationCore::new(station));
+    // The vehicle misses the kill for 1.2 s (still flying), then reports Ground, off.
+    let vehicle = fake_vehicle(fake.clone(), Duration::from_secs(4), |t| {
+        if t < 1.2 {
+            (FlightMode::Tracking, 1)
+        } else {
+            (FlightMode::Ground, 0)
+        }
+    });
+    let thread = CoreThread::spawn(core.clone(), None).expect("core thread");
+    thread::sleep(Duration::from_millis(200));
+    core.lock().station.kill().expect("kill");
+    // From here on no frame is drawn.
+    thread::sleep(Duration::from_millis(2500));
+    drop(thread);
+    let _ = vehicle.join();
+
+    let wire = fake.sent_text();
+    let kills = wire.matches("Kk1*").count();
+    let times = sent_times(&core, TokenId::Kill);
+    println!("kill: {kills} on the wire, sends at {times:.3?}");
+    // Three at once, then at 10 Hz until the Ground report (about 1 s later), then none.
+    assert!(
+        (3 + 8..=3 + 12).contains(&kills),
+        "{kills} kills on the wire"
+    );
+    assert!(max_gap(&times) < 0.2, "repeats kept going: {times:?}");
+    let last = times.last().copied().unwrap_or(0.0) - times[0];
+    assert!(
+        (0.8..1.4).contains(&last),
+        "repeats stop once confirmed: last {last:.2} s after the press"
+    );
+    assert!(!core.lock().station.kill_pending(), "confirmed");
+}
+
+#[test]
+fn a_stalled_core_stops_heartbeats_and_the_embedded_vehicle_lands_within_its_second() {
+    let mut station = Station::new();
+    station.connect(LinkTarget::Simulator);
+    let core = SharedCore::new(StationCore::new(station));
+    let thread = CoreThread::spawn(core.clone(), None).expect("core thread");
+    let wait = |secs: f64, what: &str, pred: &dyn Fn(&Station) -> bool| {
+        let start = Instant::now();
+        while !pred(&core.lock().station) {
+            assert!(start.elapsed().as_secs_f64() < secs, "timed out: {what}");
+            thread::sleep(Duration::from_millis(10));
+        }
+    };
+    wait(5.0, "heartbeats answered", &|s| {
+        s.store
+            .latest_value(TokenId::HeartbeatEcho)
+            .is_some_and(|v| v > 10)
+    });
+    core.lock()
+        .station
+        .send(TokenId::TakeOff, 1)
+        .expect("take off");
+    wait(8.0, "Tracking", &|s| s.mode() == Some(FlightMode::Tracking));
+    thread::sleep(Duration::from_millis(500));
+
+    let stalled_at = core.lock().station.clock.now();
+    let last_hb = sent_times(&core, TokenId::Heartbeat)
+        .last()
+        .copied()
+        .unwrap_or(0.0);
+    thread.set_stalled(true);
+    thread::sleep(Duration::from_millis(1800));
+    let hb_during = sent_times(&core, TokenId::Heartbeat)
+        .into_iter()
+        .filter(|t| *t > stalled_at)
+        .count();
+    thread.set_stalled(false);
+    // The backlog the link thread stamped on arrival is taken in now.
+    wait(2.0, "backlog drained", &|s| {
+        s.store.last_time().is_some_and(|t| t > stalled_at + 1.7)
+    });
+    let c = core.lock();
+    let landing_at = c
+        .station
+        .store
+        .series(TokenId::FlightMode)
+        .iter()
+        .find(|(t, v)| *t > stalled_at && *v == FlightMode::Landing as i32 as f32)
+        .map(|(t, _)| t);
+    drop(c);
+    drop(thread);
+    assert_eq!(hb_during, 0, "no heartbeat while the core is stalled");
+    let landing_at = landing_at.expect("the vehicle went to Landing on its own");
+    let after = landing_at - last_hb;
+    println!("Landing reported {after:.3} s after the last heartbeat");
+    // The vehicle's link-loss failsafe: 1.0 s after the last valid uplink, plus at most
+    // one telemetry cycle, the pipe, and a busy machine.
+    assert!(
+        (0.95..1.35).contains(&after),
+        "Landing {after:.3} s after the last heartbeat"
+    );
+}

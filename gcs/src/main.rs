@@ -32,6 +32,11 @@ struct Cli {
     /// Do not record this session.
     #[arg(long)]
     no_record: bool,
+    /// Diagnostic: start with SECONDS of synthetic history in the plots (every downlink
+    /// quantity at 30 Hz, ending at start-up) and the plot window that wide, to measure
+    /// what drawing a long session costs on this machine.
+    #[arg(long, value_name = "SECONDS", hide = true, value_parser = clap::value_parser!(u32).range(1..=86_400))]
+    diag_history: Option<u32>,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -109,7 +114,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 None => None,
             };
             let record = !cli.no_record;
-            let (port, baud) = (cli.port, cli.baud);
+            let (port, baud, diag_history) = (cli.port, cli.baud, cli.diag_history);
             run_window("Hexa GCS", move |settings| {
                 // gilrs is made and polled on the core thread, beside the Manual stream.
                 let gamepads: hexa_gcs::station_core::GamepadFactory = Box::new(|| {
@@ -119,6 +124,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 let mut app = StationApp::with_core_thread(station(record), Some(gamepads))
                     .context("cannot start the station core")?;
                 app.apply_settings(&settings);
+                if let Some(secs) = diag_history {
+                    synthetic_history(&mut app, f64::from(secs));
+                }
                 if let Some((file, _)) = replay {
                     if let Err(e) = app.open_replay(&file) {
                         app.notice = Some(e);
@@ -139,4 +147,26 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             })
         }
     }
+}
+
+/// `--diag-history`: every downlink quantity at 30 Hz for `secs` before now, as smooth
+/// waves inside each entry's range.
+fn synthetic_history(app: &mut StationApp, secs: f64) {
+    use hexa_protocol::{Link, TokenId};
+    let mut core = app.core();
+    let store = &mut core.station.store;
+    let ids: Vec<TokenId> = TokenId::on(Link::Downlink).collect();
+    let n = (secs * 30.0) as u64;
+    for k in 0..n {
+        let t = (k as f64 - n as f64) / 30.0;
+        for (i, id) in ids.iter().enumerate() {
+            let e = id.entry();
+            let mid = (f64::from(e.min) + f64::from(e.max)) / 2.0;
+            let amp = (f64::from(e.max) - f64::from(e.min)) / 8.0;
+            let v = mid + amp * (t * 0.3 + i as f64).sin();
+            store.record(t, *id, v.round() as i32);
+        }
+    }
+    drop(core);
+    app.plots.view.window_s = secs;
 }

@@ -8,7 +8,7 @@ use super::palette;
 
 pub fn motor_test_ui(ui: &mut egui::Ui, panel: &mut MotorTest, station: &mut Station) {
     ui.heading("Motor test");
-    ui.label("Spins the motors on the bench. The vehicle accepts it only on the ground; outputs fall back to 1000 µs 0.5 s after the last command, and everything is zeroed when you leave this panel, when the window loses focus, or on disconnect.");
+    ui.label("Spins the motors on the bench. The vehicle accepts it only on the ground; outputs fall back to 1000 µs 0.5 s after the last command, and everything is zeroed when you leave this panel, when the window loses focus or stops drawing, or on disconnect.");
     let mut consent = panel.consent;
     ui.checkbox(
         &mut consent,

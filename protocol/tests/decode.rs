@@ -62,18 +62,34 @@ fn every_split_of_a_token_decodes_the_same() {
     }
 }
 
+/// Fed a byte at a time, a stream decodes exactly as it does in one piece: noise
+/// skipped and counted, a checksummed token accepted, and (`Auto` policy) every later
+/// token without a checksum refused.
 #[test]
 fn one_byte_at_a_time() {
-    let stream = b"noise[gx30][gy-7*2C]\n[kh99]";
+    // `*04` is the XOR of `gy-7`: the checksum is right, so `Auto` locks on it.
+    let stream = b"noise[gx30][gy-7*04]\n[kh99]";
     let mut dec = Decoder::downlink();
     let mut got = Vec::new();
     for b in stream {
         dec.feed(std::slice::from_ref(b), |t| got.push(t));
     }
-    let pairs = ok_pairs(&got);
-    assert_eq!(pairs[0], (TokenId::GyroX, 30));
-    assert_eq!(pairs.last(), Some(&(TokenId::HeartbeatEcho, 99)));
-    assert_eq!(dec.counters().noise, 6);
+    let (whole, whole_counters, _) = decode_split(Link::Downlink, stream, &[]);
+    assert_eq!(got, whole, "byte at a time decodes as one piece");
+    assert_eq!(dec.counters(), &whole_counters);
+    assert_eq!(
+        ok_pairs(&got),
+        vec![(TokenId::GyroX, 30), (TokenId::GyroY, -7)]
+    );
+    assert!(got[1].is_ok_and(|t| t.checksummed));
+    assert_eq!(
+        got[2],
+        Err(DecodeError::MissingChecksum),
+        "[kh99] after a checksum"
+    );
+    assert_eq!(got.len(), 3);
+    assert_eq!(dec.counters().noise, 6, "'noise' and the newline");
+    assert!(dec.requires_checksum());
 }
 
 #[test]

@@ -35,6 +35,9 @@ fn hold_error(v: &Vehicle) -> Vector3<f64> {
 fn hover_equilibrium_is_near_1555_us() {
     let v = hovering(&VehicleConfig::default());
     let mean = v.pwm().iter().map(|&p| f64::from(p)).sum::<f64>() / 6.0;
+    println!("hover: mean PWM {mean:.1} µs");
+    // SPEC §5: ≈1555 µs. Measured 1565.0 µs (the pack has sagged after 20 s): the bound is
+    // 1.5× that offset.
     assert!((mean - 1555.0).abs() < 15.0, "hover mean PWM {mean}");
 }
 
@@ -54,8 +57,10 @@ fn position_hold_with_all_noise_beats_the_thesis() {
     }
     let rms = (sum_sq / n as f64).sqrt();
     println!("hold 60 s: rms {rms:.3} m, max {max:.3} m");
-    assert!(rms <= 0.10, "rms {rms}");
-    assert!(max <= 0.30, "max {max}");
+    // The thesis oscillated by ≈0.3 m. Measured (seed 7): rms 0.047 m, max 0.106 m;
+    // bounds 1.5× those.
+    assert!(rms <= 0.07, "rms {rms}");
+    assert!(max <= 0.16, "max {max}");
 }
 
 #[test]
@@ -74,7 +79,8 @@ fn follows_a_walking_target() {
         }
     }
     println!("walking target: max error {max:.3} m");
-    assert!(max <= 0.5, "max {max}");
+    // Measured (seed 11): 0.095 m; bound 1.5× that.
+    assert!(max <= 0.14, "max {max}");
 }
 
 #[test]
@@ -140,9 +146,11 @@ fn pitch_step_in_flight() {
         "pitch step: final {final_value:.2}°, rise {:.3} s, overshoot {overshoot:.1} %",
         t90 - t10
     );
-    assert!((final_value - 10.0).abs() < 1.5, "final {final_value}");
-    assert!(t90 - t10 < 0.3, "rise {}", t90 - t10);
-    assert!(overshoot < 15.0, "overshoot {overshoot}");
+    // Measured (seed 3): final 10.57°, rise 0.190 s, overshoot 2.4 %; bounds 1.5× the
+    // final offset, the rise and the overshoot.
+    assert!((final_value - 10.0).abs() < 0.85, "final {final_value}");
+    assert!(t90 - t10 < 0.285, "rise {}", t90 - t10);
+    assert!(overshoot < 3.6, "overshoot {overshoot}");
     assert!(settled, "not within ±5 % from 0.45 s on: {samples:?}");
 }
 
@@ -172,7 +180,9 @@ fn same_seed_same_bits_other_seed_other_noise() {
     let (c, ec) = run(43);
     assert_eq!(a, b, "same seed must give identical bits");
     assert_ne!(a, c, "another seed must give other noise");
-    assert!(ea < 0.3 && ec < 0.3, "both seeds hold: {ea} {ec}");
+    println!("hold error after 10 s: seed 42 {ea:.3} m, seed 43 {ec:.3} m");
+    // Measured: 0.060 m (seed 42), 0.034 m (seed 43); bound 1.5× the larger.
+    assert!(ea < 0.09 && ec < 0.09, "both seeds hold: {ea} {ec}");
 }
 
 #[test]
@@ -182,5 +192,7 @@ fn noiseless_vehicle_hovers_still() {
         ..VehicleConfig::default()
     };
     let v = hovering(&config);
-    assert!(hold_error(&v).norm() < 0.05, "{:?}", hold_error(&v));
+    println!("noiseless hover: error {:.4} m", hold_error(&v).norm());
+    // Measured: 0.0033 m; bound 1.5× that.
+    assert!(hold_error(&v).norm() < 0.005, "{:?}", hold_error(&v));
 }

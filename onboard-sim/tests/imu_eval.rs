@@ -128,14 +128,19 @@ fn bad_files_are_errors_for_that_file() {
     assert!(text.contains("\"error\""), "{text}");
 }
 
-/// On the real BROAD trials in `shared/` (when present beside the repository): below
-/// the published Madgwick and Mahony means. Data: BROAD, Laidig et al. 2021, CC BY 4.0.
+/// On the real BROAD trials in `shared/` beside the repository (CI puts a copy there):
+/// below the published Madgwick and Mahony means. Data: BROAD, Laidig et al. 2021,
+/// CC BY 4.0. Missing data fail the test: an evaluation that did not run is no pass.
 #[test]
 fn beats_the_published_figures_on_the_broad_trials() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/broad");
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        eprintln!("BROAD data not found at {}; skipped", dir.display());
-        return;
+    let entries = match std::fs::read_dir(&dir) {
+        Ok(entries) => entries,
+        Err(e) => panic!(
+            "BROAD data not found at {} ({e}): put the eight trials' CSV files of shared/data/broad \
+             beside the repository",
+            dir.display()
+        ),
     };
     let mut files: Vec<_> = entries
         .flatten()

@@ -5,6 +5,7 @@ use std::collections::HashMap;
 
 use hexa_protocol::{Decoder, Link, TokenId, push_token};
 use hexa_sim::firmware::LinkConfig;
+use hexa_sim::firmware::telemetry::{self, Tier};
 use hexa_sim::{Vehicle, VehicleConfig};
 
 struct Measured {
@@ -130,26 +131,64 @@ fn every_downlink_token_appears_within_5_s_at_115200() {
 
 #[test]
 fn every_cycle_starts_with_the_clock() {
-    let mut v = Vehicle::new(&VehicleConfig::default()).expect("valid");
+    let config = VehicleConfig::default();
+    let mut v = Vehicle::new(&config).expect("valid");
     let mut buf = Vec::new();
     for _ in 0..2000 {
         v.step();
         v.take_transmitted(&mut buf);
     }
-    let text = String::from_utf8(buf).expect("ascii");
-    // Attitude is the top tier, so every `ex` is preceded (in its cycle) by a `tm`.
-    let mut seen_tm = false;
-    for tok in text.split('[').filter(|t| !t.is_empty()) {
-        if tok.starts_with("tm") {
-            seen_tm = true;
+    assert_eq!(v.dropped_frames(), 0, "the link kept up");
+    let mut dec = Decoder::downlink();
+    let mut tokens = Vec::new();
+    dec.feed(&buf, |r| {
+        tokens.push(r.expect("the vehicle sends valid tokens"))
+    });
+    // Cut the stream at every `tm`: nothing may come before the first one.
+    let mut cycles: Vec<Vec<TokenId>> = Vec::new();
+    let mut clocks = Vec::new();
+    for tok in &tokens {
+        if tok.id == TokenId::Clock {
+            cycles.push(Vec::new());
+            clocks.push(tok.value);
         }
-        if tok.starts_with("ex") {
-            assert!(seen_tm, "an attitude token before any clock");
-        }
+        let Some(cycle) = cycles.last_mut() else {
+            panic!("{:?} before any clock", tok.id);
+        };
+        cycle.push(tok.id);
+    }
+    // Attitude is the top tier: each cycle carries it once, right after its `tm` (the
+    // last cycle may still be on the line, so it is checked as far as it got).
+    let attitude: Vec<TokenId> = telemetry::tokens(Tier::Attitude).collect();
+    for (k, cycle) in cycles.iter().enumerate() {
+        let last = k + 1 == cycles.len();
+        let n = if last {
+            (cycle.len() - 1).min(attitude.len())
+        } else {
+            attitude.len()
+        };
+        assert_eq!(
+            cycle.get(1..=n),
+            Some(&attitude[..n]),
+            "cycle {k} (tm {}): {cycle:?}",
+            clocks[k]
+        );
+        let mut seen = std::collections::HashSet::new();
+        assert!(
+            cycle.iter().all(|id| seen.insert(*id)),
+            "cycle {k} repeats a token: {cycle:?}"
+        );
     }
     assert!(
-        text.starts_with("[tm"),
-        "the first cycle starts with tm: {}",
-        &text[..20.min(text.len())]
+        clocks.windows(2).all(|w| w[0] < w[1]),
+        "the clock advances every cycle: {clocks:?}"
+    );
+    // Two seconds at the plan's rate (the last cycle may still be on the line).
+    let cycle_hz = telemetry::plan(config.link.baud, config.link.checksum).cycle_hz;
+    let expected = (2.0 * cycle_hz).round() as usize;
+    assert!(
+        (expected - 1..=expected).contains(&cycles.len()),
+        "{} cycles in 2 s at {cycle_hz} Hz",
+        cycles.len()
     );
 }

@@ -39,45 +39,71 @@ impl Bench {
     }
 }
 
+impl Bench {
+    fn new(seed: u64) -> Bench {
+        Bench {
+            v: Vehicle::new(&VehicleConfig {
+                seed,
+                ..VehicleConfig::default()
+            })
+            .expect("valid"),
+            dec: Decoder::downlink(),
+            last: Default::default(),
+            buf: Vec::new(),
+            hb: 0,
+        }
+    }
+
+    /// Send a step and say whether the vehicle refused it for the state it is in: the
+    /// rejection counter (acknowledged at once) moved and the reason is "wrong state".
+    fn step_refused(&mut self, id: TokenId, value: i32) -> bool {
+        let before = self.last.get(&TokenId::Rejected).copied().unwrap_or(0);
+        self.send(id, value);
+        self.run(0.05, |_| {});
+        let after = self.last.get(&TokenId::Rejected).copied().unwrap_or(0);
+        after == before + 1
+            && self.last.get(&TokenId::RejectCode) == Some(&(RejectReason::WrongState as i32))
+            && self.v.firmware().controller().step().is_none()
+    }
+
+    /// Take off and let the hold settle into Tracking.
+    fn tracking(&mut self) {
+        self.send(TokenId::TakeOff, 1);
+        self.run(15.0, |_| {});
+        assert_eq!(self.v.firmware().state(), FlightMode::Tracking);
+    }
+}
+
+/// Pitch over time: true attitude and the controller's reference, °.
+#[derive(Default)]
+struct Trace {
+    t: Vec<f64>,
+    est: Vec<f64>,
+    reference: Vec<f64>,
+}
+
+impl Trace {
+    fn sample(&mut self, v: &Vehicle) {
+        self.t.push(v.now().as_secs_f64());
+        self.est.push(v.truth().attitude_deg[1]);
+        self.reference.push(v.firmware().status().reference_deg[1]);
+    }
+}
+
 #[test]
 fn step_test_refused_on_the_ground_run_in_tracking_and_gains_echoed() {
-    let mut b = Bench {
-        v: Vehicle::new(&VehicleConfig {
-            seed: 21,
-            ..VehicleConfig::default()
-        })
-        .expect("valid"),
-        dec: Decoder::downlink(),
-        last: Default::default(),
-        buf: Vec::new(),
-        hb: 0,
-    };
+    let mut b = Bench::new(21);
     b.run(3.0, |_| {});
-    b.send(TokenId::StepPitch, 500);
-    b.run(0.05, |_| {});
-    assert_eq!(
-        b.last.get(&TokenId::RejectCode),
-        Some(&(RejectReason::WrongState as i32)),
-        "refused in Ground"
-    );
-    b.send(TokenId::TakeOff, 1);
-    b.run(15.0, |_| {});
-    assert_eq!(b.v.firmware().state(), FlightMode::Tracking);
+    assert!(b.step_refused(TokenId::StepPitch, 500), "refused in Ground");
+    b.tracking();
     // A 5° pitch step for 1.5 s.
     b.send(TokenId::StepDuration, 1500);
-    let (mut t, mut est, mut reference) = (Vec::new(), Vec::new(), Vec::new());
-    b.run(0.3, |v| {
-        t.push(v.now().as_secs_f64());
-        est.push(v.truth().attitude_deg[1]);
-        reference.push(v.firmware().status().reference_deg[1]);
-    });
+    let mut pitch = Trace::default();
+    b.run(0.3, |v| pitch.sample(v));
     let t0 = b.v.now().as_secs_f64();
+    let held = *pitch.reference.last().expect("samples before the step");
     b.send(TokenId::StepPitch, 500);
-    b.run(1.45, |v| {
-        t.push(v.now().as_secs_f64());
-        est.push(v.truth().attitude_deg[1]);
-        reference.push(v.firmware().status().reference_deg[1]);
-    });
+    b.run(1.45, |v| pitch.sample(v));
     assert!(
         b.v.firmware().controller().step().is_some(),
         "step still on at 1.45 s"
@@ -87,7 +113,8 @@ fn step_test_refused_on_the_ground_run_in_tracking_and_gains_echoed() {
         Some(&LoopAxis::Pitch.code()),
         "telemetry says a pitch step runs"
     );
-    b.run(0.1, |_| {});
+    b.run(0.1, |v| pitch.sample(v));
+    let Trace { t, est, reference } = pitch;
     assert!(
         b.v.firmware().controller().step().is_none(),
         "step over after its duration"
@@ -97,22 +124,52 @@ fn step_test_refused_on_the_ground_run_in_tracking_and_gains_echoed() {
         Some(&0),
         "and that it is over"
     );
+    // The reference is the held one plus 5° from the first attitude-loop tick after the
+    // command (150 Hz) to the step's end, then the position loop takes it back.
+    let on = |x: f64| x >= t0 + 1.0 / 150.0 && x < t0 + 1.5;
+    let stepped: Vec<f64> = t
+        .iter()
+        .zip(&reference)
+        .filter(|(x, _)| on(**x))
+        .map(|(_, r)| r - held)
+        .collect();
+    assert!(
+        stepped.len() > 1400,
+        "{} samples in the step",
+        stepped.len()
+    );
+    let (lo, hi) = stepped
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(lo, hi), r| (lo.min(*r), hi.max(*r)));
+    println!("reference during the step: held + {lo:.4}° … {hi:.4}°");
+    assert!(
+        (lo - 5.0).abs() < 1e-6 && (hi - 5.0).abs() < 1e-6,
+        "reference during the step: held + {lo}° … {hi}°"
+    );
+    // After the step the position loop runs again and pulls back what 1.5 s at 5° built
+    // up (measured: held − 13.1° 0.05 s after the end, seed 21): the reference is its
+    // output again, neither the held value nor the step.
+    let after = reference.last().expect("samples after the step") - held;
+    println!("reference 0.05 s after the step: held + {after:.3}°");
+    assert!(
+        (after - 5.0).abs() > 1.0 && after.abs() > 1.0,
+        "the position loop runs again after the step: held + {after}°"
+    );
     // Measure over the first second (the position loop slowly pulls the reference back).
     let end = t.partition_point(|&x| x < t0 + 1.0);
     let info = from_samples(&t[..end], &est[..end], t0).expect("metrics");
     println!("sim pitch step 5°: {}", info.lines().replace('\n', ", "));
+    // Measured (seed 21): rise 0.236 s, settling 0.646 s, no overshoot, final 5.215°.
+    // Bounds at about 1.5× those, so a slower or ringing loop fails.
     assert!(
-        info.rise_time > 0.05 && info.rise_time < 0.4,
+        info.rise_time > 0.15 && info.rise_time < 0.35,
         "rise {}",
         info.rise_time
     );
+    assert!(info.settling_time < 0.97, "settling {}", info.settling_time);
+    assert!(info.overshoot_pct < 2.0, "overshoot {}", info.overshoot_pct);
     assert!(
-        info.overshoot_pct < 40.0,
-        "overshoot {}",
-        info.overshoot_pct
-    );
-    assert!(
-        (info.steady_state - 5.0).abs() < 2.5,
+        (info.steady_state - 5.0).abs() < 0.32,
         "final {}",
         info.steady_state
     );
@@ -121,11 +178,39 @@ fn step_test_refused_on_the_ground_run_in_tracking_and_gains_echoed() {
     b.run(0.05, |_| {});
     assert_eq!(b.last.get(&TokenId::GainPPitch), Some(&5000));
     assert!((b.v.firmware_mut().controller_mut().gains()[1].p - 5.0).abs() < 1e-9);
-    // Position steps are refused outside Tracking; x steps move the setpoint.
+}
+
+#[test]
+fn position_steps_run_only_in_tracking_and_move_the_setpoint() {
+    let mut b = Bench::new(22);
+    b.run(3.0, |_| {});
+    for id in [TokenId::StepX, TokenId::StepY, TokenId::StepZ] {
+        assert!(b.step_refused(id, 300), "{id:?} refused in Ground");
+    }
+    b.tracking();
+    let before = b.v.firmware().status().setpoint_m;
     b.send(TokenId::StepX, 300);
     b.run(0.2, |_| {});
+    let during = b.v.firmware().status().setpoint_m;
     assert!(
-        (b.v.firmware().status().setpoint_m[0] - (-1.2)).abs() < 1e-6,
-        "qx moved by the step"
+        (during[0] - before[0] - 0.3).abs() < 1e-6,
+        "qx moved by the step: {before:?} → {during:?}"
+    );
+    assert_eq!(b.last.get(&TokenId::StepRunning), Some(&LoopAxis::X.code()));
+    // Manual has no position loop: position steps are refused there, attitude steps run.
+    b.run(2.0, |_| {});
+    assert!(b.v.firmware().controller().step().is_none(), "x step over");
+    b.send(TokenId::Manual, 1);
+    b.run(0.05, |_| {});
+    assert_eq!(b.v.firmware().state(), FlightMode::Manual);
+    for id in [TokenId::StepX, TokenId::StepY, TokenId::StepZ] {
+        assert!(b.step_refused(id, 300), "{id:?} refused in Manual");
+    }
+    b.send(TokenId::StepRoll, 300);
+    b.run(0.05, |_| {});
+    assert_eq!(
+        b.v.firmware().controller().step().map(|(axis, _)| axis),
+        Some(LoopAxis::Roll),
+        "an attitude step runs in Manual"
     );
 }

@@ -6,7 +6,7 @@ mod common;
 use std::time::{Duration, Instant};
 
 use common::Fake;
-use hexa_gcs::kill::KILL_COPIES;
+use hexa_gcs::kill::{KILL_COPIES, KILL_REPEAT_FOR_S, KILL_REPEAT_S};
 use hexa_gcs::station::Station;
 use hexa_protocol::{FlightMode, Link, MotorState, TokenId, push_token};
 
@@ -74,18 +74,47 @@ fn kill_goes_out_three_times_and_again_until_the_vehicle_reports_motors_off() {
     assert!(station.last_error.is_none());
 }
 
+/// Kill sends the station has logged (the burst counts once): synchronous with `tick`,
+/// unlike the fake line, which the link thread fills.
+fn kills_logged(station: &Station) -> usize {
+    station
+        .console
+        .iter()
+        .filter(|l| l.outgoing && l.raw.starts_with("Kk1"))
+        .count()
+}
+
 #[test]
 fn an_unconfirmed_kill_stops_after_two_seconds_and_says_so() {
     let (fake, mut station) = flying_station();
     station.kill().expect("kill");
-    tick_for(&mut station, 2.3);
+    // Drive the station's clock by hand, 10 ms a tick, so the count is exact whatever
+    // the machine's load: one repeat at each 0.1 s of the grid from the first send,
+    // up to the 2 s deadline (the one due at 2.0 s is past it), never more.
+    let since = station.clock.now();
+    let periods = (KILL_REPEAT_FOR_S / KILL_REPEAT_S).round() as usize;
+    let mut repeats_at = Vec::new();
+    for tick in 1..=250 {
+        let before = kills_logged(&station);
+        station.tick_at(since + tick as f64 * 0.01);
+        if kills_logged(&station) > before {
+            repeats_at.push(tick);
+        }
+    }
     assert!(!station.kill_pending());
-    let sent = kills(&fake);
-    // 20 repeats at 10 Hz, never more (fewer only if this thread was held up).
-    assert!(
-        (KILL_COPIES + 5..=KILL_COPIES + 21).contains(&sent),
-        "{sent} kills"
+    let expected: Vec<usize> = (1..periods).map(|k| k * 10).collect();
+    assert_eq!(
+        repeats_at, expected,
+        "ticks (10 ms) at which a repeat went out"
     );
+    // Every one of them reached the line: the first burst plus one per repeat.
+    let want = KILL_COPIES + expected.len();
+    let start = Instant::now();
+    while kills(&fake) < want && start.elapsed() < Duration::from_secs(2) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(50));
+    assert_eq!(kills(&fake), want, "{}", fake.sent_text());
     assert!(
         station
             .last_error

@@ -6,8 +6,9 @@ mod common;
 use std::time::Duration;
 
 use common::Fake;
+use egui::accesskit::{Action, Role, Toggled};
 use egui_kittest::Harness;
-use egui_kittest::kittest::{NodeT as _, Queryable as _};
+use egui_kittest::kittest::{AccessKitNode, By, NodeT as _, Queryable as _};
 use hexa_gcs::app::StationApp;
 use hexa_protocol::{FlightMode, TokenId};
 
@@ -201,4 +202,83 @@ fn link_lost_banner_within_a_second_of_silence() {
     }
     let t = shown_after.expect("banner shown");
     assert!(t <= 1.5, "banner after {t:.2} s of silence");
+}
+
+/// A widget the operator can act on: egui says so with the actions it offers (click,
+/// focus, value changes), and some roles are controls whatever they offer.
+fn is_control(n: &AccessKitNode<'_>) -> bool {
+    let d = n.data();
+    [
+        Action::Click,
+        Action::Focus,
+        Action::Increment,
+        Action::Decrement,
+        Action::SetValue,
+    ]
+    .into_iter()
+    .any(|a| d.supports_action(a))
+        // A label's name is its text; egui's scroll bars belong to their area and are
+        // never named (and a screen reader scrolls the area, not the bar).
+        && !matches!(n.role(), Role::Label | Role::ScrollBar)
+        || matches!(
+            n.role(),
+            Role::Button
+                | Role::CheckBox
+                | Role::RadioButton
+                | Role::ComboBox
+                | Role::TextInput
+                | Role::MultilineTextInput
+                | Role::SearchInput
+                | Role::Slider
+                | Role::SpinButton
+                | Role::Switch
+                | Role::Tab
+        )
+}
+
+/// Every control on screen now, as (role, label); the label is what a screen reader
+/// (and `get_by_label`) finds: the widget's own, or the label it is labelled by.
+fn controls(h: &Harness<'_, StationApp>) -> Vec<(Role, String)> {
+    h.query_all(By::new().predicate(is_control))
+        .map(|n| {
+            let a = n.accesskit_node();
+            (a.role(), a.label().unwrap_or_default())
+        })
+        .collect()
+}
+
+/// The unnamed controls on screen now, described for the failure message.
+fn unnamed_controls(h: &Harness<'_, StationApp>, place: &str) -> Vec<String> {
+    controls(h)
+        .iter()
+        .filter(|(_, l)| l.trim().is_empty())
+        .map(|(role, _)| format!("{place}: {role:?}"))
+        .collect()
+}
+
+#[test]
+fn every_control_of_every_tab_is_named() {
+    let (_fake, app) = app_in(FlightMode::Ground);
+    let mut h = harness(app);
+    h.run();
+    let mut walked = 0;
+    let mut unnamed = Vec::new();
+    for tab in ["Plots", "Motor test", "Joystick", "Tuning"] {
+        h.get_by_label(tab).click();
+        h.run();
+        h.run();
+        let all = controls(&h);
+        // The walk found this tab's window, not an empty or stale tree: the kill button,
+        // and the tab shown selected.
+        assert!(all.iter().any(|(_, l)| l == "KILL"), "{tab}: {all:?}");
+        assert!(
+            h.query_all_by_label(tab)
+                .any(|n| n.accesskit_node().toggled() == Some(Toggled::True)),
+            "{tab} is the selected tab"
+        );
+        unnamed.extend(unnamed_controls(&h, tab));
+        walked += all.len();
+    }
+    println!("{walked} controls walked over four tabs");
+    assert!(unnamed.is_empty(), "controls without a name: {unnamed:?}");
 }

@@ -151,7 +151,7 @@ pub fn plot_group_ui(
     // The x range is ours (the window, or where the operator panned and zoomed to);
     // auto-bounds would move it with the data and force every column to be redone.
     plot = plot.default_x_bounds(t0, t1).auto_bounds([false, true]);
-    plot.show(ui, |p| {
+    let shown = plot.show(ui, |p| {
         if follow {
             p.set_plot_bounds_x(t0..=t1);
         }
@@ -177,5 +177,9 @@ pub fn plot_group_ui(
                     .color(egui::Color32::from_gray(140)),
             );
         }
+    });
+    // The plot is a control (pan, zoom, hover): name it for a screen reader.
+    shown.response.widget_info(|| {
+        egui::WidgetInfo::labeled(egui::Role::Figure, true, format!("{} plot", group.title))
     });
 }

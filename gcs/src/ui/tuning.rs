@@ -56,7 +56,7 @@ fn response_plot(ui: &mut egui::Ui, t: &Tuning) {
         ui.colored_label(palette::WARN, format!("Last step not measured: {why}."));
     }
     let points = |s: &[[f64; 2]]| PlotPoints::new(s.to_vec());
-    Plot::new("tuning-response")
+    let shown = Plot::new("tuning-response")
         .height(260.0)
         .legend(Legend::default())
         .x_axis_label("vehicle time since the step (s)")
@@ -75,6 +75,10 @@ fn response_plot(ui: &mut egui::Ui, t: &Tuning) {
                 );
             }
         });
+    // The plot is a control (pan, zoom, hover): name it for a screen reader.
+    shown
+        .response
+        .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Figure, true, "step response plot"));
 }
 
 /// A metrics row: label, how to read it, and its unit ("s" or "%").

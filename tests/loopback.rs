@@ -162,6 +162,7 @@ fn one_percent_byte_corruption_both_ways_for_a_simulated_minute() {
         std::thread::sleep(Duration::from_millis(5));
     }
     for id in [TokenId::Cell1, TokenId::Cell4, TokenId::PackVoltage] {
+        let mut checked = 0;
         for (_, v) in station.store.series(id).iter() {
             let v = f64::from(v);
             let ok = if id == TokenId::PackVoltage {
@@ -170,9 +171,14 @@ fn one_percent_byte_corruption_both_ways_for_a_simulated_minute() {
                 (3.0..4.3).contains(&v)
             };
             assert!(ok, "{id:?} = {v}: a corrupted value was accepted");
-            checked_tokens += 1;
+            checked += 1;
         }
+        // The battery tier goes out about once a simulated second: a minute of it, less
+        // what corruption dropped, must have been checked, not an empty series.
+        assert!(checked >= 20, "only {checked} values of {id:?} checked");
+        checked_tokens += checked;
     }
+    let mut modes_checked = 0;
     for (t, m) in station
         .store
         .series(TokenId::FlightMode)
@@ -180,7 +186,12 @@ fn one_percent_byte_corruption_both_ways_for_a_simulated_minute() {
         .filter(|(t, _)| *t >= minute_from)
     {
         assert!(m == 2.0, "mode {m} at {t:.2} s while tracking");
+        modes_checked += 1;
     }
+    assert!(modes_checked >= 100, "only {modes_checked} modes checked");
+    // 60 Hz of cycles on the wire; this thread samples the newest only when it runs, so
+    // the bound is loose (a busy machine delays it), but never nothing.
+    assert!(tm_seen >= 100, "only {tm_seen} cycles seen");
     assert_eq!(station.mode(), Some(FlightMode::Tracking), "still flying");
     let c = station.quality.counters;
     let vehicle_rejected = station.store.latest_value(TokenId::Rejected).unwrap_or(0);
@@ -500,7 +511,14 @@ fn heartbeat_round_trip_at_115200_with_full_telemetry() {
             == LinkState::Connected)
         .is_some()
     );
-    station.send(TokenId::TakeOff, 1).ok();
+    wait_for(&mut station, 1.0, |_| false); // heartbeats reach the vehicle
+    station.send(TokenId::TakeOff, 1).expect("send");
+    // Full telemetry is the flying vehicle's: the round trips are measured in Tracking.
+    assert!(
+        wait_for(&mut station, 8.0, mode_is(FlightMode::Tracking)).is_some(),
+        "the take-off was obeyed: mode {:?}",
+        station.mode()
+    );
     wait_for(&mut station, 12.0, |_| false);
     let mut rtt: Vec<f64> = station.round_trips.iter().map(|s| s * 1000.0).collect();
     rtt.sort_by(f64::total_cmp);

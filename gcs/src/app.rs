@@ -345,33 +345,7 @@ impl StationApp {
 
     fn plots_ui(&mut self, ui: &mut egui::Ui, now: f64) {
         let now = self.replay.as_ref().map_or(now, |r| r.position);
-        ui::plots::plot_controls_ui(ui, &mut self.view, now);
-        egui::ScrollArea::vertical()
-            .auto_shrink([false, false])
-            .show(ui, |ui| {
-                let width = (ui.available_width() - 12.0) / 2.0;
-                egui::Grid::new("plots")
-                    .num_columns(2)
-                    .spacing([12.0, 8.0])
-                    .show(ui, |ui| {
-                        for (k, g) in self.groups.iter().enumerate() {
-                            ui.vertical(|ui| {
-                                ui.set_width(width);
-                                ui::plots::plot_group_ui(
-                                    ui,
-                                    &self.station.store,
-                                    g,
-                                    &mut self.view,
-                                    now,
-                                    150.0,
-                                );
-                            });
-                            if k % 2 == 1 {
-                                ui.end_row();
-                            }
-                        }
-                    });
-            });
+        ui::plots::plots_tab_ui(ui, &self.station.store, &self.groups, &mut self.view, now);
     }
 }
 

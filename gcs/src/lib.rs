@@ -14,6 +14,7 @@ pub mod recording;
 pub mod replay;
 pub mod settings;
 pub mod station;
+pub mod stepinfo;
 pub mod store;
 pub mod tuning;
 pub mod ui;

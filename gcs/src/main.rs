@@ -15,9 +15,9 @@ use hexa_gcs::station::{LinkTarget, Station};
     version,
     about = "Hexa ground control station",
     long_about = "Hexa ground control station. With no arguments the window opens on the embedded \
-                  simulated vehicle. Every session is recorded (both directions, raw bytes with time \
+                  simulated vehicle (when built with the `simulator` feature, the default). Every session is recorded (both directions, raw bytes with time \
                   stamps) under the platform's data directory, or $HEXA_GCS_DATA_DIR.",
-    after_help = "Examples:\n  hexa-gcs                                  # the embedded simulator\n  hexa-gcs --port /dev/ttyUSB0 --baud 57600\n  hexa-gcs --port /dev/pts/5                # what `hexa-sim pty` printed\n  hexa-gcs --replay ~/.local/share/hexa-gcs/recordings/hexa-….hexarec\n  hexa-gcs export flight.hexarec flight.csv\n  hexa-gcs monitor --port /dev/pts/5"
+    after_help = "Examples:\n  hexa-gcs                                  # the embedded simulator\n  hexa-gcs --port /dev/ttyUSB0 --baud 57600\n  hexa-gcs --port /dev/pts/5                # what `hexa-sim pty` printed\n  hexa-gcs --replay ~/.local/share/hexa-gcs/recordings/hexa-….hexarec\n  hexa-gcs export flight.hexarec flight.csv\n  hexa-gcs monitor --port /dev/pts/5\n  hexa-gcs stepinfo --num 101 --den 1,6.848,95.52\n  hexa-gcs stepinfo --csv mission.csv --column pitch_deg --t0 2 --json"
 )]
 struct Cli {
     /// Serial device of a vehicle (a pty path works).
@@ -54,6 +54,36 @@ enum Command {
         /// Do not record.
         #[arg(long)]
         no_record: bool,
+    },
+    /// Step-response metrics of a transfer function (exact) or of a recorded signal,
+    /// as the Tuning tab computes them.
+    #[command(group(clap::ArgGroup::new("source").required(true).args(["num", "csv"])))]
+    Stepinfo {
+        /// Numerator coefficients, highest power first: `--num 101`.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            allow_hyphen_values = true,
+            requires = "den"
+        )]
+        num: Option<Vec<f64>>,
+        /// Denominator coefficients, highest power first: `--den 1,6.848,95.52`.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        den: Option<Vec<f64>>,
+        /// A CSV with a time column (`t_s`) and the signal (`hexa-sim run` and
+        /// `hexa-gcs export` write such files).
+        #[arg(long, value_name = "FILE", requires = "column")]
+        csv: Option<PathBuf>,
+        /// The signal's column.
+        #[arg(long, value_name = "NAME")]
+        column: Option<String>,
+        /// When the step was applied, s (metrics are taken from here, relative to the
+        /// value here).
+        #[arg(long, default_value_t = 0.0)]
+        t0: f64,
+        /// One JSON object instead of `name value` lines.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -97,7 +127,18 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             hexa_gcs::monitor::run(station(!no_record), LinkTarget::Serial { path: port, baud })
         }
+        Some(Command::Stepinfo {
+            num,
+            den,
+            csv,
+            column,
+            t0,
+            json,
+        }) => stepinfo(num, den, csv, column, t0, json),
         None => {
+            if !cfg!(feature = "simulator") && cli.port.is_none() && cli.replay.is_none() {
+                anyhow::bail!("{}", hexa_gcs::station::NO_SIMULATOR);
+            }
             if let Some(path) = &cli.port
                 && !std::path::Path::new(path).exists()
             {
@@ -140,4 +181,62 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             })
         }
     }
+}
+
+/// `hexa-gcs stepinfo`: the metrics as `name value` lines or one JSON object (the same
+/// output `hexa-sim stepinfo` gave before the metrics moved to the station).
+fn stepinfo(
+    num: Option<Vec<f64>>,
+    den: Option<Vec<f64>>,
+    csv: Option<PathBuf>,
+    column: Option<String>,
+    t0: f64,
+    json: bool,
+) -> anyhow::Result<()> {
+    use hexa_gcs::stepinfo::{TransferFunction, from_samples};
+    let info = match (num, den, csv, column) {
+        (Some(n), Some(d), _, _) => TransferFunction::new(&n, &d)?.step_info()?,
+        (_, _, Some(path), Some(col)) => {
+            let mut rdr =
+                ::csv::Reader::from_path(&path).with_context(|| format!("{}", path.display()))?;
+            let headers = rdr.headers()?.clone();
+            let find = |name: &str| headers.iter().position(|h| h.trim() == name);
+            let tc =
+                find("t_s").ok_or_else(|| anyhow::anyhow!("{}: no t_s column", path.display()))?;
+            let yc = find(&col).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{}: no column '{col}' (have: {})",
+                    path.display(),
+                    headers.iter().collect::<Vec<_>>().join(", ")
+                )
+            })?;
+            let (mut t, mut y) = (Vec::new(), Vec::new());
+            for (i, rec) in rdr.records().enumerate() {
+                let rec = rec?;
+                let parse = |c: usize| rec.get(c).and_then(|v| v.trim().parse::<f64>().ok());
+                match (parse(tc), parse(yc)) {
+                    (Some(a), Some(b)) => {
+                        t.push(a);
+                        y.push(b);
+                    }
+                    _ => anyhow::bail!("{}:{}: not a number", path.display(), i + 2),
+                }
+            }
+            from_samples(&t, &y, t0)?
+        }
+        _ => anyhow::bail!("give --num and --den, or --csv and --column"),
+    };
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "rise_time_s": info.rise_time, "settling_time_s": info.settling_time,
+                "overshoot_pct": info.overshoot_pct, "peak": info.peak,
+                "peak_time_s": info.peak_time, "steady_state": info.steady_state,
+            })
+        );
+    } else {
+        print!("{}", info.lines());
+    }
+    Ok(())
 }

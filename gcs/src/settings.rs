@@ -74,7 +74,8 @@ impl Settings {
     }
 
     /// What to connect to at start-up, and a notice when the remembered port is gone
-    /// (the station then flies the simulator rather than failing).
+    /// (the station then flies the simulator rather than failing; built without the
+    /// simulator, it waits for the port).
     pub fn startup_link(&self) -> (LinkTarget, Option<String>) {
         match &self.last_link {
             Some(SavedLink::Serial { path, baud }) => {
@@ -86,12 +87,21 @@ impl Settings {
                         },
                         None,
                     )
-                } else {
+                } else if cfg!(feature = "simulator") {
                     (
                         LinkTarget::Simulator,
                         Some(format!(
                             "{path} (last used) is not here; connected to the simulator instead"
                         )),
+                    )
+                } else {
+                    // No simulator to fall back to: wait for the port to come back.
+                    (
+                        LinkTarget::Serial {
+                            path: path.clone(),
+                            baud: *baud,
+                        },
+                        Some(format!("{path} (last used) is not here yet")),
                     )
                 }
             }

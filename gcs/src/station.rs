@@ -9,12 +9,15 @@ use hexa_protocol::{
     DecodeError, Decoder, EncodeError, Failsafe, FlightMode, Link, MotorState, Token, TokenId,
     push_token,
 };
+#[cfg(feature = "simulator")]
 use hexa_sim::VehicleConfig;
 
 use crate::capture::VehicleCapture;
 use crate::kill::{KILL_COPIES, KillStep, PendingKill, asks_for_motion};
-use crate::link::port::{SerialConnector, SimulatorConnector};
+use crate::link::port::SerialConnector;
 use crate::link::quality::LinkQuality;
+#[cfg(feature = "simulator")]
+use crate::link::simulator::SimulatorConnector;
 use crate::link::{Connector, LOST_AFTER_S, LinkEvent, LinkHandle, LinkState, StationClock};
 use crate::recording::Recorder;
 use crate::store::TelemetryStore;
@@ -22,7 +25,8 @@ use crate::store::TelemetryStore;
 /// What to connect to.
 #[derive(Debug, Clone, PartialEq)]
 pub enum LinkTarget {
-    /// The embedded vehicle, in process, in real time.
+    /// The embedded vehicle, in process, in real time. Without the `simulator` feature
+    /// the variant still exists (saved settings name it) and connecting to it is refused.
     Simulator,
     /// A serial device (or a pty slave path).
     Serial { path: String, baud: u32 },
@@ -36,6 +40,10 @@ impl LinkTarget {
         }
     }
 }
+
+/// Why a station built without the `simulator` feature cannot fly the embedded vehicle.
+pub const NO_SIMULATOR: &str = "this station was built without the simulator (cargo feature \
+     `simulator`): connect a vehicle with --port, or open a recording with --replay";
 
 /// Heartbeat period, s (SPEC §3: 10 Hz).
 pub const HEARTBEAT_PERIOD_S: f64 = 0.1;
@@ -75,6 +83,8 @@ pub struct Station {
     pub round_trips: VecDeque<f64>,
     pub recording_dir: Option<PathBuf>,
     pub recording_path: Option<PathBuf>,
+    /// The embedded vehicle's configuration (its seed, faults …).
+    #[cfg(feature = "simulator")]
     pub sim_config: VehicleConfig,
     pub last_error: Option<String>,
     /// The vehicle clock of the telemetry cycle being decoded (its last `tm`), s.
@@ -103,6 +113,7 @@ impl Station {
             round_trips: VecDeque::new(),
             recording_dir: None,
             recording_path: None,
+            #[cfg(feature = "simulator")]
             sim_config: VehicleConfig::default(),
             last_error: None,
             vehicle_clock: None,
@@ -115,10 +126,18 @@ impl Station {
         self.target.as_ref()
     }
 
-    /// Connect (after disconnecting whatever was connected).
+    /// Connect (after disconnecting whatever was connected). A station built without
+    /// the simulator refuses [`LinkTarget::Simulator`] with [`NO_SIMULATOR`] in
+    /// `last_error` and keeps what it had.
     pub fn connect(&mut self, target: LinkTarget) {
         let connector: Box<dyn Connector> = match &target {
+            #[cfg(feature = "simulator")]
             LinkTarget::Simulator => Box::new(SimulatorConnector::new(self.sim_config.clone())),
+            #[cfg(not(feature = "simulator"))]
+            LinkTarget::Simulator => {
+                self.last_error = Some(NO_SIMULATOR.into());
+                return;
+            }
             LinkTarget::Serial { path, baud } => Box::new(SerialConnector {
                 path: path.clone(),
                 baud: *baud,

@@ -2,8 +2,8 @@
 //! telemetry store, the thesis's identified loops for comparison, and gain upload with
 //! the vehicle's echo as confirmation and one-click revert.
 
+use crate::stepinfo::{StepInfo, TransferFunction, from_samples};
 use hexa_protocol::{GainTerm, LoopAxis, TokenId};
-use hexa_sim::stepinfo::{StepInfo, TransferFunction, from_samples};
 
 use crate::station::Station;
 

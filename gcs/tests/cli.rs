@@ -57,3 +57,104 @@ fn bad_input_exits_2_with_a_message() {
     let o = Command::new(BIN).arg("--help").output().expect("help");
     assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("monitor"));
 }
+
+fn stepinfo(args: &[&str]) -> std::process::Output {
+    Command::new(BIN)
+        .arg("stepinfo")
+        .args(args)
+        .output()
+        .expect("run hexa-gcs stepinfo")
+}
+
+#[test]
+fn stepinfo_gives_the_thesis_pitch_loop_as_lines_and_as_json() {
+    let o = stepinfo(&["--num", "101", "--den", "1,6.848,95.52", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    let obj = v.as_object().expect("an object");
+    // docs/VEHICLE.md's table, to its four decimals.
+    for (key, want) in [
+        ("rise_time_s", 0.1422),
+        ("settling_time_s", 1.1234),
+        ("overshoot_pct", 30.88),
+        ("peak", 1.3839),
+        ("peak_time_s", 0.3432),
+        ("steady_state", 1.0574),
+    ] {
+        let got = obj.get(key).and_then(serde_json::Value::as_f64);
+        assert!(
+            got.is_some_and(|g| (g - want).abs() < 6e-5 * want.max(100.0)),
+            "{key}: {got:?} vs {want}"
+        );
+    }
+    assert_eq!(obj.len(), 6, "exactly the six metrics: {v}");
+
+    let o = stepinfo(&["--num", "101", "--den", "1,6.848,95.52"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    let names: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "rise_time_s",
+            "settling_time_s",
+            "overshoot_pct",
+            "peak",
+            "peak_time_s",
+            "steady_state"
+        ]
+    );
+}
+
+#[test]
+fn stepinfo_measures_a_csv_column_and_refuses_bad_input() {
+    let dir = std::env::temp_dir().join(format!("hexa-gcs-stepinfo-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp");
+    let csv = dir.join("step.csv");
+    // A first-order step of 2 at t = 1 s on a baseline of 3: rise τ·ln 9.
+    let tau = 0.2;
+    let mut text = String::from("t_s,pitch_deg\n");
+    for k in 0..3000 {
+        let t = f64::from(k) * 0.001;
+        let y = 3.0
+            + if t < 1.0 {
+                0.0
+            } else {
+                2.0 * (1.0 - (-(t - 1.0) / tau).exp())
+            };
+        text.push_str(&format!("{t},{y}\n"));
+    }
+    std::fs::write(&csv, text).expect("write");
+    let path = csv.display().to_string();
+    let o = stepinfo(&[
+        "--csv",
+        &path,
+        "--column",
+        "pitch_deg",
+        "--t0",
+        "1",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let rise = v["rise_time_s"].as_f64().expect("rise");
+    assert!((rise - tau * 9f64.ln()).abs() < 1e-3, "{v}");
+    assert!((v["steady_state"].as_f64().expect("final") - 2.0).abs() < 1e-3);
+
+    for (args, needle) in [
+        (
+            vec!["--csv", path.as_str(), "--column", "roll_deg"],
+            "no column 'roll_deg'",
+        ),
+        (vec!["--num", "1", "--den", "1,-1"], "unstable"),
+        (vec!["--num", "1"], "--den"),
+        (vec![], "required"),
+    ] {
+        let o = stepinfo(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

@@ -1,4 +1,5 @@
 //! The station against the embedded simulator, in process and in real time.
+#![cfg(feature = "simulator")]
 
 use std::time::{Duration, Instant};
 

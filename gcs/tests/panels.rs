@@ -133,6 +133,7 @@ fn motor_test_zeroes_on_disconnect() {
     );
 }
 
+#[cfg(feature = "simulator")]
 #[test]
 fn replay_of_a_recording_equals_the_live_session() {
     let dir = std::env::temp_dir().join(format!("hexa-replay-eq-{}", std::process::id()));
@@ -209,9 +210,20 @@ fn settings_round_trip_through_storage() {
     s.save(&mut storage);
     assert_eq!(Settings::load(Some(&storage)), s);
     assert_eq!(Settings::load(None), Settings::default());
-    // A remembered port that is gone falls back to the simulator with a notice.
+    // A remembered port that is gone falls back to the simulator with a notice (or,
+    // built without one, is waited for).
     let (target, notice) = s.startup_link();
-    assert_eq!(target, hexa_gcs::station::LinkTarget::Simulator);
+    if cfg!(feature = "simulator") {
+        assert_eq!(target, hexa_gcs::station::LinkTarget::Simulator);
+    } else {
+        assert_eq!(
+            target,
+            hexa_gcs::station::LinkTarget::Serial {
+                path: "/dev/ttyUSB7".into(),
+                baud: 57_600
+            }
+        );
+    }
     assert!(notice.is_some_and(|n| n.contains("/dev/ttyUSB7")));
     // The app applies and reports them; it never reopens on the motor test.
     let mut app = StationApp::new(hexa_gcs::station::Station::new());

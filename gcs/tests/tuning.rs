@@ -9,10 +9,13 @@ use std::time::{Duration, Instant};
 use hexa_gcs::link::LinkEvent;
 use hexa_protocol::Token;
 
-use hexa_gcs::station::{LinkTarget, Station};
+#[cfg(feature = "simulator")]
+use hexa_gcs::station::LinkTarget;
+use hexa_gcs::station::Station;
 use hexa_gcs::tuning::{Tuning, thesis_metrics};
 use hexa_protocol::{FlightMode, LoopAxis, TokenId};
 
+#[cfg(feature = "simulator")]
 fn wait(
     station: &mut Station,
     t: &mut Tuning,
@@ -32,6 +35,7 @@ fn wait(
     false
 }
 
+#[cfg(feature = "simulator")]
 #[test]
 fn step_metrics_and_gain_upload_through_the_station() {
     let mut station = Station::new();
@@ -135,7 +139,7 @@ fn step_metrics_and_gain_upload_through_the_station() {
 /// ±`jitter`° from cycle to cycle (a restless position loop); `sr` is reported when
 /// `running` is set.
 fn scripted_cycles(running: bool, jitter: f64) -> Vec<(f64, Vec<(TokenId, f64)>)> {
-    let tf = hexa_sim::stepinfo::TransferFunction::new(&[101.0], &[1.0, 6.848, 95.52]).expect("tf");
+    let tf = hexa_gcs::stepinfo::TransferFunction::new(&[101.0], &[1.0, 6.848, 95.52]).expect("tf");
     let at = |dt: f64| if dt <= 0.0 { 0.0 } else { tf.step_at(dt) };
     (0..60)
         .map(|k| {
@@ -207,14 +211,14 @@ fn a_step_is_measured_in_vehicle_time_however_the_telemetry_arrives() {
     assert!((t_step - (10.5 - 1.0 / 60.0)).abs() < 1e-3, "{t_step}");
     // Against the same loop sampled every millisecond over the same window: sampling at
     // 30 Hz costs at most a cycle in time and a little of the peak.
-    let tf = hexa_sim::stepinfo::TransferFunction::new(&[101.0], &[1.0, 6.848, 95.52]).expect("tf");
+    let tf = hexa_gcs::stepinfo::TransferFunction::new(&[101.0], &[1.0, 6.848, 95.52]).expect("tf");
     let last = 10.0 + 44.0 / 30.0; // the last cycle before the step ends (11.483 s)
     let dense_t: Vec<f64> = (0..)
         .map(|i| 10.5 + f64::from(i) * 0.001)
         .take_while(|t| *t <= last)
         .collect();
     let dense_y: Vec<f64> = dense_t.iter().map(|t| 5.0 * tf.step_at(t - 10.5)).collect();
-    let exact = hexa_sim::stepinfo::from_samples(&dense_t, &dense_y, 10.5).expect("dense");
+    let exact = hexa_gcs::stepinfo::from_samples(&dense_t, &dense_y, 10.5).expect("dense");
     println!("dense  {exact:?}");
     assert!((a.rise_time - exact.rise_time).abs() < 1.0 / 30.0, "{a:?}");
     assert!((a.overshoot_pct - exact.overshoot_pct).abs() < 5.0, "{a:?}");

@@ -18,7 +18,6 @@ pub mod imu_eval;
 pub mod params;
 pub mod plant;
 pub mod script;
-pub mod stepinfo;
 pub mod transport;
 pub mod uart;
 pub mod vehicle;

@@ -75,33 +75,11 @@ enum Command {
         #[arg(long, value_name = "FILE.csv")]
         out: PathBuf,
     },
-    /// Step-response metrics of a transfer function (exact) or of a recorded signal.
-    #[command(group(clap::ArgGroup::new("source").required(true).args(["num", "csv"])))]
+    /// Moved: step metrics are the station's (`hexa-gcs stepinfo`, same flags and output).
+    #[command(hide = true, disable_help_flag = true)]
     Stepinfo {
-        /// Numerator coefficients, highest power first: `--num 101`.
-        #[arg(
-            long,
-            value_delimiter = ',',
-            allow_hyphen_values = true,
-            requires = "den"
-        )]
-        num: Option<Vec<f64>>,
-        /// Denominator coefficients, highest power first: `--den 1,6.848,95.52`.
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-        den: Option<Vec<f64>>,
-        /// A CSV with a time column (`t_s`) and the signal.
-        #[arg(long, value_name = "FILE", requires = "column")]
-        csv: Option<PathBuf>,
-        /// The signal's column.
-        #[arg(long, value_name = "NAME")]
-        column: Option<String>,
-        /// When the step was applied, s (metrics are taken from here, relative to the
-        /// value here).
-        #[arg(long, default_value_t = 0.0)]
-        t0: f64,
-        /// One JSON object instead of `name value` lines.
-        #[arg(long)]
-        json: bool,
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
+        args: Vec<String>,
     },
     /// Score the firmware's attitude filter on BROAD recordings (IMU + optical truth),
     /// beside Madgwick (β 0.12) and Mahony (Kp 0.74, Ki 0.0012) from the `ahrs` crate.
@@ -246,62 +224,6 @@ fn imu_eval(
     Ok(())
 }
 
-fn stepinfo(
-    num: Option<Vec<f64>>,
-    den: Option<Vec<f64>>,
-    csv: Option<PathBuf>,
-    column: Option<String>,
-    t0: f64,
-    json: bool,
-) -> anyhow::Result<()> {
-    use hexa_sim::stepinfo::{TransferFunction, from_samples};
-    let info = match (num, den, csv, column) {
-        (Some(n), Some(d), _, _) => TransferFunction::new(&n, &d)?.step_info()?,
-        (_, _, Some(path), Some(col)) => {
-            let mut rdr =
-                ::csv::Reader::from_path(&path).with_context(|| format!("{}", path.display()))?;
-            let headers = rdr.headers()?.clone();
-            let find = |name: &str| headers.iter().position(|h| h.trim() == name);
-            let tc =
-                find("t_s").ok_or_else(|| anyhow::anyhow!("{}: no t_s column", path.display()))?;
-            let yc = find(&col).ok_or_else(|| {
-                anyhow::anyhow!(
-                    "{}: no column '{col}' (have: {})",
-                    path.display(),
-                    headers.iter().collect::<Vec<_>>().join(", ")
-                )
-            })?;
-            let (mut t, mut y) = (Vec::new(), Vec::new());
-            for (i, rec) in rdr.records().enumerate() {
-                let rec = rec?;
-                let parse = |c: usize| rec.get(c).and_then(|v| v.trim().parse::<f64>().ok());
-                match (parse(tc), parse(yc)) {
-                    (Some(a), Some(b)) => {
-                        t.push(a);
-                        y.push(b);
-                    }
-                    _ => anyhow::bail!("{}:{}: not a number", path.display(), i + 2),
-                }
-            }
-            from_samples(&t, &y, t0)?
-        }
-        _ => anyhow::bail!("give --num and --den, or --csv and --column"),
-    };
-    if json {
-        println!(
-            "{}",
-            serde_json::json!({
-                "rise_time_s": info.rise_time, "settling_time_s": info.settling_time,
-                "overshoot_pct": info.overshoot_pct, "peak": info.peak,
-                "peak_time_s": info.peak_time, "steady_state": info.steady_state,
-            })
-        );
-    } else {
-        print!("{}", info.lines());
-    }
-    Ok(())
-}
-
 fn parse_speed(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if (0.1..=50.0).contains(&v) => Ok(v),
@@ -347,14 +269,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             std::io::stdout().flush().context("stdout")?;
             serve(v, &mut host, common.speed, &stop)
         }
-        Command::Stepinfo {
-            num,
-            den,
-            csv,
-            column,
-            t0,
-            json,
-        } => stepinfo(num, den, csv, column, t0, json),
+        Command::Stepinfo { args } => anyhow::bail!(
+            "stepinfo moved to the station: run `hexa-gcs stepinfo {}`",
+            args.join(" ")
+        ),
         Command::ImuEval {
             json,
             no_mag,

@@ -289,3 +289,17 @@ fn sigterm_stops_the_pty_server_cleanly() {
         std::thread::sleep(Duration::from_millis(20));
     }
 }
+
+#[test]
+fn stepinfo_points_to_the_station() {
+    let o = Command::new(BIN)
+        .args(["stepinfo", "--num", "101", "--den", "1,6.848,95.52"])
+        .output()
+        .expect("run");
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("hexa-gcs stepinfo --num 101 --den 1,6.848,95.52"),
+        "{err}"
+    );
+}

@@ -1,8 +1,10 @@
 //! Step tests over the link and gain upload, in the seeded simulator.
 
+mod step_response;
+
 use hexa_protocol::{Decoder, FlightMode, Link, LoopAxis, RejectReason, TokenId, push_token};
-use hexa_sim::stepinfo::from_samples;
 use hexa_sim::{Vehicle, VehicleConfig};
+use step_response::from_samples;
 
 struct Bench {
     v: Vehicle,

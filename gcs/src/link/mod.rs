@@ -4,6 +4,8 @@
 
 pub mod port;
 pub mod quality;
+#[cfg(feature = "simulator")]
+pub mod simulator;
 
 use std::io;
 use std::sync::Arc;

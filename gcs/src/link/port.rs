@@ -1,13 +1,11 @@
-//! Ports the link thread can open: a serial device, the embedded simulator, or (in
-//! tests) anything else that implements [`Connector`].
+//! Ports the link thread can open: a serial device, the embedded simulator (with the
+//! `simulator` feature), or (in tests) anything else that implements [`Connector`].
 
 use std::io::{self, Read, Write};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-use hexa_sim::transport::{self, PipeEnd, Port as _};
-use hexa_sim::{Vehicle, VehicleConfig};
+#[cfg(feature = "simulator")]
+pub use super::simulator::SimulatorConnector;
 
 /// An open port.
 pub trait StationPort: Send {
@@ -77,70 +75,6 @@ impl Connector for SerialConnector {
 
     fn describe(&self) -> String {
         format!("{} @ {}", self.path, self.baud)
-    }
-}
-
-/// The embedded simulator: a vehicle in a thread of its own, in real time, talking
-/// through an in-process pipe — the same bytes a serial line would carry.
-pub struct SimulatorConnector {
-    config: VehicleConfig,
-    running: Option<(Arc<AtomicBool>, std::thread::JoinHandle<()>)>,
-}
-
-impl SimulatorConnector {
-    pub fn new(config: VehicleConfig) -> SimulatorConnector {
-        SimulatorConnector {
-            config,
-            running: None,
-        }
-    }
-}
-
-impl Drop for SimulatorConnector {
-    fn drop(&mut self) {
-        if let Some((stop, thread)) = self.running.take() {
-            stop.store(true, Ordering::Relaxed);
-            let _ = thread.join();
-        }
-    }
-}
-
-struct PipePort(PipeEnd);
-
-impl StationPort for PipePort {
-    fn read_timeout(&mut self, buf: &mut [u8], timeout: Duration) -> io::Result<usize> {
-        self.0.read_timeout(buf, timeout)
-    }
-
-    fn write_all(&mut self, bytes: &[u8]) -> io::Result<()> {
-        self.0.send(bytes)
-    }
-}
-
-impl Connector for SimulatorConnector {
-    fn open(&mut self) -> io::Result<Box<dyn StationPort>> {
-        if let Some((stop, thread)) = self.running.take() {
-            stop.store(true, Ordering::Relaxed);
-            let _ = thread.join();
-        }
-        let mut vehicle =
-            Vehicle::new(&self.config).map_err(|e| io::Error::other(e.to_string()))?;
-        let (mut vehicle_end, station_end) = transport::pipe();
-        let stop = Arc::new(AtomicBool::new(false));
-        let s = stop.clone();
-        let thread = std::thread::Builder::new()
-            .name("hexa-sim".into())
-            .spawn(move || {
-                if let Err(e) = transport::run_realtime(&mut vehicle, &mut vehicle_end, &s) {
-                    log::info!("simulator stopped: {e}");
-                }
-            })?;
-        self.running = Some((stop, thread));
-        Ok(Box::new(PipePort(station_end)))
-    }
-
-    fn describe(&self) -> String {
-        "simulator".into()
     }
 }
 

@@ -1,5 +1,5 @@
 //! The connection bar: ports (refreshed), a path field for what is not listed (ptys),
-//! baud, Simulator, connect/disconnect, and the link's state and quality.
+//! baud, Simulator (when built with it), connect/disconnect, and the link's state and quality.
 
 use crate::link::port::list_serial_ports;
 use crate::station::{LinkTarget, Station};
@@ -49,14 +49,17 @@ pub fn connection_bar_ui(
     }
     ui.horizontal_wrapped(|ui| {
         let connected = station.is_connected();
-        if ui
-            .add_enabled(!connected, egui::Button::new("Simulator"))
-            .on_hover_text("Fly the embedded simulated vehicle")
-            .clicked()
+        #[cfg(feature = "simulator")]
         {
-            action = Some(BarAction::Connect(LinkTarget::Simulator));
+            if ui
+                .add_enabled(!connected, egui::Button::new("Simulator"))
+                .on_hover_text("Fly the embedded simulated vehicle")
+                .clicked()
+            {
+                action = Some(BarAction::Connect(LinkTarget::Simulator));
+            }
+            ui.separator();
         }
-        ui.separator();
         egui::ComboBox::from_label("ports")
             .selected_text(if form.ports.is_empty() {
                 "none found".to_owned()

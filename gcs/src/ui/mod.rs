@@ -10,6 +10,7 @@ pub mod console;
 pub mod dictionary_view;
 pub mod joystick;
 pub mod motor_test;
+pub mod plot_scale;
 pub mod plots;
 pub mod replay;
 pub mod status;

@@ -2,9 +2,9 @@
 //! over its setpoint with the metrics beside the previous run and the thesis's loop;
 //! edit and upload gains, confirmed by the vehicle's echo; revert at one click.
 
+use crate::stepinfo::StepInfo;
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 use hexa_protocol::LoopAxis;
-use hexa_sim::stepinfo::StepInfo;
 
 use crate::station::Station;
 use crate::tuning::{self, Tuning, axis_label, axis_unit};

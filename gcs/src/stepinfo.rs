@@ -7,6 +7,9 @@
 //! figures do not depend on a time grid — python-control's default grid misses the
 //! rise time of the thesis's Y plant by about 13 %. For a sampled signal, crossings are
 //! interpolated linearly between samples.
+//!
+//! The metrics belong to the tuning assistant ([`crate::tuning`]) and `hexa-gcs stepinfo`;
+//! the vehicle crate does not depend on them.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -46,7 +49,7 @@ pub enum StepError {
 }
 
 impl StepInfo {
-    /// One `name value` line per metric, as `hexa-sim stepinfo` prints them.
+    /// One `name value` line per metric, as `hexa-gcs stepinfo` prints them.
     pub fn lines(&self) -> String {
         format!(
             "rise_time_s {:.6}\nsettling_time_s {:.6}\novershoot_pct {:.6}\npeak {:.6}\npeak_time_s {:.6}\nsteady_state {:.6}\n",

@@ -1,6 +1,6 @@
 //! Step metrics against closed forms and an independent dense evaluation.
 
-use hexa_sim::stepinfo::{TransferFunction, from_samples};
+use hexa_gcs::stepinfo::{TransferFunction, from_samples};
 
 /// K·ωn²/(s² + 2ζωn s + ωn²) step response, closed form (underdamped or overdamped).
 fn second_order(k: f64, zeta: f64, wn: f64, t: f64) -> f64 {

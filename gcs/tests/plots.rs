@@ -1,0 +1,194 @@
+//! Plots an operator can read: labelled y ticks whatever the range (even a flat
+//! signal), a layout that fits every group at the default window size, legends outside
+//! the plots; and the tab drawn with egui_kittest.
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use egui_plot::{GridInput, GridMark};
+use hexa_gcs::store::TelemetryStore;
+use hexa_gcs::ui::plot_scale::{
+    self, GridLayout, MIN_CELL_HEIGHT, MIN_CELL_WIDTH, Y_LABEL_PX, grid_layout, y_range,
+};
+use hexa_gcs::ui::plots::{PlotView, groups, plots_tab_ui};
+use hexa_protocol::TokenId;
+use proptest::prelude::*;
+
+/// The marks egui_plot would get for `[lo, hi]` drawn `px` tall, and the labelled ones.
+fn y_marks(lo: f64, hi: f64, px: f64) -> (Vec<GridMark>, Vec<GridMark>) {
+    let input = GridInput {
+        bounds: (lo, hi),
+        // egui_plot: the value spanned by 8 px.
+        base_step_size: (hi - lo) / px * 8.0,
+    };
+    let all = plot_scale::marks(&input, Y_LABEL_PX);
+    let top = all.iter().map(|m| m.step_size).fold(0.0, f64::max);
+    let labelled = all.iter().copied().filter(|m| m.step_size == top).collect();
+    (all, labelled)
+}
+
+proptest! {
+    #[test]
+    fn every_range_gets_at_least_two_distinct_tick_labels(
+        lo in -20_000.0f64..20_000.0,
+        span in 1e-3f64..1e5,
+        px in 120.0f64..700.0,
+    ) {
+        let hi = lo + span;
+        let (all, labelled) = y_marks(lo, hi, px);
+        let px_per_value = px / span;
+        prop_assert!(labelled.len() >= 2, "{} labels in {px} px", labelled.len());
+        let step_px = labelled[0].step_size * px_per_value;
+        // Far enough apart for egui_plot to paint them at full strength, never much
+        // sparser than that.
+        prop_assert!((Y_LABEL_PX - 1e-6..2.0 * Y_LABEL_PX + 1e-6).contains(&step_px), "{step_px}");
+        for m in &all {
+            prop_assert!(m.value >= lo - 1e-9 * span && m.value <= hi + 1e-9 * span);
+            // Unlabelled lines are closer than egui_plot's 20 px label threshold.
+            if m.step_size != labelled[0].step_size {
+                prop_assert!(m.step_size * px_per_value < 20.0);
+            }
+        }
+        let texts: Vec<String> = labelled.iter().map(|m| plot_scale::tick_label(*m)).collect();
+        for w in texts.windows(2) {
+            prop_assert_ne!(&w[0], &w[1], "neighbouring labels differ: {:?}", texts);
+        }
+        // A label says its value to within half a step.
+        for (m, t) in labelled.iter().zip(&texts) {
+            let v: f64 = t.parse().map_err(|e| TestCaseError::fail(format!("{t}: {e}")))?;
+            prop_assert!((v - m.value).abs() <= 0.5 * m.step_size, "{t} for {}", m.value);
+        }
+    }
+
+    #[test]
+    fn the_y_range_holds_the_data_and_never_collapses(
+        values in prop::collection::vec(-5_000.0f64..5_000.0, 0..50),
+        flat in prop::option::of(-100.0f64..100.0),
+        min_span in 1e-3f64..1_000.0,
+    ) {
+        let values: Vec<f64> = match flat {
+            Some(v) => vec![v; values.len().max(1)],
+            None => values,
+        };
+        let (lo, hi) = y_range(values.iter().copied(), min_span);
+        prop_assert!(hi - lo >= min_span * (1.0 - 1e-9), "{lo}..{hi}");
+        for v in &values {
+            prop_assert!(lo <= *v && *v <= hi, "{v} outside {lo}..{hi}");
+        }
+    }
+}
+
+#[test]
+fn a_flat_zero_signal_still_gets_labelled_ticks() {
+    // The bug this replaces: a plot of zeros showed one tick, "0".
+    let (lo, hi) = y_range([0.0; 100], 0.2);
+    let (_, labelled) = y_marks(lo, hi, 130.0);
+    let texts: Vec<String> = labelled
+        .iter()
+        .map(|m| plot_scale::tick_label(*m))
+        .collect();
+    assert!(texts.len() >= 3, "{texts:?}");
+    let zero = texts
+        .iter()
+        .find(|t| t.parse::<f64>().is_ok_and(|v| v == 0.0));
+    assert!(zero.is_some_and(|z| !z.starts_with('-')), "{texts:?}");
+}
+
+#[test]
+fn every_group_fits_the_tab_at_the_default_window_size() {
+    // The tab's space at 1400×900 with the views panel and the console open: about
+    // 1080 × 520 (measured in the window below).
+    let space = egui::vec2(1080.0, 520.0);
+    let n = groups().len();
+    assert_eq!(
+        n, 9,
+        "the battery pack, the cells and the ultrasonic included"
+    );
+    for shown in 1..=n {
+        let GridLayout {
+            columns,
+            rows,
+            cell,
+        } = grid_layout(shown, space, 10.0);
+        assert!(columns * rows >= shown);
+        assert!(
+            rows as f32 * cell.y + (rows as f32 - 1.0) * 10.0 <= space.y + 0.5,
+            "{shown} plots: {rows} rows of {} px do not fit",
+            cell.y
+        );
+        assert!(
+            columns as f32 * cell.x + (columns as f32 - 1.0) * 10.0 <= space.x + 0.5,
+            "{shown} plots: too wide"
+        );
+        assert!(cell.y >= MIN_CELL_HEIGHT && (columns == 1 || cell.x >= MIN_CELL_WIDTH));
+    }
+    // A narrow window gets fewer columns, not cramped plots.
+    assert_eq!(grid_layout(9, egui::vec2(640.0, 900.0), 10.0).columns, 2);
+}
+
+fn store_with_a_minute_of_flight() -> (TelemetryStore, f64) {
+    let mut store = TelemetryStore::default();
+    let now = 100.0;
+    for k in 0..1200 {
+        let t = now - 60.0 + f64::from(k) * 0.05;
+        let wobble = ((f64::from(k) * 0.3).sin() * 300.0) as i32;
+        store.record(t, TokenId::EstRoll, wobble);
+        store.record(t, TokenId::RefRoll, 0);
+        store.record(t, TokenId::GyroX, wobble * 2);
+        store.record(t, TokenId::AccelZ, -1000 + wobble / 30);
+        store.record(t, TokenId::FieldX, 200);
+        store.record(t, TokenId::PosX, -1500 + wobble);
+        store.record(t, TokenId::SetX, -1500);
+        store.record(t, TokenId::Collective, 1500 + wobble / 10);
+        store.record(t, TokenId::Motor1, 1500 + wobble / 5);
+        store.record(t, TokenId::PackVoltage, 24_360 - k / 10);
+        store.record(t, TokenId::Cell1, 4_060 - k / 60);
+        // On the ground the ultrasonic reads a constant: still gets ticks.
+        store.record(t, TokenId::Ultrasonic, 0);
+    }
+    store.record_command(now - 20.0, TokenId::TakeOff, 1);
+    (store, now)
+}
+
+#[test]
+fn the_plots_tab_shows_every_group_with_its_legend_above_the_plot() {
+    let (store, now) = store_with_a_minute_of_flight();
+    let gs = groups();
+    let state = (store, PlotView::default());
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1080.0, 560.0))
+        .build_ui_state(
+            move |ui, (store, view): &mut (TelemetryStore, PlotView)| {
+                plots_tab_ui(ui, store, &gs, view, now)
+            },
+            state,
+        );
+    h.run();
+    // Every group's title and legend is on screen, the battery and ultrasonic too.
+    for name in [
+        "est_roll", "gyro_x", "accel_z", "field_x", "pos_x", "motor_1",
+    ] {
+        let r = h.get_by_label(name).rect();
+        assert!(r.max.y <= 560.0, "{name} at {r:?}");
+    }
+    for name in ["pack_voltage", "cell_1", "ultrasonic"] {
+        let r = h.get_by_label(name).rect();
+        assert!(r.max.y <= 560.0, "{name} at {r:?}: off screen");
+    }
+    h.get_by_label_contains("Battery pack");
+    h.get_by_label_contains("Ultrasonic range");
+    h.snapshot("plots_tab");
+    // Switching a group off in the chooser takes it off the tab.
+    h.get_by_label("Field").click();
+    h.run();
+    assert!(h.query_by_label("field_x").is_none());
+    h.get_by_label("All").click();
+    h.run();
+    assert!(h.query_by_label("field_x").is_some());
+    // A legend entry hides its series (and shows it again).
+    h.get_by_label("est_roll").click();
+    h.run();
+    assert!(h.state().1.hidden_series.contains(&TokenId::EstRoll));
+    h.get_by_label("est_roll").click();
+    h.run();
+    assert!(h.state().1.hidden_series.is_empty());
+}

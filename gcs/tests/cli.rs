@@ -158,3 +158,24 @@ fn stepinfo_measures_a_csv_column_and_refuses_bad_input() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// Built without the embedded simulator (`--no-default-features`), the bare command
+/// says what it needs instead of opening a window on nothing.
+#[cfg(not(feature = "simulator"))]
+#[test]
+fn without_the_simulator_the_bare_command_asks_for_a_port_or_a_replay() {
+    let o = Command::new(BIN).arg("--no-record").output().expect("run");
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("without the simulator") && err.contains("--port") && err.contains("--replay"),
+        "{err}"
+    );
+    let mut station = hexa_gcs::station::Station::new();
+    station.connect(hexa_gcs::station::LinkTarget::Simulator);
+    assert!(!station.is_connected());
+    assert_eq!(
+        station.last_error.as_deref(),
+        Some(hexa_gcs::station::NO_SIMULATOR)
+    );
+}

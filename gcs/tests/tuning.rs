@@ -4,16 +4,20 @@
 
 mod common;
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use hexa_gcs::link::LinkEvent;
 use hexa_protocol::Token;
 
-#[cfg(feature = "simulator")]
-use hexa_gcs::station::LinkTarget;
 use hexa_gcs::station::Station;
-use hexa_gcs::tuning::{Tuning, thesis_metrics};
-use hexa_protocol::{FlightMode, LoopAxis, TokenId};
+use hexa_gcs::tuning::Tuning;
+use hexa_protocol::{LoopAxis, TokenId};
+// The embedded simulator's test only.
+#[cfg(feature = "simulator")]
+use {
+    hexa_gcs::station::LinkTarget, hexa_gcs::tuning::thesis_metrics, hexa_protocol::FlightMode,
+    std::time::Instant,
+};
 
 #[cfg(feature = "simulator")]
 fn wait(

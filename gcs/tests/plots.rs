@@ -174,8 +174,16 @@ fn the_plots_tab_shows_every_group_with_its_legend_above_the_plot() {
         let r = h.get_by_label(name).rect();
         assert!(r.max.y <= 560.0, "{name} at {r:?}: off screen");
     }
-    h.get_by_label_contains("Battery pack");
-    h.get_by_label_contains("Ultrasonic range");
+    // And every plot itself, whole, inside the tab: nothing needs a scroll.
+    for g in groups() {
+        let r = h.get_by_label(&format!("{} plot", g.title)).rect();
+        assert!(
+            r.min.x >= 0.0 && r.max.x <= 1080.5 && r.min.y >= 0.0 && r.max.y <= 560.5,
+            "{}: {r:?}",
+            g.title
+        );
+        assert!(r.height() >= 80.0, "{}: {r:?} too low to read", g.title);
+    }
     h.snapshot("plots_tab");
     // Switching a group off in the chooser takes it off the tab.
     h.get_by_label("Field").click();

@@ -404,7 +404,7 @@ pub fn plot_group_ui(
         .auto_bounds([false, true]);
     let cache = &mut view.cache;
     let hidden = &view.hidden_series;
-    plot.show(ui, |p| {
+    let shown = plot.show(ui, |p| {
         let (v0, v1) = if follow {
             (t0, t1)
         } else {
@@ -438,5 +438,9 @@ pub fn plot_group_ui(
         {
             p.vline(VLine::new(format!("sent {}", c.id.entry().name), c.t).color(COMMAND_COLOR));
         }
+    });
+    // The plot is a control (pan, zoom, hover): name it for a screen reader.
+    shown.response.widget_info(|| {
+        egui::WidgetInfo::labeled(egui::Role::Figure, true, format!("{} plot", group.title))
     });
 }

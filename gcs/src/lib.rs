@@ -15,6 +15,7 @@ pub mod replay;
 pub mod settings;
 pub mod station;
 pub mod station_core;
+pub mod stepinfo;
 pub mod store;
 pub mod tuning;
 pub mod ui;

@@ -201,6 +201,7 @@ fn a_kill_pressed_before_the_window_stops_repeats_until_the_vehicle_confirms() {
     assert!(!core.lock().station.kill_pending(), "confirmed");
 }
 
+#[cfg(feature = "simulator")]
 #[test]
 fn a_stalled_core_stops_heartbeats_and_the_embedded_vehicle_lands_within_its_second() {
     let mut station = Station::new();

@@ -1,9 +1,10 @@
 //! The Hexa ground station as a library: station logic in plain types that tests drive
-//! without a window ([`station`], [`link`], [`store`], [`recording`], [`replay`],
-//! [`export`], [`monitor`]), and [`ui`], which only draws them.
+//! without a window ([`station`], [`link`], [`store`], [`commands`], [`recording`],
+//! [`replay`], [`export`], [`monitor`]), and [`ui`], which only draws them.
 
 pub mod app;
 pub mod capture;
+pub mod commands;
 pub mod export;
 pub mod joystick;
 pub mod kill;

@@ -9,9 +9,15 @@ use common::Fake;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use hexa_gcs::app::StationApp;
-use hexa_protocol::{FlightMode, TokenId};
+use hexa_protocol::fsm::{Input, Preconditions, transition};
+use hexa_protocol::{FlightMode, Readiness, TokenId};
 
 fn app_in(mode: FlightMode) -> (Fake, StationApp) {
+    app_reporting(mode, Some(Readiness::all()))
+}
+
+/// A station connected to a vehicle in `mode` that reported `fp` (`None`: no `fp` yet).
+fn app_reporting(mode: FlightMode, fp: Option<Readiness>) -> (Fake, StationApp) {
     let (fake, mut station) = Fake::connected_station();
     // Wait for the link thread to open the port.
     for _ in 0..100 {
@@ -31,6 +37,9 @@ fn app_in(mode: FlightMode) -> (Fake, StationApp) {
     );
     store.record(t, TokenId::FailsafeFlags, 0);
     store.record(t, TokenId::VisionDetected, 1);
+    if let Some(fp) = fp {
+        store.record(t, TokenId::Readiness, i32::from(fp.0));
+    }
     for (k, id) in [
         TokenId::Cell1,
         TokenId::Cell2,
@@ -145,6 +154,64 @@ fn mode_buttons_are_enabled_only_where_the_state_machine_accepts_them() {
             assert_eq!(is_enabled, enabled.contains(&label), "{mode:?}: '{label}'");
         }
     }
+}
+
+const LABELS: [&str; 6] = [
+    "Take off",
+    "Land",
+    "Proceed",
+    "Retreat",
+    "Manual",
+    "Leave manual",
+];
+
+fn input_of(label: &str) -> Input {
+    match label {
+        "Take off" => Input::TakeOff,
+        "Land" => Input::Land,
+        "Proceed" => Input::Proceed,
+        "Retreat" => Input::Retreat,
+        "Manual" => Input::ManualOn,
+        _ => Input::ManualOff,
+    }
+}
+
+/// The drawn buttons follow the contract for every mode and every reported `fp`
+/// (and no `fp` at all): enabled exactly where the vehicle's table accepts the input.
+#[test]
+fn buttons_are_enabled_exactly_where_the_contract_allows() {
+    // Each fact missing once, all of them, none, and no report (the pure walk over all
+    // 32 values is `tests/contract.rs`; this checks the drawn buttons follow it).
+    let all = Readiness::all();
+    let mut fps: Vec<Option<Readiness>> = vec![None, Some(all), Some(Readiness::empty())];
+    fps.extend(Readiness::NAMED.iter().map(|(f, _)| Some(all.with(*f, false))));
+    for mode in FlightMode::ALL {
+        for fp in &fps {
+            let (_fake, app) = app_reporting(mode, *fp);
+            let mut h = harness(app);
+            h.run();
+            let pre = Preconditions::judge(*fp, true);
+            for label in LABELS {
+                let node = h.get_by_label(label);
+                let is_enabled = !node.accesskit_node().is_disabled();
+                let accepted = transition(mode, input_of(label), &pre).is_ok();
+                assert_eq!(is_enabled, accepted, "{mode:?} fp {fp:?}: '{label}'");
+            }
+        }
+    }
+}
+
+#[test]
+fn without_fp_take_off_is_not_offered_but_land_is() {
+    let (_fake, app) = app_reporting(FlightMode::Ground, None);
+    let mut h = harness(app);
+    h.run();
+    assert!(h.get_by_label("Take off").accesskit_node().is_disabled());
+    assert!(h.get_by_label("Manual").accesskit_node().is_disabled());
+    let (_fake, app) = app_reporting(FlightMode::Tracking, None);
+    let mut h = harness(app);
+    h.run();
+    assert!(!h.get_by_label("Land").accesskit_node().is_disabled());
 }
 
 #[test]

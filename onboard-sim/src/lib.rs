@@ -15,6 +15,7 @@ pub mod faults;
 pub mod firmware;
 pub mod hal;
 pub mod imu_eval;
+pub mod link_config;
 pub mod params;
 pub mod plant;
 pub mod script;
@@ -23,5 +24,6 @@ pub mod transport;
 pub mod uart;
 pub mod vehicle;
 
+pub use link_config::LinkConfig;
 pub use params::{ParamError, VehicleConfig};
 pub use vehicle::Vehicle;

@@ -347,7 +347,7 @@ pub struct VehicleConfig {
     pub sensors: SensorParams,
     pub firmware: FirmwareParams,
     /// Baud, strictness and checksums of the serial link.
-    pub link: crate::firmware::LinkConfig,
+    pub link: crate::link_config::LinkConfig,
     /// Seed of every noise source.
     pub seed: u64,
 }

@@ -115,11 +115,11 @@ impl Vehicle {
         }
         self.pwm = self.firmware.tick(now);
         let start = self.tx.len();
-        let fw = &mut self.firmware;
+        let (urgent, telemetry) = self.firmware.downlink_queues();
         self.uart.step(
             PLANT_STEP_US as f64 * 1e-6,
-            &mut fw.tx_urgent,
-            &mut fw.tx_telemetry,
+            urgent,
+            telemetry,
             &mut self.tx,
         );
         let mut fresh = self.tx.split_off(start);

@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 
 use hexa_protocol::{Decoder, Link, TokenId, push_token};
-use hexa_sim::firmware::LinkConfig;
+use hexa_sim::LinkConfig;
 use hexa_sim::{Vehicle, VehicleConfig};
 
 struct Measured {

@@ -1,4 +1,4 @@
-//! Values of the code- and flag-valued tokens (`fm`, `fa`, `ff`, `ke`).
+//! Values of the code- and flag-valued tokens (`fm`, `fa`, `ff`, `fp`, `ke`).
 //!
 //! These are part of the wire contract (SPEC §3), so both sides take them from here.
 
@@ -72,54 +72,89 @@ impl MotorState {
     }
 }
 
-/// Failsafe flag bits reported in `ff`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub struct Failsafe(pub u8);
+/// A set of one-bit flags carried in one token; the bits and their names are listed once.
+macro_rules! flag_set {
+    ($(#[$doc:meta])* $name:ident { $( $(#[$fdoc:meta])* $flag:ident = $bit:literal, $label:literal; )* }) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+        pub struct $name(pub u8);
 
-impl Failsafe {
-    pub const LINK_LOST: Failsafe = Failsafe(1);
-    pub const BATTERY_LOW: Failsafe = Failsafe(2);
-    pub const BATTERY_CRITICAL: Failsafe = Failsafe(4);
-    pub const VISION_LOST: Failsafe = Failsafe(8);
-    pub const KILLED: Failsafe = Failsafe(16);
-    pub const SENSOR_FAULT: Failsafe = Failsafe(32);
+        impl $name {
+            $( $(#[$fdoc])* pub const $flag: $name = $name($bit); )*
 
-    /// Every flag with its name, lowest bit first.
-    pub const NAMED: [(Failsafe, &'static str); 6] = [
-        (Failsafe::LINK_LOST, "link lost"),
-        (Failsafe::BATTERY_LOW, "battery low"),
-        (Failsafe::BATTERY_CRITICAL, "battery critical"),
-        (Failsafe::VISION_LOST, "vision lost"),
-        (Failsafe::KILLED, "killed"),
-        (Failsafe::SENSOR_FAULT, "sensor fault"),
-    ];
+            /// Every flag with its name, lowest bit first.
+            pub const NAMED: [($name, &'static str); [$($bit),*].len()] = [ $( ($name::$flag, $label), )* ];
 
-    pub const fn empty() -> Failsafe {
-        Failsafe(0)
-    }
+            /// Every flag set.
+            pub const fn all() -> $name {
+                $name(0 $( | $bit )*)
+            }
 
-    pub const fn contains(self, other: Failsafe) -> bool {
-        self.0 & other.0 == other.0 && other.0 != 0
-    }
+            pub const fn empty() -> $name {
+                $name(0)
+            }
 
-    pub fn set(&mut self, flag: Failsafe, on: bool) {
-        if on {
-            self.0 |= flag.0;
-        } else {
-            self.0 &= !flag.0;
+            pub const fn contains(self, other: $name) -> bool {
+                self.0 & other.0 == other.0 && other.0 != 0
+            }
+
+            pub fn set(&mut self, flag: $name, on: bool) {
+                if on {
+                    self.0 |= flag.0;
+                } else {
+                    self.0 &= !flag.0;
+                }
+            }
+
+            /// This set with `flag` set or cleared.
+            #[must_use]
+            pub fn with(mut self, flag: $name, on: bool) -> $name {
+                self.set(flag, on);
+                self
+            }
+
+            pub const fn is_empty(self) -> bool {
+                self.0 == 0
+            }
+
+            /// Names of the flags that are set.
+            pub fn names(self) -> impl Iterator<Item = &'static str> {
+                $name::NAMED
+                    .into_iter()
+                    .filter(move |(f, _)| self.contains(*f))
+                    .map(|(_, n)| n)
+            }
         }
-    }
+    };
+}
 
-    pub const fn is_empty(self) -> bool {
-        self.0 == 0
+flag_set! {
+    /// Failsafe flag bits reported in `ff`.
+    Failsafe {
+        LINK_LOST = 1, "link lost";
+        BATTERY_LOW = 2, "battery low";
+        BATTERY_CRITICAL = 4, "battery critical";
+        VISION_LOST = 8, "vision lost";
+        KILLED = 16, "killed";
+        SENSOR_FAULT = 32, "sensor fault";
     }
+}
 
-    /// Names of the flags that are set.
-    pub fn names(self) -> impl Iterator<Item = &'static str> {
-        Failsafe::NAMED
-            .into_iter()
-            .filter(move |(f, _)| self.contains(*f))
-            .map(|(_, n)| n)
+flag_set! {
+    /// What the vehicle decides its commands on, reported in `fp` (see [`crate::fsm`]):
+    /// each bit is set only on a valid, fresh measurement, never by default.
+    Readiness {
+        /// The battery has been measured and every cell of the recent readings is at or
+        /// above the low threshold, and no battery flag is set.
+        BATTERY_OK = 1, "battery ok";
+        /// The attitude filter is initialised, IMU samples are fresh, no sensor fault.
+        SENSORS_OK = 2, "sensors ok";
+        /// A heartbeat arrived within the link timeout.
+        HEARTBEAT = 4, "heartbeat";
+        /// Motor test is off.
+        MOTORS_IDLE = 8, "motors idle";
+        /// Vision has a valid fix on the target (leaving Manual goes to Tracking).
+        TARGET = 16, "target";
     }
 }
 

@@ -283,6 +283,7 @@ dictionary! {
     FlightMode = b'f' b'm', "flight_mode", "flight mode: 0 Ground, 1 Preflight, 2 Tracking, 3 Landing, 4 Manual", Mode, None, 1.0, "code", 0, 4, Downlink;
     MotorsArmed = b'f' b'a', "motor_state", "motors: 0 off, 1 flying, 2 motor test", Mode, None, 1.0, "code", 0, 2, Downlink;
     FailsafeFlags = b'f' b'f', "failsafe", "failsafe flags: 1 link lost, 2 battery low, 4 battery critical, 8 vision lost, 16 killed, 32 sensor fault", Mode, None, 1.0, "bits", 0, 63, Downlink;
+    Readiness = b'f' b'p', "readiness", "what the vehicle judges commands on: 1 battery ok, 2 sensors ok, 4 heartbeat, 8 motors idle, 16 target", Mode, None, 1.0, "bits", 0, 31, Downlink;
     Accepted = b'k' b'a', "cmd_accepted", "commands accepted since boot", Counters, None, 1.0, "count", 0, I32MAX, Downlink;
     Rejected = b'k' b'r', "cmd_rejected", "commands rejected since boot", Counters, None, 1.0, "count", 0, I32MAX, Downlink;
     RejectCode = b'k' b'e', "reject_reason", "reason of the last rejection (see RejectReason)", Counters, None, 1.0, "code", 0, 7, Downlink;

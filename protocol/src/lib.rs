@@ -5,6 +5,8 @@
 //! - [`decode`]: streaming, allocation-free decoders for both directions.
 //! - [`encode`]: encoders into a caller's buffer.
 //! - [`codes`]: the values of the code- and flag-valued tokens.
+//! - [`fsm`]: the command contract — the flight state machine and its preconditions,
+//!   run by the vehicle to decide a command and by the station to offer it.
 //! - [`reference`]: the protocol document, generated from the table.
 //!
 //! `no_std`; the `std` feature adds `io::Write` helpers.
@@ -23,9 +25,10 @@ pub mod codes;
 pub mod decode;
 pub mod dictionary;
 pub mod encode;
+pub mod fsm;
 pub mod reference;
 
-pub use codes::{Failsafe, FlightMode, MotorState, RejectReason};
+pub use codes::{Failsafe, FlightMode, MotorState, Readiness, RejectReason};
 pub use decode::{ChecksumPolicy, Counters, DecodeError, Decoder, MAX_TOKEN_LEN, Token};
 pub use dictionary::{
     COUNT, DICTIONARY, Direction, Entry, GainTerm, Group, Link, LoopAxis, TokenId, Unit,

@@ -6,7 +6,7 @@
 use core::fmt::{self, Write};
 
 use crate::MAX_TOKEN_LEN;
-use crate::codes::{Failsafe, FlightMode, RejectReason};
+use crate::codes::{Failsafe, FlightMode, Readiness, RejectReason};
 use crate::dictionary::{DICTIONARY, Direction, Entry};
 
 /// Write the grammar and the dictionary as Markdown.
@@ -67,6 +67,12 @@ pub fn write_markdown<W: Write>(w: &mut W) -> fmt::Result {
     writeln!(w, "| `ff` bit | failsafe |")?;
     writeln!(w, "|---|---|")?;
     for (f, name) in Failsafe::NAMED {
+        writeln!(w, "| {} | {} |", f.0, name)?;
+    }
+    writeln!(w)?;
+    writeln!(w, "| `fp` bit | readiness (set only on a valid, fresh measurement) |")?;
+    writeln!(w, "|---|---|")?;
+    for (f, name) in Readiness::NAMED {
         writeln!(w, "| {} | {} |", f.0, name)?;
     }
     writeln!(w)?;

@@ -2,10 +2,12 @@
 //! this state (the state machine) → effect, each one answered with `ka` or `kr`+`ke`
 //! ahead of the telemetry schedule. Heartbeats are answered with `kh` only.
 
-use hexa_protocol::{DecodeError, FlightMode, GainTerm, LoopAxis, RejectReason, Token, TokenId};
+use hexa_protocol::fsm::{self, Effect, Input};
+use hexa_protocol::{
+    DecodeError, FlightMode, GainTerm, Group, LoopAxis, RejectReason, Token, TokenId,
+};
 
 use super::Firmware;
-use super::fsm::{self, Effect, Input};
 use crate::clock::Micros;
 
 /// Command counters and link timing.
@@ -39,124 +41,121 @@ pub(crate) fn handle(fw: &mut Firmware, item: Result<Token, DecodeError>, now: M
     if fw.link.strict && !token.checksummed {
         return reject(fw, RejectReason::ChecksumRequired);
     }
-    let state = fw.fsm().state();
-    let v = token.value;
-    let result = match token.id {
-        TokenId::Heartbeat => {
-            fw.commands.last_heartbeat_seq = v as u32;
-            fw.commands.last_heartbeat = Some(now);
-            fw.ack(TokenId::HeartbeatEcho, v);
-            return;
-        }
-        TokenId::TakeOff => flight_input(fw, Input::TakeOff, now),
-        TokenId::Land => flight_input(fw, Input::Land, now),
-        TokenId::Proceed => flight_input(fw, Input::Proceed, now),
-        TokenId::Retreat => flight_input(fw, Input::Retreat, now),
-        TokenId::Manual => flight_input(
-            fw,
-            if v == 1 {
-                Input::ManualOn
-            } else {
-                Input::ManualOff
-            },
-            now,
-        ),
-        TokenId::Kill => flight_input(fw, Input::Kill, now),
-        TokenId::ManualRoll
-        | TokenId::ManualPitch
-        | TokenId::ManualYawRate
-        | TokenId::ManualThrottle => {
-            if state == FlightMode::Manual {
-                let e = token.id.entry();
-                let m = fw.manual_mut();
-                match token.id {
-                    TokenId::ManualRoll => m.roll_deg = e.to_physical(v),
-                    TokenId::ManualPitch => m.pitch_deg = e.to_physical(v),
-                    TokenId::ManualYawRate => m.yaw_rate_dps = e.to_physical(v),
-                    _ => m.throttle_us = Some(e.to_physical(v)),
-                }
-                m.last = Some(now);
-                Ok(())
-            } else {
-                Err(RejectReason::WrongState)
-            }
-        }
-        TokenId::MotorTest => {
-            if state != FlightMode::Ground || fw.override_mode.is_some() {
-                Err(RejectReason::WrongState)
-            } else {
-                if v == 1 {
-                    let mt = fw.motor_test_mut();
-                    mt.enabled = true;
-                    mt.outputs = [1000; 6];
-                } else {
-                    fw.stop_motor_test();
-                }
-                Ok(())
-            }
-        }
-        id @ (TokenId::Motor1
-        | TokenId::Motor2
-        | TokenId::Motor3
-        | TokenId::Motor4
-        | TokenId::Motor5
-        | TokenId::Motor6) => {
-            if state == FlightMode::Ground && fw.motor_test().enabled {
-                let idx = id as usize - TokenId::Motor1 as usize;
-                let mt = fw.motor_test_mut();
-                if let Some(o) = mt.outputs.get_mut(idx) {
-                    *o = v as u16;
-                }
-                mt.last_command = Some(now);
-                Ok(())
-            } else {
-                Err(RejectReason::WrongState)
-            }
-        }
-        TokenId::StepDuration => {
-            fw.step_duration_s = token.id.entry().to_physical(v);
-            Ok(())
-        }
-        id @ (TokenId::StepRoll
-        | TokenId::StepPitch
-        | TokenId::StepYaw
-        | TokenId::StepX
-        | TokenId::StepY
-        | TokenId::StepZ) => {
-            // Attitude steps in Tracking or Manual hover; position steps need the position
-            // loop, so Tracking only.
-            let axis = match id {
-                TokenId::StepRoll => LoopAxis::Roll,
-                TokenId::StepPitch => LoopAxis::Pitch,
-                TokenId::StepYaw => LoopAxis::Yaw,
-                TokenId::StepX => LoopAxis::X,
-                TokenId::StepY => LoopAxis::Y,
-                _ => LoopAxis::Z,
-            };
-            let attitude = matches!(axis, LoopAxis::Roll | LoopAxis::Pitch | LoopAxis::Yaw);
-            let allowed =
-                state == FlightMode::Tracking || (attitude && state == FlightMode::Manual);
-            if allowed && fw.override_mode.is_none() {
-                fw.controller_mut()
-                    .set_step(Some((axis, id.entry().to_physical(v))));
-                fw.step_until = Some(now.saturating_add_secs(fw.step_duration_s));
-                Ok(())
-            } else {
-                Err(RejectReason::WrongState)
-            }
-        }
-        id if id.entry().group == hexa_protocol::Group::Gains => {
-            set_gain(fw, id, v);
-            let echo = gain_wire(fw, id);
-            fw.ack(id, echo);
-            Ok(())
-        }
+    if token.id == TokenId::Heartbeat {
+        return heartbeat(fw, token.value, now);
+    }
+    let result = match token.id.entry().group {
+        Group::FlightCommand => flight_command(fw, token, now),
+        Group::ManualReference => manual_reference(fw, token, now),
+        Group::MotorTest | Group::Motors => motor_test(fw, token, now),
+        Group::StepTest => step_test(fw, token, now),
+        Group::Gains => gain(fw, token),
         _ => Err(RejectReason::Unknown),
     };
     match result {
         Ok(()) => accept(fw),
         Err(r) => reject(fw, r),
     }
+}
+
+/// `Hb`: answered with `kh` only (no `ka`: the counters count operator commands).
+fn heartbeat(fw: &mut Firmware, seq: i32, now: Micros) {
+    fw.commands.last_heartbeat_seq = seq as u32;
+    fw.commands.last_heartbeat = Some(now);
+    fw.ack(TokenId::HeartbeatEcho, seq);
+}
+
+/// `Ct Cl Cp Cr Cm Kk`: inputs of the state machine.
+fn flight_command(fw: &mut Firmware, token: Token, now: Micros) -> Result<(), RejectReason> {
+    let input = Input::from_token(token.id, token.value).ok_or(RejectReason::Unknown)?;
+    flight_input(fw, input, now)
+}
+
+/// `Rx Ry Rz Tc`: references, in Manual only.
+fn manual_reference(fw: &mut Firmware, token: Token, now: Micros) -> Result<(), RejectReason> {
+    if fw.fsm().state() != FlightMode::Manual {
+        return Err(RejectReason::WrongState);
+    }
+    let physical = token.id.entry().to_physical(token.value);
+    let m = fw.manual_mut();
+    match token.id {
+        TokenId::ManualRoll => m.roll_deg = physical,
+        TokenId::ManualPitch => m.pitch_deg = physical,
+        TokenId::ManualYawRate => m.yaw_rate_dps = physical,
+        TokenId::ManualThrottle => m.throttle_us = Some(physical),
+        _ => return Err(RejectReason::Unknown),
+    }
+    m.last = Some(now);
+    Ok(())
+}
+
+/// `Xm` on the ground, and `M1`…`M6` while it is on.
+fn motor_test(fw: &mut Firmware, token: Token, now: Micros) -> Result<(), RejectReason> {
+    let state = fw.fsm().state();
+    if token.id == TokenId::MotorTest {
+        if state != FlightMode::Ground || fw.override_mode.is_some() {
+            return Err(RejectReason::WrongState);
+        }
+        if token.value == 1 {
+            let mt = fw.motor_test_mut();
+            mt.enabled = true;
+            mt.outputs = [1000; 6];
+        } else {
+            fw.stop_motor_test();
+        }
+        return Ok(());
+    }
+    let idx = (token.id as usize)
+        .checked_sub(TokenId::Motor1 as usize)
+        .filter(|i| *i < 6)
+        .ok_or(RejectReason::Unknown)?;
+    if state != FlightMode::Ground || !fw.motor_test().enabled {
+        return Err(RejectReason::WrongState);
+    }
+    let mt = fw.motor_test_mut();
+    if let Some(o) = mt.outputs.get_mut(idx) {
+        *o = token.value as u16;
+    }
+    mt.last_command = Some(now);
+    Ok(())
+}
+
+/// `Sd` sets the next step's duration; `Sr Sp Sh Sx Sy Sz` start one.
+fn step_test(fw: &mut Firmware, token: Token, now: Micros) -> Result<(), RejectReason> {
+    let e = token.id.entry();
+    if token.id == TokenId::StepDuration {
+        fw.step_test.set_duration(e.to_physical(token.value));
+        return Ok(());
+    }
+    let axis = match token.id {
+        TokenId::StepRoll => LoopAxis::Roll,
+        TokenId::StepPitch => LoopAxis::Pitch,
+        TokenId::StepYaw => LoopAxis::Yaw,
+        TokenId::StepX => LoopAxis::X,
+        TokenId::StepY => LoopAxis::Y,
+        TokenId::StepZ => LoopAxis::Z,
+        _ => return Err(RejectReason::Unknown),
+    };
+    // Attitude steps in Tracking or Manual hover; position steps need the position
+    // loop, so Tracking only.
+    let state = fw.fsm().state();
+    let attitude = matches!(axis, LoopAxis::Roll | LoopAxis::Pitch | LoopAxis::Yaw);
+    let allowed = state == FlightMode::Tracking || (attitude && state == FlightMode::Manual);
+    if !allowed || fw.override_mode.is_some() {
+        return Err(RejectReason::WrongState);
+    }
+    fw.controller_mut()
+        .set_step(Some((axis, e.to_physical(token.value))));
+    fw.step_test.start(now);
+    Ok(())
+}
+
+/// `P I D` × loop: set, and echo the value now in use ahead of the `ka`.
+fn gain(fw: &mut Firmware, token: Token) -> Result<(), RejectReason> {
+    set_gain(fw, token.id, token.value);
+    let echo = gain_wire(fw, token.id);
+    fw.ack(token.id, echo);
+    Ok(())
 }
 
 fn flight_input(fw: &mut Firmware, input: Input, now: Micros) -> Result<(), RejectReason> {
@@ -168,9 +167,7 @@ fn flight_input(fw: &mut Firmware, input: Input, now: Micros) -> Result<(), Reje
         return Err(RejectReason::WrongState);
     }
     let state = fw.fsm().state();
-    let pre = fw.preconditions();
-    let has_target = fw.status().vision_valid;
-    match fsm::transition(state, input, &pre, has_target)? {
+    match fsm::transition(state, input, &fw.preconditions())? {
         Effect::Goto(to) => {
             if to == FlightMode::Manual {
                 let m = fw.manual_mut();
@@ -313,13 +310,14 @@ pub(crate) fn wire_value(fw: &mut Firmware, id: TokenId) -> i32 {
         TokenId::FlightMode => fw.fsm().state() as i32,
         TokenId::MotorsArmed => fw.motor_state() as i32,
         TokenId::FailsafeFlags => i32::from(fw.failsafe().0),
+        TokenId::Readiness => i32::from(fw.readiness().0),
         TokenId::Accepted => fw.commands.accepted.min(i32::MAX as u32) as i32,
         TokenId::Rejected => fw.commands.rejected.min(i32::MAX as u32) as i32,
         TokenId::RejectCode => i32::from(fw.commands.last_reason),
         TokenId::HeartbeatEcho => fw.commands.last_heartbeat_seq.min(i32::MAX as u32) as i32,
         TokenId::TelemetryLoad => phys(fw.load_pct().min(100.0)),
         TokenId::StepRunning => fw.controller().step().map_or(0, |(axis, _)| axis.code()),
-        id if e.group == hexa_protocol::Group::Gains => gain_wire(fw, id),
+        id if e.group == Group::Gains => gain_wire(fw, id),
         _ => 0,
     }
 }

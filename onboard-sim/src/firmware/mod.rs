@@ -3,16 +3,20 @@
 //! checks that no file in this folder names the plant).
 //!
 //! - [`controller`]: estimation and control for a [`ControlMode`];
-//! - [`fsm`]: the flight state machine that chooses the mode;
+//! - [`fsm`]: the flight state (the table is the protocol's, `hexa_protocol::fsm`);
 //! - [`commands`]: uplink commands → state machine, counters, acknowledgements;
-//! - [`failsafe`]: what the vehicle decides on its own;
-//! - [`telemetry`]: the downlink schedule.
+//! - [`failsafe`]: what the vehicle decides on its own; [`battery`]: the battery as a
+//!   take-off precondition;
+//! - [`telemetry`]: the downlink schedule; [`downlink`]: its queues and load;
+//! - [`step_test`], [`touchdown`]: the step test's timing, the landing's range history.
 
 pub mod ahrs;
 pub mod attitude_pid;
+pub mod battery;
 pub mod commands;
 pub mod controller;
 pub mod dcm;
+pub mod downlink;
 pub mod failsafe;
 pub mod fsm;
 pub mod imu;
@@ -20,42 +24,30 @@ pub mod mixer;
 pub mod pid;
 pub mod position_estimator;
 pub mod position_pid;
+pub mod step_test;
 pub mod telemetry;
+pub mod touchdown;
 pub mod vision;
 
 pub use controller::{AttitudeCommand, ControlMode, Controller, HoldSetpoint, Status};
 
 use std::collections::VecDeque;
 
-use hexa_protocol::{ChecksumPolicy, Decoder, Failsafe, FlightMode, MotorState, TokenId};
+use hexa_protocol::fsm::Preconditions;
+use hexa_protocol::{ChecksumPolicy, Decoder, Failsafe, FlightMode, MotorState, Readiness, TokenId};
 
-use crate::clock::{Micros, Rate};
+use crate::clock::Micros;
 use crate::hal::{Frame, Pwm, Sample};
+use crate::link_config::LinkConfig;
 use crate::params::FirmwareParams;
+use battery::BatteryGauge;
 use commands::Commands;
+use downlink::Downlink;
 use failsafe::Monitor;
 use fsm::Fsm;
+use step_test::StepTest;
 use telemetry::{Plan, Tier};
-
-/// How the vehicle talks (the CLI's `--baud`, `--strict`, `--no-checksum`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct LinkConfig {
-    pub baud: u32,
-    /// Reject uplink commands without a checksum (reason 6).
-    pub strict: bool,
-    /// Send checksums on the downlink.
-    pub checksum: bool,
-}
-
-impl Default for LinkConfig {
-    fn default() -> LinkConfig {
-        LinkConfig {
-            baud: 115_200,
-            strict: false,
-            checksum: true,
-        }
-    }
-}
+use touchdown::Touchdown;
 
 /// Manual references as last received, with their time.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -98,28 +90,17 @@ pub struct Firmware {
     flags: Failsafe,
     killed: bool,
     last_imu: Option<Micros>,
-    last_range: Option<f64>,
-    low_range_count: u8,
+    battery: BatteryGauge,
+    touchdown: Touchdown,
     /// The target has been seen since Tracking was entered.
     vision_seen: bool,
-    /// Step tests: how long the next lasts, and when the running one ends.
-    pub(crate) step_duration_s: f64,
-    pub(crate) step_until: Option<Micros>,
-    plan: Plan,
-    cycle_rate: Rate,
-    cycle: u64,
-    /// Frames for the UART: acknowledgements first, then telemetry.
-    pub tx_urgent: VecDeque<Frame>,
-    pub tx_telemetry: VecDeque<Frame>,
-    /// Bytes queued per 100 ms slot over the last second, for `tl`.
-    load_window: [usize; 10],
-    load_slot: u64,
+    pub(crate) step_test: StepTest,
+    downlink: Downlink,
     now: Micros,
 }
 
 impl Firmware {
     pub fn new(params: &FirmwareParams, link: LinkConfig) -> Firmware {
-        let plan = telemetry::plan(link.baud, link.checksum);
         // Not strict: the thesis's bare commands work, as SPEC §2 wants; `--strict` is the
         // safe choice with a station, which always sends checksums.
         let policy = if link.strict {
@@ -140,18 +121,11 @@ impl Firmware {
             flags: Failsafe::empty(),
             killed: false,
             last_imu: None,
-            last_range: None,
-            low_range_count: 0,
+            battery: BatteryGauge::default(),
+            touchdown: Touchdown::default(),
             vision_seen: false,
-            step_duration_s: 2.0,
-            step_until: None,
-            cycle_rate: Rate::with_offset(plan.cycle_hz, Micros(250)),
-            plan,
-            cycle: 0,
-            tx_urgent: VecDeque::new(),
-            tx_telemetry: VecDeque::new(),
-            load_window: [0; 10],
-            load_slot: 0,
+            step_test: StepTest::default(),
+            downlink: Downlink::new(link),
             now: Micros::ZERO,
             link,
             params: params.clone(),
@@ -184,7 +158,12 @@ impl Firmware {
     }
 
     pub fn plan(&self) -> &Plan {
-        &self.plan
+        self.downlink.plan()
+    }
+
+    /// The UART's two queues: acknowledgements, then telemetry.
+    pub fn downlink_queues(&mut self) -> (&mut VecDeque<Frame>, &mut VecDeque<Frame>) {
+        (&mut self.downlink.urgent, &mut self.downlink.telemetry)
     }
 
     pub fn distance_setpoint_m(&self) -> f64 {
@@ -225,7 +204,8 @@ impl Firmware {
     pub fn on_sample(&mut self, s: &Sample) {
         match s {
             Sample::Gyro { t, .. } | Sample::Accel { t, .. } => self.last_imu = Some(*t),
-            Sample::Ultrasonic { range_m, .. } => self.observe_range(*range_m),
+            Sample::Ultrasonic { range_m, .. } => self.touchdown.observe(*range_m),
+            Sample::Battery { t, cells } => self.battery.on_reading(*t, cells),
             _ => {}
         }
         self.controller.on_sample(s);
@@ -246,8 +226,8 @@ impl Firmware {
         self.now = now;
         self.supervise(now);
         let pwm = self.controller.tick(now);
-        if self.cycle_rate.due(now) {
-            self.telemetry_cycle(now);
+        if let Some(cycle) = self.downlink.cycle_due(now) {
+            self.telemetry_cycle(cycle, now);
         }
         pwm
     }
@@ -286,12 +266,7 @@ impl Firmware {
             self.motor_test.outputs = [1000; 6];
             self.motor_test.last_command = None;
         }
-        // A step test ends after its time, or as soon as the state it ran in is left.
-        if let Some(until) = self.step_until
-            && (now >= until
-                || !matches!(self.fsm.state(), FlightMode::Tracking | FlightMode::Manual))
-        {
-            self.step_until = None;
+        if self.step_test.ends(now, self.fsm.state()) {
             self.controller.set_step(None);
         }
         if self.override_mode.is_some() {
@@ -348,7 +323,7 @@ impl Firmware {
                     height_m: -0.5, // below the floor: keep descending until touchdown
                     vertical_rate_mps: self.params.landing_descent_mps,
                 }));
-                if self.touched_down() {
+                if self.touchdown.touched_down() {
                     self.enter(FlightMode::Ground, now);
                 }
             }
@@ -371,48 +346,21 @@ impl Firmware {
         }
     }
 
-    /// SPEC §4: the PING reads nothing below 0.3 m; a reading at its minimum, or a lost
-    /// echo after a descent through 0.4 m, is the floor.
-    fn touched_down(&self) -> bool {
-        self.low_range_count >= 2
-    }
-
-    fn observe_range(&mut self, range: Option<f64>) {
-        let at_minimum = match range {
-            Some(r) => r <= 0.30,
-            None => self.last_range.is_some_and(|r| r < 0.40),
-        };
-        self.low_range_count = if at_minimum {
-            self.low_range_count.saturating_add(1)
-        } else {
-            0
-        };
-        if let Some(r) = range {
-            self.last_range = Some(r);
-        }
-    }
-
     /// Enter a state with its entry action.
     pub(crate) fn enter(&mut self, to: FlightMode, now: Micros) {
         match to {
             FlightMode::Ground => {
                 self.controller.set_mode(ControlMode::Off);
-                self.last_range = None;
-                self.low_range_count = 0;
+                self.touchdown.reset();
             }
             FlightMode::Preflight => {
                 self.killed = false;
                 self.distance_m = self.params.tracking_distance_m;
-                self.last_range = None;
+                self.touchdown.forget_range();
             }
             FlightMode::Manual => self.killed = false,
-            _ => {}
-        }
-        if to == FlightMode::Landing {
-            self.low_range_count = 0;
-        }
-        if to == FlightMode::Tracking {
-            self.vision_seen = false;
+            FlightMode::Landing => self.touchdown.restart_count(),
+            FlightMode::Tracking => self.vision_seen = false,
         }
         self.fsm.force(to, now.0);
     }
@@ -428,51 +376,32 @@ impl Firmware {
         self.motor_test = MotorTest::default();
     }
 
-    /// Push an acknowledgement ahead of the telemetry. Queued telemetry of the same
-    /// token carries an older value and would arrive after it: it is dropped.
+    /// Push an acknowledgement ahead of the telemetry.
     pub(crate) fn ack(&mut self, id: TokenId, value: i32) {
-        self.tx_telemetry.retain(|f| !f.carries(id));
-        if let Some(f) = Frame::downlink(id, value, self.link.checksum) {
-            self.count_load(f.as_bytes().len());
-            self.tx_urgent.push_back(f);
-        }
-    }
-
-    fn count_load(&mut self, bytes: usize) {
-        let slot = self.now.0 / 100_000;
-        while self.load_slot < slot {
-            self.load_slot += 1;
-            self.load_window[(self.load_slot % 10) as usize] = 0;
-        }
-        self.load_window[(slot % 10) as usize] += bytes;
+        self.downlink.ack(id, value, self.now);
     }
 
     /// Measured downlink load over the last second, percent of capacity.
     pub fn load_pct(&self) -> f64 {
-        let bytes: usize = self.load_window.iter().sum();
-        bytes as f64 / telemetry::capacity_bps(self.link.baud) * 100.0
+        self.downlink.load_pct()
     }
 
-    fn telemetry_cycle(&mut self, now: Micros) {
-        let cycle = self.cycle;
-        self.cycle += 1;
-        self.push_telemetry(TokenId::Clock, (now.as_millis() % (i32::MAX as u64)) as i32);
+    fn telemetry_cycle(&mut self, cycle: u64, now: Micros) {
+        self.downlink.push_telemetry(
+            TokenId::Clock,
+            (now.as_millis() % (i32::MAX as u64)) as i32,
+            now,
+        );
+        let every = self.downlink.plan().every;
         for tier in Tier::ALL {
-            if !cycle.is_multiple_of(u64::from(self.plan.every[tier as usize])) {
+            if !cycle.is_multiple_of(u64::from(every[tier as usize])) {
                 continue;
             }
             for id in telemetry::tokens(tier) {
+                // One at a time: `tl` counts the frames queued before it in this cycle.
                 let v = commands::wire_value(self, id);
-                self.push_telemetry(id, v);
+                self.downlink.push_telemetry(id, v, now);
             }
-        }
-    }
-
-    fn push_telemetry(&mut self, id: TokenId, value: i32) {
-        let e = id.entry();
-        if let Some(f) = Frame::downlink(id, value.clamp(e.min, e.max), self.link.checksum) {
-            self.count_load(f.as_bytes().len());
-            self.tx_telemetry.push_back(f);
         }
     }
 
@@ -496,18 +425,36 @@ impl Firmware {
         &self.fsm
     }
 
-    pub(crate) fn preconditions(&self) -> fsm::Preconditions {
-        fsm::Preconditions {
-            battery_ok: !self.flags.contains(Failsafe::BATTERY_LOW)
-                && !self.flags.contains(Failsafe::BATTERY_CRITICAL),
-            sensors_ok: !self.flags.contains(Failsafe::SENSOR_FAULT)
-                && self.controller.dcm().is_initialised(),
-            heartbeat: self
-                .commands
-                .last_heartbeat
-                .is_some_and(|t| self.now.secs_since(t) <= failsafe::LINK_TIMEOUT_S),
-            motors_idle: !self.motor_test.enabled,
-        }
+    /// What the vehicle judges its commands on, now; reported in `fp`. Every bit needs
+    /// a valid, fresh measurement: nothing is assumed at boot.
+    pub fn readiness(&self) -> Readiness {
+        let now = self.now;
+        let flags = self.flags;
+        let battery = self.battery.ok_to_start(now)
+            && !flags.contains(Failsafe::BATTERY_LOW)
+            && !flags.contains(Failsafe::BATTERY_CRITICAL);
+        let imu_fresh = self
+            .last_imu
+            .is_some_and(|t| now.secs_since(t) <= failsafe::SENSOR_TIMEOUT_S);
+        let sensors = imu_fresh
+            && self.controller.dcm().is_initialised()
+            && !flags.contains(Failsafe::SENSOR_FAULT);
+        let heartbeat = self
+            .commands
+            .last_heartbeat
+            .is_some_and(|t| now.secs_since(t) <= failsafe::LINK_TIMEOUT_S);
+        Readiness::empty()
+            .with(Readiness::BATTERY_OK, battery)
+            .with(Readiness::SENSORS_OK, sensors)
+            .with(Readiness::HEARTBEAT, heartbeat)
+            .with(Readiness::MOTORS_IDLE, !self.motor_test.enabled)
+            .with(Readiness::TARGET, self.controller.status().vision_valid)
+    }
+
+    /// The preconditions of the command contract, from [`Firmware::readiness`] — the
+    /// same function the station applies to the `fp` it receives.
+    pub fn preconditions(&self) -> Preconditions {
+        Preconditions::judge(Some(self.readiness()), true)
     }
 
     pub(crate) fn params_ref(&self) -> &FirmwareParams {

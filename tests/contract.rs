@@ -1,0 +1,172 @@
+//! The command contract, both sides: the station offers a flight command exactly when
+//! the vehicle accepts it.
+//!
+//! 1. Every flight mode × every combination of the reported facts (`fp`, 32 values) ×
+//!    every input: the firmware's decision (its readiness through `Preconditions::judge`
+//!    and the table) against the station's button logic fed the same `fm` and `fp`.
+//! 2. A seeded flight through the reachable cases (boot, no heartbeat, motor test,
+//!    take-off, Tracking, Manual with and without the target, landing, a flat pack):
+//!    whenever the station's telemetry shows the firmware's current mode and readiness,
+//!    each input is sent to a copy of the vehicle, and it must be accepted exactly when
+//!    the station enables it.
+
+use std::collections::BTreeSet;
+
+use hexa_gcs::commands::enabled;
+use hexa_gcs::link::LinkState;
+use hexa_gcs::store::TelemetryStore;
+use hexa_protocol::fsm::{Input, Preconditions, transition};
+use hexa_protocol::{Decoder, FlightMode, Link, Readiness, TokenId, push_token};
+use hexa_sim::faults::Fault;
+use hexa_sim::{Vehicle, VehicleConfig};
+
+fn store_with(mode: FlightMode, fp: Readiness) -> TelemetryStore {
+    let mut s = TelemetryStore::with_cap(64);
+    s.record(0.0, TokenId::FlightMode, mode as i32);
+    s.record(0.0, TokenId::Readiness, i32::from(fp.0));
+    s
+}
+
+#[test]
+fn every_mode_fact_combination_and_input_agrees() {
+    let mut checked = 0;
+    for mode in FlightMode::ALL {
+        for bits in 0..=Readiness::all().0 {
+            let fp = Readiness(bits);
+            let store = store_with(mode, fp);
+            for input in Input::ALL {
+                // The firmware: `Firmware::preconditions` is exactly this call on its
+                // own readiness (the seeded test below checks it end to end).
+                let vehicle = transition(mode, input, &Preconditions::judge(Some(fp), true));
+                let station = enabled(&store, LinkState::Connected, input);
+                assert_eq!(
+                    vehicle.is_ok(),
+                    station,
+                    "{mode:?} fp {bits:#07b} {input:?}: vehicle {vehicle:?}"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 5 * 32 * 7);
+}
+
+fn uplink(id: TokenId, value: i32) -> Vec<u8> {
+    let mut b = Vec::new();
+    push_token(&mut b, Link::Uplink, id, value, true).expect("in range");
+    b
+}
+
+/// Whether a copy of `v` accepts `input` now.
+fn vehicle_accepts(v: &Vehicle, input: Input) -> bool {
+    let mut copy = v.clone();
+    let before = copy.firmware().commands().accepted;
+    let (id, value) = input.token();
+    copy.receive(&uplink(id, value));
+    copy.firmware().commands().accepted > before
+}
+
+#[test]
+fn a_seeded_flight_never_offers_what_the_vehicle_refuses() {
+    let mut v = Vehicle::new(&VehicleConfig {
+        seed: 12,
+        ..VehicleConfig::default()
+    })
+    .expect("valid");
+    let mut dec = Decoder::downlink();
+    let mut store = TelemetryStore::with_cap(100_000);
+    let mut wire = Vec::new();
+    let mut seen: BTreeSet<(u8, u8)> = BTreeSet::new();
+    let mut agreed = 0usize;
+    let mut take_off = (0usize, 0usize); // (offered, not offered)
+    let mut seq = 0;
+    for ms in 0..40_000u64 {
+        let t = ms as f64 / 1000.0;
+        // Heartbeats from 1.5 s (before: the vehicle has none), except 24–26 s.
+        if ms >= 1500 && ms % 100 == 0 && !(24_000..26_000).contains(&ms) {
+            seq += 1;
+            v.receive(&uplink(TokenId::Heartbeat, seq));
+        }
+        let script: &[(u64, TokenId, i32)] = &[
+            (3000, TokenId::MotorTest, 1),
+            (4000, TokenId::MotorTest, 0),
+            (5000, TokenId::TakeOff, 1),
+            (14_000, TokenId::Manual, 1),
+            (17_000, TokenId::Manual, 0),
+            (21_000, TokenId::Land, 1),
+        ];
+        for (at, id, value) in script {
+            if *at == ms {
+                v.receive(&uplink(*id, *value));
+            }
+        }
+        // Fresh Manual references while in Manual (the vehicle levels after 0.5 s).
+        if v.firmware().state() == FlightMode::Manual && ms % 50 == 0 {
+            for id in [
+                TokenId::ManualRoll,
+                TokenId::ManualPitch,
+                TokenId::ManualYawRate,
+            ] {
+                v.receive(&uplink(id, 0));
+            }
+        }
+        // The camera goes blind for a while in Manual: leaving Manual then lands.
+        if ms == 15_000 {
+            v.apply_fault(Fault::VisionDrop(1.5));
+        }
+        if ms == 30_000 {
+            v.apply_fault(Fault::Battery(20.4));
+        }
+        v.step();
+        v.take_transmitted(&mut wire);
+        dec.feed(&wire, |r| {
+            if let Ok(tok) = r {
+                store.record(t, tok.id, tok.value);
+            }
+        });
+        wire.clear();
+        if ms % 20 != 0 {
+            continue;
+        }
+        let fw = v.firmware();
+        let shown_mode = hexa_gcs::commands::mode(&store);
+        let shown_fp = hexa_gcs::commands::readiness(&store);
+        if shown_mode != Some(fw.state()) || shown_fp != Some(fw.readiness()) {
+            continue; // telemetry not caught up with a change yet
+        }
+        seen.insert((fw.state() as u8, fw.readiness().0));
+        for input in Input::ALL {
+            let offered = enabled(&store, LinkState::Connected, input);
+            assert_eq!(
+                vehicle_accepts(&v, input),
+                offered,
+                "t {t:.3} s: {:?} fp {:#07b} {input:?}",
+                fw.state(),
+                fw.readiness().0
+            );
+            agreed += 1;
+            if input == Input::TakeOff && fw.state() == FlightMode::Ground {
+                if offered {
+                    take_off.0 += 1;
+                } else {
+                    take_off.1 += 1;
+                }
+            }
+        }
+    }
+    let modes: BTreeSet<u8> = seen.iter().map(|(m, _)| *m).collect();
+    assert_eq!(modes.len(), 5, "every mode visited: {seen:?}");
+    assert!(take_off.0 > 0 && take_off.1 > 0, "take off offered and refused: {take_off:?}");
+    let has = |m: FlightMode, f: Readiness, on: bool| {
+        seen.iter()
+            .any(|(sm, fp)| *sm == m as u8 && Readiness(*fp).contains(f) == on)
+    };
+    // On the floor the camera cannot see the target: the target bit is walked in Manual.
+    for (f, name) in Readiness::NAMED.into_iter().filter(|(f, _)| *f != Readiness::TARGET) {
+        assert!(has(FlightMode::Ground, f, false), "Ground without {name}: {seen:?}");
+        assert!(has(FlightMode::Ground, f, true), "Ground with {name}: {seen:?}");
+    }
+    assert!(has(FlightMode::Manual, Readiness::TARGET, true), "{seen:?}");
+    assert!(has(FlightMode::Manual, Readiness::TARGET, false), "{seen:?}");
+    assert!(agreed > 10_000, "{agreed} checks");
+}

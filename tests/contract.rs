@@ -9,6 +9,7 @@
 //!    whenever the station's telemetry shows the firmware's current mode and readiness,
 //!    each input is sent to a copy of the vehicle, and it must be accepted exactly when
 //!    the station enables it.
+//! 3. A firmware whose IMU never reports, which no simulated vehicle can reach.
 
 use std::collections::BTreeSet;
 
@@ -17,8 +18,12 @@ use hexa_gcs::link::LinkState;
 use hexa_gcs::store::TelemetryStore;
 use hexa_protocol::fsm::{Input, Preconditions, transition};
 use hexa_protocol::{Decoder, FlightMode, Link, Readiness, TokenId, push_token};
+use hexa_sim::clock::Micros;
 use hexa_sim::faults::Fault;
-use hexa_sim::{Vehicle, VehicleConfig};
+use hexa_sim::firmware::Firmware;
+use hexa_sim::hal::Sample;
+use hexa_sim::params::FirmwareParams;
+use hexa_sim::{LinkConfig, Vehicle, VehicleConfig};
 
 fn store_with(mode: FlightMode, fp: Readiness) -> TelemetryStore {
     let mut s = TelemetryStore::with_cap(64);
@@ -57,13 +62,71 @@ fn uplink(id: TokenId, value: i32) -> Vec<u8> {
     b
 }
 
-/// Whether a copy of `v` accepts `input` now.
-fn vehicle_accepts(v: &Vehicle, input: Input) -> bool {
-    let mut copy = v.clone();
-    let before = copy.firmware().commands().accepted;
+/// Whether a copy of the firmware accepts `input` at `now`.
+fn firmware_accepts(fw: &Firmware, now: Micros, input: Input) -> bool {
+    let mut copy = fw.clone();
+    let before = copy.commands().accepted;
     let (id, value) = input.token();
-    copy.receive(&uplink(id, value));
-    copy.firmware().commands().accepted > before
+    copy.on_uplink(&uplink(id, value), now);
+    copy.commands().accepted > before
+}
+
+/// If the station's telemetry shows the firmware's current mode and readiness, check
+/// every input both ways; returns whether it did.
+fn compare(fw: &Firmware, now: Micros, store: &TelemetryStore) -> bool {
+    let shown_mode = hexa_gcs::commands::mode(store);
+    let shown_fp = hexa_gcs::commands::readiness(store);
+    if shown_mode != Some(fw.state()) || shown_fp != Some(fw.readiness()) {
+        return false; // telemetry not caught up with a change yet
+    }
+    for input in Input::ALL {
+        assert_eq!(
+            firmware_accepts(fw, now, input),
+            enabled(store, LinkState::Connected, input),
+            "t {:.3} s: {:?} fp {:#07b} {input:?}",
+            now.as_secs_f64(),
+            fw.state(),
+            fw.readiness().0
+        );
+    }
+    true
+}
+
+/// A firmware whose IMU never reports (no vehicle can be put in that state): battery
+/// and heartbeat fine, sensors not; starting the motors is neither offered nor accepted.
+#[test]
+fn a_firmware_without_sensors_is_not_offered_take_off() {
+    let mut fw = Firmware::new(&FirmwareParams::default(), LinkConfig::default());
+    let mut store = TelemetryStore::with_cap(10_000);
+    let mut compared = 0;
+    for ms in 1..=3000u64 {
+        let now = Micros(ms * 1000);
+        if ms % 100 == 1 {
+            fw.on_sample(&Sample::Battery {
+                t: now,
+                cells: [4.1; 6],
+            });
+            fw.on_uplink(&uplink(TokenId::Heartbeat, ms as i32), now);
+        }
+        fw.tick(now);
+        let (urgent, telemetry) = fw.downlink_queues();
+        let mut dec = Decoder::downlink();
+        for f in urgent.drain(..).chain(telemetry.drain(..)) {
+            dec.feed(f.as_bytes(), |r| {
+                if let Ok(tok) = r {
+                    store.record(now.as_secs_f64(), tok.id, tok.value);
+                }
+            });
+        }
+        if ms >= 500 && compare(&fw, now, &store) {
+            compared += 1;
+        }
+    }
+    let r = fw.readiness();
+    assert!(r.contains(Readiness::BATTERY_OK) && r.contains(Readiness::HEARTBEAT));
+    assert!(!r.contains(Readiness::SENSORS_OK));
+    assert!(!enabled(&store, LinkState::Connected, Input::TakeOff));
+    assert!(compared > 2000, "{compared} comparisons");
 }
 
 #[test]
@@ -125,32 +188,21 @@ fn a_seeded_flight_never_offers_what_the_vehicle_refuses() {
             }
         });
         wire.clear();
-        if ms % 20 != 0 {
+        // Every tick while the sensors come up, then every 20 ms.
+        if ms >= 200 && ms % 20 != 0 {
             continue;
         }
         let fw = v.firmware();
-        let shown_mode = hexa_gcs::commands::mode(&store);
-        let shown_fp = hexa_gcs::commands::readiness(&store);
-        if shown_mode != Some(fw.state()) || shown_fp != Some(fw.readiness()) {
-            continue; // telemetry not caught up with a change yet
+        if !compare(fw, v.now(), &store) {
+            continue;
         }
         seen.insert((fw.state() as u8, fw.readiness().0));
-        for input in Input::ALL {
-            let offered = enabled(&store, LinkState::Connected, input);
-            assert_eq!(
-                vehicle_accepts(&v, input),
-                offered,
-                "t {t:.3} s: {:?} fp {:#07b} {input:?}",
-                fw.state(),
-                fw.readiness().0
-            );
-            agreed += 1;
-            if input == Input::TakeOff && fw.state() == FlightMode::Ground {
-                if offered {
-                    take_off.0 += 1;
-                } else {
-                    take_off.1 += 1;
-                }
+        agreed += 1;
+        if fw.state() == FlightMode::Ground {
+            if enabled(&store, LinkState::Connected, Input::TakeOff) {
+                take_off.0 += 1;
+            } else {
+                take_off.1 += 1;
             }
         }
     }
@@ -162,11 +214,16 @@ fn a_seeded_flight_never_offers_what_the_vehicle_refuses() {
             .any(|(sm, fp)| *sm == m as u8 && Readiness(*fp).contains(f) == on)
     };
     // On the floor the camera cannot see the target: the target bit is walked in Manual.
-    for (f, name) in Readiness::NAMED.into_iter().filter(|(f, _)| *f != Readiness::TARGET) {
+    // The sensors are ready from the first millisecond: their absence is the test above.
+    for (f, name) in [
+        (Readiness::BATTERY_OK, "battery ok"),
+        (Readiness::HEARTBEAT, "heartbeat"),
+        (Readiness::MOTORS_IDLE, "motors idle"),
+    ] {
         assert!(has(FlightMode::Ground, f, false), "Ground without {name}: {seen:?}");
         assert!(has(FlightMode::Ground, f, true), "Ground with {name}: {seen:?}");
     }
     assert!(has(FlightMode::Manual, Readiness::TARGET, true), "{seen:?}");
     assert!(has(FlightMode::Manual, Readiness::TARGET, false), "{seen:?}");
-    assert!(agreed > 10_000, "{agreed} checks");
+    assert!(agreed > 1500, "{agreed} moments compared");
 }

@@ -208,7 +208,10 @@ fn a_seeded_flight_never_offers_what_the_vehicle_refuses() {
     }
     let modes: BTreeSet<u8> = seen.iter().map(|(m, _)| *m).collect();
     assert_eq!(modes.len(), 5, "every mode visited: {seen:?}");
-    assert!(take_off.0 > 0 && take_off.1 > 0, "take off offered and refused: {take_off:?}");
+    assert!(
+        take_off.0 > 0 && take_off.1 > 0,
+        "take off offered and refused: {take_off:?}"
+    );
     let has = |m: FlightMode, f: Readiness, on: bool| {
         seen.iter()
             .any(|(sm, fp)| *sm == m as u8 && Readiness(*fp).contains(f) == on)
@@ -220,10 +223,19 @@ fn a_seeded_flight_never_offers_what_the_vehicle_refuses() {
         (Readiness::HEARTBEAT, "heartbeat"),
         (Readiness::MOTORS_IDLE, "motors idle"),
     ] {
-        assert!(has(FlightMode::Ground, f, false), "Ground without {name}: {seen:?}");
-        assert!(has(FlightMode::Ground, f, true), "Ground with {name}: {seen:?}");
+        assert!(
+            has(FlightMode::Ground, f, false),
+            "Ground without {name}: {seen:?}"
+        );
+        assert!(
+            has(FlightMode::Ground, f, true),
+            "Ground with {name}: {seen:?}"
+        );
     }
     assert!(has(FlightMode::Manual, Readiness::TARGET, true), "{seen:?}");
-    assert!(has(FlightMode::Manual, Readiness::TARGET, false), "{seen:?}");
+    assert!(
+        has(FlightMode::Manual, Readiness::TARGET, false),
+        "{seen:?}"
+    );
     assert!(agreed > 1500, "{agreed} moments compared");
 }

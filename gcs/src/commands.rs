@@ -77,8 +77,7 @@ pub fn preconditions(store: &TelemetryStore, link: LinkState) -> Preconditions {
 /// Whether the vehicle accepts `input` now, per telemetry: no mode reported, no
 /// command offered.
 pub fn enabled(store: &TelemetryStore, link: LinkState, input: Input) -> bool {
-    mode(store)
-        .is_some_and(|m| fsm::transition(m, input, &preconditions(store, link)).is_ok())
+    mode(store).is_some_and(|m| fsm::transition(m, input, &preconditions(store, link)).is_ok())
 }
 
 /// Why a start command is not offered, for the button's hover text (`None`: it is).

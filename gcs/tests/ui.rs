@@ -184,7 +184,11 @@ fn buttons_are_enabled_exactly_where_the_contract_allows() {
     // 32 values is `tests/contract.rs`; this checks the drawn buttons follow it).
     let all = Readiness::all();
     let mut fps: Vec<Option<Readiness>> = vec![None, Some(all), Some(Readiness::empty())];
-    fps.extend(Readiness::NAMED.iter().map(|(f, _)| Some(all.with(*f, false))));
+    fps.extend(
+        Readiness::NAMED
+            .iter()
+            .map(|(f, _)| Some(all.with(*f, false))),
+    );
     for mode in FlightMode::ALL {
         for fp in &fps {
             let (_fake, app) = app_reporting(mode, *fp);

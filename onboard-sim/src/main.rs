@@ -7,8 +7,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
-use hexa_sim::faults::Fault;
 use hexa_sim::LinkConfig;
+use hexa_sim::faults::Fault;
 use hexa_sim::transport::{self, Port, PtyHost, SerialDevice};
 use hexa_sim::{Vehicle, VehicleConfig, script};
 

@@ -116,12 +116,8 @@ impl Vehicle {
         self.pwm = self.firmware.tick(now);
         let start = self.tx.len();
         let (urgent, telemetry) = self.firmware.downlink_queues();
-        self.uart.step(
-            PLANT_STEP_US as f64 * 1e-6,
-            urgent,
-            telemetry,
-            &mut self.tx,
-        );
+        self.uart
+            .step(PLANT_STEP_US as f64 * 1e-6, urgent, telemetry, &mut self.tx);
         let mut fresh = self.tx.split_off(start);
         self.radio.carry(now, &mut fresh);
         self.tx.extend_from_slice(&fresh);

@@ -1,8 +1,8 @@
 //! The vehicle over its link, headless: commands, acknowledgements, failsafes, a mission.
 
 use hexa_protocol::{Decoder, Failsafe, FlightMode, Link, RejectReason, TokenId, push_token};
-use hexa_sim::faults::Fault;
 use hexa_sim::LinkConfig;
+use hexa_sim::faults::Fault;
 use hexa_sim::{Vehicle, VehicleConfig, script};
 
 /// A vehicle with a station that sends heartbeats and reads the downlink.

@@ -33,7 +33,7 @@ fn uplink(tokens: &[(TokenId, i32)]) -> Vec<u8> {
 fn take_off_at(v: &mut Vehicle, at_s: f64) -> Result<(), RejectReason> {
     let mut seq = 0;
     while v.now().as_secs_f64() < at_s - 1e-9 {
-        if v.now().0 % 100_000 == 0 {
+        if v.now().0.is_multiple_of(100_000) {
             seq += 1;
             v.receive(&uplink(&[(TokenId::Heartbeat, seq)]));
         }
@@ -110,7 +110,7 @@ fn a_pack_that_sags_refuses_at_once_before_the_battery_low_flag() {
     // Heartbeats up to 3 s on a full pack: ready.
     let mut seq = 0;
     while v.now().as_secs_f64() < 3.0 {
-        if v.now().0 % 100_000 == 0 {
+        if v.now().0.is_multiple_of(100_000) {
             seq += 1;
             v.receive(&uplink(&[(TokenId::Heartbeat, seq)]));
         }

@@ -145,11 +145,7 @@ pub const fn transition(
         (Tracking, Input::Land) => Ok(Goto(Landing)),
         (Tracking, Input::ManualOn) => Ok(Goto(Manual)),
         (Landing, Input::Land) => Ok(Stay),
-        (Manual, Input::ManualOff) => Ok(Goto(if pre.has_target {
-            Tracking
-        } else {
-            Landing
-        })),
+        (Manual, Input::ManualOff) => Ok(Goto(if pre.has_target { Tracking } else { Landing })),
         (Manual, Input::Land) => Ok(Goto(Landing)),
         _ => Err(RejectReason::WrongState),
     }

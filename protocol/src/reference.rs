@@ -70,7 +70,10 @@ pub fn write_markdown<W: Write>(w: &mut W) -> fmt::Result {
         writeln!(w, "| {} | {} |", f.0, name)?;
     }
     writeln!(w)?;
-    writeln!(w, "| `fp` bit | readiness (set only on a valid, fresh measurement) |")?;
+    writeln!(
+        w,
+        "| `fp` bit | readiness (set only on a valid, fresh measurement) |"
+    )?;
     writeln!(w, "|---|---|")?;
     for (f, name) in Readiness::NAMED {
         writeln!(w, "| {} | {} |", f.0, name)?;

@@ -47,8 +47,12 @@ impl BatteryGauge {
         let fresh = self
             .last
             .is_some_and(|t| now.secs_since(t) <= READING_STALE_S);
-        (fresh && self.valid == VALID_READINGS)
-            .then(|| self.lowest_cells.iter().copied().fold(f64::INFINITY, f64::min))
+        (fresh && self.valid == VALID_READINGS).then(|| {
+            self.lowest_cells
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+        })
     }
 
     /// The battery may start the motors: measured, and every recent cell reading at or
@@ -90,7 +94,10 @@ mod tests {
         assert!(!g.ok_to_start(at(1000)));
         for k in 11..(10 + VALID_READINGS as u64) {
             g.on_reading(at(k * 100), &[4.0; 6]);
-            assert!(!g.ok_to_start(at(k * 100)), "low reading still in the window");
+            assert!(
+                !g.ok_to_start(at(k * 100)),
+                "low reading still in the window"
+            );
         }
         g.on_reading(at(1500), &[4.0; 6]);
         assert!(g.ok_to_start(at(1500)));

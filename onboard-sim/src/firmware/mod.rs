@@ -34,7 +34,9 @@ pub use controller::{AttitudeCommand, ControlMode, Controller, HoldSetpoint, Sta
 use std::collections::VecDeque;
 
 use hexa_protocol::fsm::Preconditions;
-use hexa_protocol::{ChecksumPolicy, Decoder, Failsafe, FlightMode, MotorState, Readiness, TokenId};
+use hexa_protocol::{
+    ChecksumPolicy, Decoder, Failsafe, FlightMode, MotorState, Readiness, TokenId,
+};
 
 use crate::clock::Micros;
 use crate::hal::{Frame, Pwm, Sample};

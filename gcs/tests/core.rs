@@ -9,7 +9,6 @@ use std::time::{Duration, Instant};
 
 use common::Fake;
 use hexa_gcs::joystick::{InputEvent, InputSource};
-use hexa_gcs::station::{LinkTarget, Station};
 use hexa_gcs::station_core::{CoreThread, GamepadFactory, SharedCore, StationCore};
 use hexa_protocol::{FlightMode, TokenId};
 
@@ -204,6 +203,7 @@ fn a_kill_pressed_before_the_window_stops_repeats_until_the_vehicle_confirms() {
 #[cfg(feature = "simulator")]
 #[test]
 fn a_stalled_core_stops_heartbeats_and_the_embedded_vehicle_lands_within_its_second() {
+    use hexa_gcs::station::{LinkTarget, Station};
     let mut station = Station::new();
     station.connect(LinkTarget::Simulator);
     let core = SharedCore::new(StationCore::new(station));

@@ -4,6 +4,8 @@
 //! [`TokenId`], the lookup table used by the decoders, the physical conversions, the
 //! labels the station draws and the CSV headers it writes are all derived from it.
 
+use crate::decimal::Decimal;
+
 /// Which way a token travels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Direction {
@@ -171,6 +173,24 @@ impl Entry {
     /// Physical value of a wire value.
     pub fn to_physical(&self, wire: i32) -> f64 {
         wire as f64 * self.scale
+    }
+
+    /// Digits after the decimal point of a physical value at the wire unit's precision:
+    /// `scale` is `10^-decimals` for every entry (checked when the crate compiles).
+    pub fn decimals(&self) -> u8 {
+        DECIMALS[self.id as usize]
+    }
+
+    /// Exact text of the physical value of `wire` at the wire unit's precision:
+    /// `-5` mg is `-0.005`, `300` mg `0.300`, `454` × 0.1 µT `45.4`, a motor's 1500 µs
+    /// `1500`. Made from the integer, so no binary float rounding reaches the text
+    /// (`wire as f64 * scale` would give `0.30000000000000004`).
+    pub fn decimal(&self, wire: i32) -> Decimal {
+        Decimal::fixed(
+            wire < 0,
+            u64::from(wire.unsigned_abs()),
+            self.decimals(),
+        )
     }
 
     /// Physical value as f32 (for stores that keep f32 samples).
@@ -459,6 +479,9 @@ pub(crate) static LOOKUP_UPLINK: [u8; 128 * 128] = build_lookup(Link::Uplink);
 /// Every token in either direction.
 static LOOKUP: [u8; 128 * 128] = build_lookup_any();
 
+/// Decimals of each entry's scale, by entry index (see [`Entry::decimals`]).
+static DECIMALS: [u8; COUNT] = build_decimals();
+
 /// Wire ranges by entry index, packed for the decoder's hot path.
 pub(crate) static RANGES: [(i32, i32); COUNT] = build_ranges();
 
@@ -506,6 +529,36 @@ const fn build_lookup_any() -> [u8; 128 * 128] {
     }
     assert!(DICTIONARY.len() < NO_TOKEN as usize);
     table
+}
+
+/// `d` such that `scale == 10^-d`, or `None` when the scale is not such a power of ten.
+/// `1.0 / 10^d` is the f64 nearest to 10^-d, as is the literal `0.001`, so they compare
+/// equal exactly when the dictionary means a power of ten.
+const fn decimals_of(scale: f64) -> Option<u8> {
+    let mut d = 0u8;
+    let mut power = 1u64;
+    while d <= 9 {
+        if scale == 1.0 / power as f64 {
+            return Some(d);
+        }
+        d += 1;
+        power *= 10;
+    }
+    None
+}
+
+const fn build_decimals() -> [u8; COUNT] {
+    let mut r = [0u8; COUNT];
+    let mut i = 0;
+    while i < COUNT {
+        match decimals_of(DICTIONARY[i].scale) {
+            Some(d) => r[i] = d,
+            // The exact decimal text (`Entry::decimal`) relies on this.
+            None => panic!("every dictionary scale must be 1, 0.1, 0.01, … 1e-9"),
+        }
+        i += 1;
+    }
+    r
 }
 
 const fn build_ranges() -> [(i32, i32); COUNT] {

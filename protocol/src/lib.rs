@@ -5,6 +5,7 @@
 //! - [`decode`]: streaming, allocation-free decoders for both directions.
 //! - [`encode`]: encoders into a caller's buffer.
 //! - [`codes`]: the values of the code- and flag-valued tokens.
+//! - [`decimal`]: exact decimal text of wire values (`Entry::decimal`), no floats.
 //! - [`reference`]: the protocol document, generated from the table.
 //!
 //! `no_std`; the `std` feature adds `io::Write` helpers.
@@ -20,12 +21,14 @@
 #![no_std]
 
 pub mod codes;
+pub mod decimal;
 pub mod decode;
 pub mod dictionary;
 pub mod encode;
 pub mod reference;
 
 pub use codes::{Failsafe, FlightMode, MotorState, RejectReason};
+pub use decimal::Decimal;
 pub use decode::{ChecksumPolicy, Counters, DecodeError, Decoder, MAX_TOKEN_LEN, Token};
 pub use dictionary::{
     COUNT, DICTIONARY, Direction, Entry, GainTerm, Group, Link, LoopAxis, TokenId, Unit,

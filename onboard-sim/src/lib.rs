@@ -13,6 +13,7 @@
 pub mod clock;
 pub mod faults;
 pub mod firmware;
+pub mod fixed;
 pub mod hal;
 pub mod imu_eval;
 pub mod params;

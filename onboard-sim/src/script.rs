@@ -11,9 +11,11 @@
 use std::io::Write;
 use std::path::Path;
 
+use hexa_protocol::Decimal;
 use nalgebra::Vector3;
 
 use crate::faults::Fault;
+use crate::fixed::push_fixed;
 use crate::vehicle::Vehicle;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -162,16 +164,29 @@ pub const CSV_HEADER: [&str; 24] = [
 pub const DEFAULT_DURATION_S: f64 = 600.0;
 
 /// Play `script` headless, as fast as the CPU allows, with an implicit station that
-/// sends a checksummed heartbeat at 10 Hz; write one CSV row per 10 ms to `out`.
-pub fn run<W: Write>(vehicle: &mut Vehicle, script: &[Line], out: W) -> anyhow::Result<RunSummary> {
-    let mut csv = csv::Writer::from_writer(out);
-    csv.write_record(CSV_HEADER)?;
+/// sends a checksummed heartbeat at 10 Hz; write one CSV row per 10 ms to `out`
+/// (buffer it: a row is one `write_all`).
+pub fn run<W: Write>(
+    vehicle: &mut Vehicle,
+    script: &[Line],
+    mut out: W,
+) -> anyhow::Result<RunSummary> {
+    let mut row = Vec::with_capacity(256);
+    for (i, name) in CSV_HEADER.iter().enumerate() {
+        if i > 0 {
+            row.push(b',');
+        }
+        row.extend_from_slice(name.as_bytes());
+    }
+    row.push(b'\n');
+    out.write_all(&row)?;
     let end_s = script
         .iter()
         .find(|l| l.action == Action::End)
         .map_or(DEFAULT_DURATION_S, |l| l.t_s);
     let mut next = 0;
     let mut hb_seq: i32 = 0;
+    let mut hb = Vec::new();
     let mut summary = RunSummary::default();
     let mut sink = Vec::new();
     let mut step: u64 = 0;
@@ -190,7 +205,7 @@ pub fn run<W: Write>(vehicle: &mut Vehicle, script: &[Line], out: W) -> anyhow::
             break;
         }
         if step.is_multiple_of(100) {
-            let mut hb = Vec::new();
+            hb.clear();
             hexa_protocol::push_token(
                 &mut hb,
                 hexa_protocol::Link::Uplink,
@@ -202,7 +217,9 @@ pub fn run<W: Write>(vehicle: &mut Vehicle, script: &[Line], out: W) -> anyhow::
             vehicle.receive(&hb);
         }
         if step.is_multiple_of(10) {
-            write_row(&mut csv, vehicle)?;
+            row.clear();
+            write_row(&mut row, vehicle);
+            out.write_all(&row)?;
             summary.rows += 1;
         }
         vehicle.step();
@@ -211,7 +228,7 @@ pub fn run<W: Write>(vehicle: &mut Vehicle, script: &[Line], out: W) -> anyhow::
         sink.clear();
         step += 1;
     }
-    csv.flush()?;
+    out.flush()?;
     summary.duration_s = vehicle.now().as_secs_f64();
     summary.max_impact_mps = vehicle.plant().max_impact_mps;
     Ok(summary)
@@ -226,32 +243,36 @@ pub struct RunSummary {
     pub max_impact_mps: f64,
 }
 
-fn write_row<W: Write>(csv: &mut csv::Writer<W>, v: &Vehicle) -> anyhow::Result<()> {
+/// One CSV row of `v`, with its newline, appended to `row`. Numbers only, so nothing
+/// needs quoting. Decimals per column as `format!("{:.N}")` gave them (`fixed`).
+fn write_row(row: &mut Vec<u8>, v: &Vehicle) {
     let t = v.truth();
     let s = v.firmware().status();
     let fw = v.firmware();
-    let f3 = |x: f64| format!("{x:.4}");
-    let mut rec: Vec<String> = vec![
-        format!("{:.3}", t.time.as_secs_f64()),
-        (fw.state() as u8).to_string(),
-        f3(t.position.x),
-        f3(t.position.y),
-        f3(t.position.z),
-        f3(t.target.x),
-        f3(t.target.y),
-        f3(t.target.z),
-        f3(t.attitude_deg[0]),
-        f3(t.attitude_deg[1]),
-        f3(t.attitude_deg[2]),
-        f3(s.attitude_deg[0]),
-        f3(s.attitude_deg[1]),
-        f3(s.attitude_deg[2]),
-    ];
-    rec.extend(v.pwm().iter().map(|p| p.to_string()));
-    rec.push(format!("{:.3}", t.pack_volts));
-    rec.push(fw.failsafe().0.to_string());
-    rec.push(format!("{:.2}", fw.distance_setpoint_m()));
-    rec.push(u8::from(fw.failsafe().contains(hexa_protocol::Failsafe::LINK_LOST)).to_string());
-    csv.write_record(&rec)?;
-    Ok(())
+    push_real(row, t.time.as_secs_f64(), 3);
+    push_integer(row, u64::from(fw.state() as u8));
+    for x in [t.position, t.target].iter().flat_map(|p| p.iter()) {
+        push_real(row, *x, 4);
+    }
+    for x in t.attitude_deg.iter().chain(&s.attitude_deg) {
+        push_real(row, *x, 4);
+    }
+    for p in v.pwm() {
+        push_integer(row, u64::from(p));
+    }
+    push_real(row, t.pack_volts, 3);
+    push_integer(row, u64::from(fw.failsafe().0));
+    push_real(row, fw.distance_setpoint_m(), 2);
+    let link_lost = fw.failsafe().contains(hexa_protocol::Failsafe::LINK_LOST);
+    row.extend_from_slice(if link_lost { b"1\n" } else { b"0\n" });
+}
+
+fn push_real(row: &mut Vec<u8>, x: f64, decimals: usize) {
+    push_fixed(row, x, decimals);
+    row.push(b',');
+}
+
+fn push_integer(row: &mut Vec<u8>, n: u64) {
+    row.extend_from_slice(Decimal::fixed(false, n, 0).as_bytes());
+    row.push(b',');
 }

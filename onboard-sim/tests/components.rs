@@ -263,3 +263,28 @@ fn the_vehicle_rests_on_the_floor() {
     assert_eq!(v.truth().position.z, 0.0);
     assert_eq!(v.pwm(), [1000; 6]);
 }
+
+#[test]
+fn motor_current_follows_thrust_to_the_power_1_5() {
+    let p = PlantParams::default();
+    let mut m = Motors::new(&p);
+    let max = m.curve().high_n;
+    for pwm in (1000..=2000).step_by(25) {
+        m.settle(&[pwm; 6]);
+        let per_motor: f64 = m
+            .thrust_n()
+            .iter()
+            .map(|&f| p.motor_current_at_max_a * (f / max).max(0.0).powf(1.5))
+            .sum();
+        let got = m.current_a();
+        assert!(
+            (got - per_motor).abs() <= 1e-12 * per_motor.max(1.0),
+            "{pwm} µs: {got} A, thrust^1.5 gives {per_motor} A"
+        );
+    }
+    m.settle(&[2000; 6]);
+    assert!(
+        (m.current_a() - 6.0 * p.motor_current_at_max_a).abs() < 1e-9,
+        "full thrust draws the rated current on each motor"
+    );
+}

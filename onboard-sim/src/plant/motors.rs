@@ -152,7 +152,11 @@ impl Motors {
         let max = self.curve.high_n;
         self.thrust
             .iter()
-            .map(|&f| self.current_at_max * (f / max).max(0.0).powf(1.5))
+            .map(|&f| {
+                // r·√r is r^1.5 to an ulp; `powf` (exp∘log) was 10 % of a run.
+                let r = (f / max).max(0.0);
+                self.current_at_max * r * r.sqrt()
+            })
             .sum()
     }
 }

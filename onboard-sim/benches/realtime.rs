@@ -1,13 +1,25 @@
 //! Real-time factor of a headless run with every sensor and noise source on.
 //!
-//! `cargo bench -p hexa-sim --bench realtime`: one iteration simulates one second of
-//! position-hold flight (plant at 1 kHz, both IMUs, magnetometer, ultrasonic, camera,
-//! battery, firmware loops); real-time factor = 1 s / time per iteration.
+//! `cargo bench -p hexa-sim --bench realtime`:
+//! - `simulate_1s_hover_all_noise` / `simulate_1s_on_ground`: one iteration simulates one
+//!   second of position-hold flight (plant at 1 kHz, both IMUs, magnetometer, ultrasonic,
+//!   camera, battery, firmware loops) or of standing; real-time factor = 1 s / time per
+//!   iteration.
+//! - `run_600s_mission_with_csv`: what `hexa-sim run --script
+//!   assets/scenarios/mission_600s.txt --out FILE --seed 1` does — a fresh vehicle, the
+//!   ten-minute script, 60 000 CSV rows through a `BufWriter` to a file; real-time factor =
+//!   600 s / time per iteration.
 
 use std::hint::black_box;
+use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hexa_sim::{Vehicle, VehicleConfig};
+use hexa_sim::{Vehicle, VehicleConfig, script};
+
+const MISSION: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../assets/scenarios/mission_600s.txt"
+);
 
 fn bench(c: &mut Criterion) {
     let mut v = Vehicle::new(&VehicleConfig::default()).expect("default parameters are valid");
@@ -27,6 +39,28 @@ fn bench(c: &mut Criterion) {
             black_box(ground.truth())
         })
     });
+
+    let lines = script::parse_file(std::path::Path::new(MISSION)).expect("the 600 s mission");
+    let out = std::env::temp_dir().join(format!("hexa-bench-mission-{}.csv", std::process::id()));
+    let config = VehicleConfig {
+        seed: 1,
+        ..VehicleConfig::default()
+    };
+    let mut group = c.benchmark_group("run");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(10));
+    group.bench_function("run_600s_mission_with_csv", |b| {
+        b.iter(|| {
+            let mut vehicle = Vehicle::new(&config).expect("default parameters are valid");
+            let file = std::fs::File::create(&out).expect("temporary CSV");
+            let summary = script::run(&mut vehicle, &lines, std::io::BufWriter::new(file))
+                .expect("the mission runs");
+            assert_eq!(summary.rows, 60_000, "one row per 10 ms for 600 s");
+            black_box(summary)
+        })
+    });
+    group.finish();
+    let _ = std::fs::remove_file(&out);
 }
 
 criterion_group!(benches, bench);

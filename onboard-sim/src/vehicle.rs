@@ -29,15 +29,16 @@ struct Radio {
 }
 
 impl Radio {
-    /// Pass `bytes` through the radio at `now`: dropped while the link is down,
-    /// corrupted byte by byte with the configured probability.
-    fn carry(&mut self, now: Micros, bytes: &mut Vec<u8>) {
+    /// Pass `bytes[from..]` through the radio at `now`: dropped while the link is down,
+    /// corrupted byte by byte with the configured probability. In place, so the 1 kHz
+    /// step allocates nothing.
+    fn carry(&mut self, now: Micros, bytes: &mut Vec<u8>, from: usize) {
         if now < self.drop_until {
-            bytes.clear();
+            bytes.truncate(from);
             return;
         }
         if self.byte_error > 0.0 {
-            for b in bytes.iter_mut() {
+            for b in bytes.iter_mut().skip(from) {
                 if self.rng.random::<f64>() < self.byte_error {
                     *b ^= self.rng.random_range(1..=255u8);
                     self.corrupted += 1;
@@ -122,15 +123,13 @@ impl Vehicle {
             &mut fw.tx_telemetry,
             &mut self.tx,
         );
-        let mut fresh = self.tx.split_off(start);
-        self.radio.carry(now, &mut fresh);
-        self.tx.extend_from_slice(&fresh);
+        self.radio.carry(now, &mut self.tx, start);
     }
 
     /// Bytes from the station arrive at the vehicle's UART now.
     pub fn receive(&mut self, bytes: &[u8]) {
         let mut b = bytes.to_vec();
-        self.radio.carry(self.clock.now(), &mut b);
+        self.radio.carry(self.clock.now(), &mut b, 0);
         if !b.is_empty() {
             self.firmware.on_uplink(&b, self.clock.now());
         }

@@ -39,6 +39,7 @@ impl Decimal {
     /// is `-0.005`, `fixed(false, 0, 2)` is `0.00`, `fixed(false, 1500, 0)` is `1500`.
     /// `negative` adds the sign whatever the magnitude, so a caller can keep the sign of a
     /// value that rounded to zero (as `format!("{:.2}", -0.001)` gives `-0.00`).
+    #[inline] // across crates: the run CSV's columns have constant decimals
     pub fn fixed(negative: bool, magnitude: u64, decimals: u8) -> Decimal {
         let decimals = usize::from(decimals.min(MAX_DECIMALS));
         let mut buf = [0u8; CAPACITY];
@@ -96,6 +97,7 @@ impl Decimal {
     }
 
     /// The text, ASCII.
+    #[inline]
     pub fn as_bytes(&self) -> &[u8] {
         &self.buf[usize::from(self.start)..]
     }

@@ -23,38 +23,41 @@ pub fn header() -> Vec<String> {
 }
 
 /// Write `rec` as CSV. A row is written at each `tm` (the start of a cycle) with the
-/// latest physical value of every quantity (empty until first seen). Returns rows.
+/// latest value of every quantity (empty until first seen), printed exactly at its wire
+/// unit's precision from the wire integer (`Entry::decimal`: 300 mg is `0.300`, never
+/// `0.30000000000000004`). Returns rows.
 pub fn write_csv<W: Write>(rec: &Recording, out: W) -> anyhow::Result<u64> {
     let ids: Vec<TokenId> = TokenId::on(Link::Downlink).collect();
-    let mut latest: Vec<Option<f64>> = vec![None; ids.len()];
+    let mut latest: Vec<Option<i32>> = vec![None; ids.len()];
     let index = |id: TokenId| ids.iter().position(|&i| i == id);
     let mut csv = csv::Writer::from_writer(out);
     csv.write_record(header())?;
     let mut dec = Decoder::downlink();
     let mut rows = 0u64;
     let mut cycle_t: Option<f64> = None;
+    let mut toks = Vec::new();
     for r in rec.records.iter().filter(|r| r.dir == Direction::Rx) {
-        let mut toks = Vec::new();
+        toks.clear();
         dec.feed(&r.bytes, |res| {
             if let Ok(t) = res {
                 toks.push(t);
             }
         });
-        for tok in toks {
+        for tok in &toks {
             if tok.id == TokenId::Clock {
                 if let Some(t) = cycle_t {
-                    write_row(&mut csv, t, &latest)?;
+                    write_row(&mut csv, t, &ids, &latest)?;
                     rows += 1;
                 }
                 cycle_t = Some(r.t);
             }
             if let Some(i) = index(tok.id) {
-                latest[i] = Some(tok.physical());
+                latest[i] = Some(tok.value);
             }
         }
     }
     if let Some(t) = cycle_t {
-        write_row(&mut csv, t, &latest)?;
+        write_row(&mut csv, t, &ids, &latest)?;
         rows += 1;
     }
     csv.flush()?;
@@ -64,15 +67,17 @@ pub fn write_csv<W: Write>(rec: &Recording, out: W) -> anyhow::Result<u64> {
 fn write_row<W: Write>(
     csv: &mut csv::Writer<W>,
     t: f64,
-    latest: &[Option<f64>],
+    ids: &[TokenId],
+    latest: &[Option<i32>],
 ) -> anyhow::Result<()> {
-    let mut rec = Vec::with_capacity(latest.len() + 1);
-    rec.push(format!("{t:.4}"));
-    rec.extend(
-        latest
-            .iter()
-            .map(|v| v.map_or(String::new(), |v| format!("{v}"))),
-    );
-    csv.write_record(&rec)?;
+    // Station time of the record, s: a clock reading, not a wire value.
+    csv.write_field(format!("{t:.4}"))?;
+    for (id, wire) in ids.iter().zip(latest) {
+        match wire {
+            Some(w) => csv.write_field(id.entry().decimal(*w).as_bytes())?,
+            None => csv.write_field([])?,
+        }
+    }
+    csv.write_record(None::<&[u8]>)?;
     Ok(())
 }

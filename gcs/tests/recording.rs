@@ -121,5 +121,5 @@ fn export_header_and_rows_follow_the_dictionary() {
         .iter()
         .position(|h| *h == "est_roll_deg")
         .expect("column");
-    assert_eq!(second[roll], "0.2", "[ex20] is 0.2°");
+    assert_eq!(second[roll], "0.20", "[ex20] is 0.20° (wire unit 0.01°)");
 }

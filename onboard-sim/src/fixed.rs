@@ -23,14 +23,24 @@ const FAST_LIMIT: f64 = 4_503_599_627_370_496.0;
 /// Append `x` with `decimals` digits after the point to `out`, as `format!` would.
 pub fn push_fixed(out: &mut Vec<u8>, x: f64, decimals: usize) {
     match fast_magnitude(x, decimals) {
-        Some(magnitude) => out.extend_from_slice(
-            Decimal::fixed(x.is_sign_negative(), magnitude, decimals as u8).as_bytes(),
-        ),
+        Some(magnitude) => {
+            let text = Decimal::fixed(x.is_sign_negative(), magnitude, decimals as u8);
+            push_decimal(out, &text);
+        }
         // Writing to a Vec cannot fail.
         None => {
             let _ = write!(out, "{x:.decimals$}");
         }
     }
+}
+
+/// Append `text`: a fixed-size copy and a truncation, which compile to a few moves,
+/// where a copy of the text's own length is a `memmove` call per number.
+#[inline]
+pub fn push_decimal(out: &mut Vec<u8>, text: &Decimal) {
+    let end = out.len() + text.len();
+    out.extend_from_slice(text.padded());
+    out.truncate(end);
 }
 
 /// `|x| × 10^decimals` rounded as `format!` rounds it, when that is certain from the
@@ -42,13 +52,15 @@ fn fast_magnitude(x: f64, decimals: usize) -> Option<u64> {
     if product.is_nan() || product >= FAST_LIMIT {
         return None; // NaN, infinite, or no fractional bits left
     }
-    let floor = product.floor();
-    let fraction = product - floor; // exact below 2^52
+    // Truncation is the floor for a non-negative product (and, unlike `floor`, needs no
+    // libm call on baseline x86-64).
+    let floor = product as u64;
+    let fraction = product - floor as f64; // exact below 2^52
     let margin = product * f64::EPSILON; // twice the product's error bound
     if fraction < 0.5 - margin {
-        Some(floor as u64)
+        Some(floor)
     } else if fraction > 0.5 + margin {
-        Some(floor as u64 + 1)
+        Some(floor + 1)
     } else {
         None // within an ulp of half-way: the exact value decides
     }

@@ -15,7 +15,7 @@ use hexa_protocol::Decimal;
 use nalgebra::Vector3;
 
 use crate::faults::Fault;
-use crate::fixed::push_fixed;
+use crate::fixed::{push_decimal, push_fixed};
 use crate::vehicle::Vehicle;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -273,6 +273,6 @@ fn push_real(row: &mut Vec<u8>, x: f64, decimals: usize) {
 }
 
 fn push_integer(row: &mut Vec<u8>, n: u64) {
-    row.extend_from_slice(Decimal::fixed(false, n, 0).as_bytes());
+    push_decimal(row, &Decimal::fixed(false, n, 0));
     row.push(b',');
 }

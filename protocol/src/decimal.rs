@@ -25,15 +25,19 @@ const PAIRS: &[u8; 200] = b"0001020304050607080910111213141516171819\
 6061626364656667686970717273747576777879\
 8081828384858687888990919293949596979899";
 
-/// The text of one number, held inline; [`Decimal::as_bytes`] / [`fmt::Display`].
+/// The text of one number, held inline and left-aligned: [`Decimal::as_bytes`] /
+/// [`fmt::Display`], or [`Decimal::padded`] for a fixed-size copy.
 #[derive(Clone, Copy)]
 pub struct Decimal {
+    /// The text is `buf[..len]`; the rest is filler.
     buf: [u8; CAPACITY],
-    /// The text is `buf[start..]`.
-    start: u8,
+    len: u8,
 }
 
 impl Decimal {
+    /// Bytes of [`Decimal::padded`].
+    pub const CAPACITY: usize = CAPACITY;
+
     /// `±magnitude × 10^-decimals` with exactly `decimals` digits after the point (none
     /// and no point when `decimals` is 0) and a leading `0` before it: `fixed(true, 5, 3)`
     /// is `-0.005`, `fixed(false, 0, 2)` is `0.00`, `fixed(false, 1500, 0)` is `1500`.
@@ -42,17 +46,19 @@ impl Decimal {
     #[inline] // across crates: the run CSV's columns have constant decimals
     pub fn fixed(negative: bool, magnitude: u64, decimals: u8) -> Decimal {
         let decimals = usize::from(decimals.min(MAX_DECIMALS));
-        let mut buf = [0u8; CAPACITY];
-        let mut at = CAPACITY;
+        // At least one digit before the point: 5 at three decimals is 0.005.
+        let digits = digit_count(magnitude).max(decimals + 1);
+        let len = usize::from(negative) + digits + usize::from(decimals > 0);
+        let mut buf = [b'0'; CAPACITY];
+        // Right to left from the end of the text: pairs while two or more fractional
+        // digits remain, then the point, then the integer digits.
+        let mut at = len;
         let mut rest = magnitude;
-        let mut written = 0usize; // digits written, counting from the right
-        // Fractional digits, then the point; pairs while two or more remain.
+        let mut written = 0usize;
         while decimals - written >= 2 {
-            let pair = (rest % 100) as usize * 2;
-            rest /= 100;
             at -= 2;
-            buf[at] = PAIRS[pair];
-            buf[at + 1] = PAIRS[pair + 1];
+            put_pair(&mut buf, at, rest % 100);
+            rest /= 100;
             written += 2;
         }
         if decimals > written {
@@ -64,34 +70,27 @@ impl Decimal {
             at -= 1;
             buf[at] = b'.';
         }
-        // Integer digits: at least one.
         while rest >= 100 {
-            let pair = (rest % 100) as usize * 2;
-            rest /= 100;
             at -= 2;
-            buf[at] = PAIRS[pair];
-            buf[at + 1] = PAIRS[pair + 1];
+            put_pair(&mut buf, at, rest % 100);
+            rest /= 100;
         }
         if rest >= 10 {
-            let pair = rest as usize * 2;
-            at -= 2;
-            buf[at] = PAIRS[pair];
-            buf[at + 1] = PAIRS[pair + 1];
+            put_pair(&mut buf, at - 2, rest);
         } else {
-            at -= 1;
-            buf[at] = b'0' + rest as u8;
+            buf[at - 1] = b'0' + rest as u8;
         }
         if negative {
-            at -= 1;
-            buf[at] = b'-';
+            buf[0] = b'-';
         }
         Decimal {
             buf,
-            start: at as u8,
+            len: len as u8,
         }
     }
 
     /// An integer with no decimals.
+    #[inline]
     pub fn integer(value: i64) -> Decimal {
         Decimal::fixed(value < 0, value.unsigned_abs(), 0)
     }
@@ -99,7 +98,22 @@ impl Decimal {
     /// The text, ASCII.
     #[inline]
     pub fn as_bytes(&self) -> &[u8] {
-        &self.buf[usize::from(self.start)..]
+        &self.buf[..usize::from(self.len)]
+    }
+
+    /// Length of the text in bytes.
+    #[inline]
+    #[allow(clippy::len_without_is_empty)] // never empty: there is always a digit
+    pub fn len(&self) -> usize {
+        usize::from(self.len)
+    }
+
+    /// The text followed by filler, always [`Decimal::CAPACITY`] bytes: a fixed-size copy
+    /// (then keeping [`Decimal::len`] bytes) is cheaper than a copy of variable length
+    /// when a writer appends millions of short numbers.
+    #[inline]
+    pub fn padded(&self) -> &[u8; CAPACITY] {
+        &self.buf
     }
 
     /// The text as a string slice.
@@ -107,6 +121,22 @@ impl Decimal {
         // Only ASCII digits, `-` and `.` are ever written, so this never fails.
         core::str::from_utf8(self.as_bytes()).unwrap_or("")
     }
+}
+
+#[inline]
+fn digit_count(n: u64) -> usize {
+    match n.checked_ilog10() {
+        Some(log) => log as usize + 1,
+        None => 1, // zero
+    }
+}
+
+/// Two digits of `pair` (< 100) at `buf[at..at + 2]`.
+#[inline]
+fn put_pair(buf: &mut [u8; CAPACITY], at: usize, pair: u64) {
+    let i = pair as usize * 2;
+    buf[at] = PAIRS[i];
+    buf[at + 1] = PAIRS[i + 1];
 }
 
 impl fmt::Display for Decimal {
@@ -145,6 +175,14 @@ mod tests {
         assert_eq!(Decimal::fixed(false, 12345, 6), "0.012345");
         assert_eq!(Decimal::fixed(false, 1500, 0), "1500");
         assert_eq!(Decimal::integer(-2147483648), "-2147483648");
+    }
+
+    #[test]
+    fn padded_starts_with_the_text() {
+        let d = Decimal::fixed(true, 5, 3);
+        assert_eq!(d.len(), 6);
+        assert_eq!(&d.padded()[..d.len()], b"-0.005");
+        assert_eq!(d.as_bytes(), b"-0.005");
     }
 
     #[test]

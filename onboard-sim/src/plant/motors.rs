@@ -29,7 +29,9 @@ pub struct Motors {
     curve: ThrustCurve,
     tau: f64,
     yaw_k: f64,
-    current_at_max: f64,
+    /// Current per motor at thrust f is this × f^1.5 (A / N^1.5): the rated current at
+    /// full thrust, `high_n`.
+    current_per_n_1_5: f64,
     /// Lag coefficient cached for the last step size.
     lag: (f64, f64),
 }
@@ -96,7 +98,10 @@ impl Motors {
             curve: ThrustCurve::from_params(p),
             tau: p.motor_tau_s,
             yaw_k: p.yaw_torque_per_thrust_m,
-            current_at_max: p.motor_current_at_max_a,
+            current_per_n_1_5: {
+                let high_n = p.thrust_high_kgf * KGF;
+                p.motor_current_at_max_a / (high_n * high_n.sqrt())
+            },
             lag: (f64::NAN, 0.0),
         }
     }
@@ -149,13 +154,14 @@ impl Motors {
 
     /// Battery current drawn by the motors, A (∝ thrust^1.5, momentum theory).
     pub fn current_a(&self) -> f64 {
-        let max = self.curve.high_n;
+        // k·f·√f is current_at_max·(f / high_n)^1.5 to a few ulps, without the `powf`
+        // (exp∘log, 10 % of a run) and without a division per motor.
+        let k = self.current_per_n_1_5;
         self.thrust
             .iter()
             .map(|&f| {
-                // r·√r is r^1.5 to an ulp; `powf` (exp∘log) was 10 % of a run.
-                let r = (f / max).max(0.0);
-                self.current_at_max * r * r.sqrt()
+                let f = f.max(0.0);
+                k * f * f.sqrt()
             })
             .sum()
     }

@@ -36,7 +36,12 @@ fn values_of(e: &Entry) -> Vec<i32> {
 /// Digits after the point of `scale`, derived here independently of the protocol crate.
 fn decimals_of(e: &Entry) -> usize {
     let d = (-e.scale.log10()).round() as usize;
-    assert_eq!(10f64.powi(-(d as i32)), e.scale, "{}: scale 10^-{d}", e.name);
+    assert_eq!(
+        10f64.powi(-(d as i32)),
+        e.scale,
+        "{}: scale 10^-{d}",
+        e.name
+    );
     d
 }
 
@@ -102,14 +107,22 @@ fn every_downlink_entry_is_exported_exactly_at_its_wire_precision() {
             assert_eq!(cell, exact_text(wire, d), "{} = {wire} (row {k})", e.name);
             // Read back, it is the double nearest to wire × 10^-d.
             let nearest = f64::from(wire) / 10f64.powi(d as i32);
-            assert_eq!(cell.parse::<f64>().ok(), Some(nearest), "{} = {wire}", e.name);
+            assert_eq!(
+                cell.parse::<f64>().ok(),
+                Some(nearest),
+                "{} = {wire}",
+                e.name
+            );
             if format!("{}", f64::from(wire) * e.scale) != cell {
                 noisy_in_f64 += 1;
             }
         }
     }
     // The test covers the values that printing wire × scale got wrong.
-    assert!(noisy_in_f64 > 50, "{noisy_in_f64} cells differ from f64 text");
+    assert!(
+        noisy_in_f64 > 50,
+        "{noisy_in_f64} cells differ from f64 text"
+    );
 }
 
 #[test]

@@ -11,11 +11,10 @@
 use std::io::Write;
 use std::path::Path;
 
-use hexa_protocol::Decimal;
 use nalgebra::Vector3;
 
 use crate::faults::Fault;
-use crate::fixed::{push_decimal, push_fixed};
+use crate::fixed::Row;
 use crate::vehicle::Vehicle;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -171,15 +170,15 @@ pub fn run<W: Write>(
     script: &[Line],
     mut out: W,
 ) -> anyhow::Result<RunSummary> {
-    let mut row = Vec::with_capacity(256);
+    let mut row = Row::new();
     for (i, name) in CSV_HEADER.iter().enumerate() {
         if i > 0 {
-            row.push(b',');
+            row.push_byte(b',');
         }
-        row.extend_from_slice(name.as_bytes());
+        row.push_bytes(name.as_bytes());
     }
-    row.push(b'\n');
-    out.write_all(&row)?;
+    row.push_byte(b'\n');
+    out.write_all(row.as_bytes())?;
     let end_s = script
         .iter()
         .find(|l| l.action == Action::End)
@@ -219,7 +218,7 @@ pub fn run<W: Write>(
         if step.is_multiple_of(10) {
             row.clear();
             write_row(&mut row, vehicle);
-            out.write_all(&row)?;
+            out.write_all(row.as_bytes())?;
             summary.rows += 1;
         }
         vehicle.step();
@@ -243,36 +242,34 @@ pub struct RunSummary {
     pub max_impact_mps: f64,
 }
 
-/// One CSV row of `v`, with its newline, appended to `row`. Numbers only, so nothing
-/// needs quoting. Decimals per column as `format!("{:.N}")` gave them (`fixed`).
-fn write_row(row: &mut Vec<u8>, v: &Vehicle) {
+/// One CSV row of `v`, with its newline. Numbers only, so nothing needs quoting.
+/// Decimals per column as `format!("{:.N}")` gave them (see `fixed`).
+fn write_row(row: &mut Row, v: &Vehicle) {
     let t = v.truth();
     let s = v.firmware().status();
     let fw = v.firmware();
-    push_real(row, t.time.as_secs_f64(), 3);
-    push_integer(row, u64::from(fw.state() as u8));
+    let real = |row: &mut Row, x: f64, decimals: usize| {
+        row.push_fixed(x, decimals);
+        row.push_byte(b',');
+    };
+    let integer = |row: &mut Row, n: u64| {
+        row.push_integer(n);
+        row.push_byte(b',');
+    };
+    real(row, t.time.as_secs_f64(), 3);
+    integer(row, u64::from(fw.state() as u8));
     for x in [t.position, t.target].iter().flat_map(|p| p.iter()) {
-        push_real(row, *x, 4);
+        real(row, *x, 4);
     }
     for x in t.attitude_deg.iter().chain(&s.attitude_deg) {
-        push_real(row, *x, 4);
+        real(row, *x, 4);
     }
     for p in v.pwm() {
-        push_integer(row, u64::from(p));
+        integer(row, u64::from(p));
     }
-    push_real(row, t.pack_volts, 3);
-    push_integer(row, u64::from(fw.failsafe().0));
-    push_real(row, fw.distance_setpoint_m(), 2);
+    real(row, t.pack_volts, 3);
+    integer(row, u64::from(fw.failsafe().0));
+    real(row, fw.distance_setpoint_m(), 2);
     let link_lost = fw.failsafe().contains(hexa_protocol::Failsafe::LINK_LOST);
-    row.extend_from_slice(if link_lost { b"1\n" } else { b"0\n" });
-}
-
-fn push_real(row: &mut Vec<u8>, x: f64, decimals: usize) {
-    push_fixed(row, x, decimals);
-    row.push(b',');
-}
-
-fn push_integer(row: &mut Vec<u8>, n: u64) {
-    push_decimal(row, &Decimal::fixed(false, n, 0));
-    row.push(b',');
+    row.push_bytes(if link_lost { b"1\n" } else { b"0\n" });
 }

@@ -57,12 +57,15 @@ impl Uart {
                 self.credit = self.credit.min(1.0);
                 break;
             };
+            // As many whole bytes of the frame as the credit pays for, in one copy.
+            // `credit − n` is exact (an integer off a float ≥ n), so this is the same
+            // as sending them one at a time.
             let bytes = frame.as_bytes();
-            if let Some(&b) = bytes.get(*pos) {
-                wire.push(b);
-                *pos += 1;
-                self.credit -= 1.0;
-            }
+            let rest = bytes.get(*pos..).unwrap_or_default();
+            let n = rest.len().min(self.credit as usize);
+            wire.extend_from_slice(&rest[..n]);
+            *pos += n;
+            self.credit -= n as f64;
             if *pos >= bytes.len() {
                 self.current = None;
             }

@@ -25,8 +25,7 @@ const PAIRS: &[u8; 200] = b"0001020304050607080910111213141516171819\
 6061626364656667686970717273747576777879\
 8081828384858687888990919293949596979899";
 
-/// The text of one number, held inline and left-aligned: [`Decimal::as_bytes`] /
-/// [`fmt::Display`], or [`Decimal::padded`] for a fixed-size copy.
+/// The text of one number, held inline: [`Decimal::as_bytes`] / [`fmt::Display`].
 #[derive(Clone, Copy)]
 pub struct Decimal {
     /// The text is `buf[..len]`; the rest is filler.
@@ -35,7 +34,7 @@ pub struct Decimal {
 }
 
 impl Decimal {
-    /// Bytes of [`Decimal::padded`].
+    /// Longest text, bytes: room a caller of [`write_fixed`] needs for any number.
     pub const CAPACITY: usize = CAPACITY;
 
     /// `±magnitude × 10^-decimals` with exactly `decimals` digits after the point (none
@@ -43,46 +42,11 @@ impl Decimal {
     /// is `-0.005`, `fixed(false, 0, 2)` is `0.00`, `fixed(false, 1500, 0)` is `1500`.
     /// `negative` adds the sign whatever the magnitude, so a caller can keep the sign of a
     /// value that rounded to zero (as `format!("{:.2}", -0.001)` gives `-0.00`).
-    #[inline] // across crates: the run CSV's columns have constant decimals
+    #[inline]
     pub fn fixed(negative: bool, magnitude: u64, decimals: u8) -> Decimal {
-        let decimals = usize::from(decimals.min(MAX_DECIMALS));
-        // At least one digit before the point: 5 at three decimals is 0.005.
-        let digits = digit_count(magnitude).max(decimals + 1);
-        let len = usize::from(negative) + digits + usize::from(decimals > 0);
         let mut buf = [b'0'; CAPACITY];
-        // Right to left from the end of the text: pairs while two or more fractional
-        // digits remain, then the point, then the integer digits.
-        let mut at = len;
-        let mut rest = magnitude;
-        let mut written = 0usize;
-        while decimals - written >= 2 {
-            at -= 2;
-            put_pair(&mut buf, at, rest % 100);
-            rest /= 100;
-            written += 2;
-        }
-        if decimals > written {
-            at -= 1;
-            buf[at] = b'0' + (rest % 10) as u8;
-            rest /= 10;
-        }
-        if decimals > 0 {
-            at -= 1;
-            buf[at] = b'.';
-        }
-        while rest >= 100 {
-            at -= 2;
-            put_pair(&mut buf, at, rest % 100);
-            rest /= 100;
-        }
-        if rest >= 10 {
-            put_pair(&mut buf, at - 2, rest);
-        } else {
-            buf[at - 1] = b'0' + rest as u8;
-        }
-        if negative {
-            buf[0] = b'-';
-        }
+        // Always fits: CAPACITY is the longest text.
+        let len = write_fixed(&mut buf, negative, magnitude, decimals).unwrap_or(0);
         Decimal {
             buf,
             len: len as u8,
@@ -108,19 +72,62 @@ impl Decimal {
         usize::from(self.len)
     }
 
-    /// The text followed by filler, always [`Decimal::CAPACITY`] bytes: a fixed-size copy
-    /// (then keeping [`Decimal::len`] bytes) is cheaper than a copy of variable length
-    /// when a writer appends millions of short numbers.
-    #[inline]
-    pub fn padded(&self) -> &[u8; CAPACITY] {
-        &self.buf
-    }
-
     /// The text as a string slice.
     pub fn as_str(&self) -> &str {
         // Only ASCII digits, `-` and `.` are ever written, so this never fails.
         core::str::from_utf8(self.as_bytes()).unwrap_or("")
     }
+}
+
+/// Write the text of [`Decimal::fixed`] at the start of `dst` and return its length, or
+/// `None` (nothing written) when `dst` is shorter. Writing straight into the caller's
+/// buffer spares a copy, which matters for a writer of millions of numbers: bytes
+/// stored one at a time and read back as one wide word stall the CPU's store buffer.
+#[inline] // across crates: the run CSV's columns have constant decimals
+pub fn write_fixed(dst: &mut [u8], negative: bool, magnitude: u64, decimals: u8) -> Option<usize> {
+    let decimals = usize::from(decimals.min(MAX_DECIMALS));
+    // At least one digit before the point: 5 at three decimals is 0.005.
+    let digits = digit_count(magnitude).max(decimals + 1);
+    let len = usize::from(negative) + digits + usize::from(decimals > 0);
+    let text = dst.get_mut(..len)?;
+    // Right to left from the end of the text: pairs while two or more fractional digits
+    // remain, then the point, then the integer digits.
+    let mut at = len;
+    let mut rest = magnitude;
+    let mut written = 0usize;
+    while decimals - written >= 2 {
+        at -= 2;
+        put_pair(text, at, rest % 100);
+        rest /= 100;
+        written += 2;
+    }
+    if decimals > written {
+        at -= 1;
+        text[at] = b'0' + (rest % 10) as u8;
+        rest /= 10;
+    }
+    if decimals > 0 {
+        at -= 1;
+        text[at] = b'.';
+    }
+    while rest >= 100 {
+        at -= 2;
+        put_pair(text, at, rest % 100);
+        rest /= 100;
+    }
+    if rest >= 10 {
+        at -= 2;
+        put_pair(text, at, rest);
+    } else {
+        at -= 1;
+        text[at] = b'0' + rest as u8;
+    }
+    // `digits` counted exactly what was written: `at` is now just after the sign.
+    debug_assert_eq!(at, usize::from(negative));
+    if negative {
+        text[0] = b'-';
+    }
+    Some(len)
 }
 
 #[inline]
@@ -133,7 +140,7 @@ fn digit_count(n: u64) -> usize {
 
 /// Two digits of `pair` (< 100) at `buf[at..at + 2]`.
 #[inline]
-fn put_pair(buf: &mut [u8; CAPACITY], at: usize, pair: u64) {
+fn put_pair(buf: &mut [u8], at: usize, pair: u64) {
     let i = pair as usize * 2;
     buf[at] = PAIRS[i];
     buf[at + 1] = PAIRS[i + 1];
@@ -178,19 +185,17 @@ mod tests {
     }
 
     #[test]
-    fn padded_starts_with_the_text() {
-        let d = Decimal::fixed(true, 5, 3);
-        assert_eq!(d.len(), 6);
-        assert_eq!(&d.padded()[..d.len()], b"-0.005");
-        assert_eq!(d.as_bytes(), b"-0.005");
+    fn write_fixed_needs_room_and_writes_nothing_else() {
+        let mut dst = [b'#'; 8];
+        assert_eq!(write_fixed(&mut dst, true, 5, 3), Some(6));
+        assert_eq!(&dst, b"-0.005##");
+        assert_eq!(write_fixed(&mut dst[..5], true, 5, 3), None);
+        assert_eq!(write_fixed(&mut dst, false, 123_456_789, 0), None);
     }
 
     #[test]
     fn extremes_fit() {
-        assert_eq!(
-            Decimal::fixed(true, u64::MAX, 0),
-            "-18446744073709551615"
-        );
+        assert_eq!(Decimal::fixed(true, u64::MAX, 0), "-18446744073709551615");
         assert_eq!(
             Decimal::fixed(true, u64::MAX, MAX_DECIMALS),
             "-1.8446744073709551615"

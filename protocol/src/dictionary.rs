@@ -186,11 +186,7 @@ impl Entry {
     /// `1500`. Made from the integer, so no binary float rounding reaches the text
     /// (`wire as f64 * scale` would give `0.30000000000000004`).
     pub fn decimal(&self, wire: i32) -> Decimal {
-        Decimal::fixed(
-            wire < 0,
-            u64::from(wire.unsigned_abs()),
-            self.decimals(),
-        )
+        Decimal::fixed(wire < 0, u64::from(wire.unsigned_abs()), self.decimals())
     }
 
     /// Physical value as f32 (for stores that keep f32 samples).

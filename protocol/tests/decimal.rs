@@ -35,14 +35,26 @@ fn check_entry(e: &Entry, wire: i32) {
         e.name
     );
     let exact = f64::from(wire) / 10f64.powi(d as i32);
-    assert_eq!(text.parse::<f64>().ok(), Some(exact), "{} {wire}: {text}", e.name);
-    assert_eq!(10f64.powi(-(d as i32)), e.scale, "{}: scale is 10^-{d}", e.name);
+    assert_eq!(
+        text.parse::<f64>().ok(),
+        Some(exact),
+        "{} {wire}: {text}",
+        e.name
+    );
+    assert_eq!(
+        10f64.powi(-(d as i32)),
+        e.scale,
+        "{}: scale is 10^-{d}",
+        e.name
+    );
 }
 
 #[test]
 fn every_entry_at_its_edges_and_at_binary_noisy_values() {
     for e in DICTIONARY {
-        let mut wires = vec![e.min, e.max, 0, 1, -1, 3, -3, 5, -5, 7, 300, -1001, 454, 999];
+        let mut wires = vec![
+            e.min, e.max, 0, 1, -1, 3, -3, 5, -5, 7, 300, -1001, 454, 999,
+        ];
         wires.retain(|&w| e.in_range(w));
         wires.push(e.min.saturating_add(1));
         wires.push(e.max.saturating_sub(1));

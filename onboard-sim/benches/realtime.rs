@@ -9,6 +9,9 @@
 //!   assets/scenarios/mission_600s.txt --out FILE --seed 1` does — a fresh vehicle, the
 //!   ten-minute script, 60 000 CSV rows through a `BufWriter` to a file; real-time factor =
 //!   600 s / time per iteration.
+//! - `run_600s_mission_with_csv_cpu`: the same, timed by the thread's CPU clock
+//!   (user + kernel time of the run, file writes included) instead of the wall clock, so
+//!   that the other processes on a shared machine do not count; compare the two.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -59,8 +62,28 @@ fn bench(c: &mut Criterion) {
             black_box(summary)
         })
     });
+    group.bench_function("run_600s_mission_with_csv_cpu", |b| {
+        b.iter_custom(|iters| {
+            let start = thread_cpu_time();
+            for _ in 0..iters {
+                let mut vehicle = Vehicle::new(&config).expect("default parameters are valid");
+                let file = std::fs::File::create(&out).expect("temporary CSV");
+                let summary = script::run(&mut vehicle, &lines, std::io::BufWriter::new(file))
+                    .expect("the mission runs");
+                black_box(summary);
+            }
+            thread_cpu_time().saturating_sub(start)
+        })
+    });
     group.finish();
     let _ = std::fs::remove_file(&out);
+}
+
+/// CPU time this thread has used.
+fn thread_cpu_time() -> Duration {
+    nix::time::clock_gettime(nix::time::ClockId::CLOCK_THREAD_CPUTIME_ID)
+        .map(Duration::from)
+        .expect("a thread CPU clock")
 }
 
 criterion_group!(benches, bench);

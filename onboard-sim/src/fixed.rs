@@ -3,10 +3,11 @@
 //! third of `hexa-sim run`; docs/PERFORMANCE.md).
 //!
 //! The value is scaled by 10^N and rounded to an integer, which the protocol's digit
-//! writer ([`hexa_protocol::decimal::write_fixed`]) prints. `format!` rounds the *exact* binary value
-//! half to even; the scaled product can differ from the exact one by half an ulp, which
-//! only matters when the product lies that close to a half-way point. Those values (and
-//! non-finite or huge ones) take `format!` itself, so the text never differs from it.
+//! writer ([`hexa_protocol::decimal::write_fixed`]) prints. `format!` rounds the *exact*
+//! binary value half to even; the scaled product can differ from the exact one by half
+//! an ulp, which only matters when the product lies that close to a half-way point.
+//! Those values (and non-finite or huge ones) take `format!` itself — a rare path that
+//! allocates — so the text never differs from it.
 
 use hexa_protocol::Decimal;
 use hexa_protocol::decimal::write_fixed;

@@ -7,6 +7,7 @@
 //! - [`codes`]: the values of the code- and flag-valued tokens.
 //! - [`fsm`]: the command contract — the flight state machine and its preconditions,
 //!   run by the vehicle to decide a command and by the station to offer it.
+//! - [`decimal`]: exact decimal text of wire values (`Entry::decimal`), no floats.
 //! - [`reference`]: the protocol document, generated from the table.
 //!
 //! `no_std`; the `std` feature adds `io::Write` helpers.
@@ -22,6 +23,7 @@
 #![no_std]
 
 pub mod codes;
+pub mod decimal;
 pub mod decode;
 pub mod dictionary;
 pub mod encode;
@@ -29,6 +31,7 @@ pub mod fsm;
 pub mod reference;
 
 pub use codes::{Failsafe, FlightMode, MotorState, Readiness, RejectReason};
+pub use decimal::Decimal;
 pub use decode::{ChecksumPolicy, Counters, DecodeError, Decoder, MAX_TOKEN_LEN, Token};
 pub use dictionary::{
     COUNT, DICTIONARY, Direction, Entry, GainTerm, Group, Link, LoopAxis, TokenId, Unit,

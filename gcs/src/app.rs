@@ -7,6 +7,7 @@ use std::path::Path;
 use std::sync::MutexGuard;
 use std::time::Duration;
 
+use crate::draw_budget::{DrawBudget, FrameMeter};
 use crate::recording::Recording;
 use crate::replay::ReplaySession;
 use crate::settings::{Layout, SavedLink, Settings, Tab};
@@ -24,7 +25,6 @@ pub const REDRAW_FOCUSED_S: f64 = 1.0 / 30.0;
 pub const REDRAW_UNFOCUSED_S: f64 = 0.1;
 /// … while it is minimised or hidden, s (only the title and the taskbar change).
 pub const REDRAW_HIDDEN_S: f64 = 1.0;
-
 pub struct StationApp {
     core: SharedCore,
     /// The thread that steps the core; `None` in tests, which step it in `logic_step`.
@@ -44,6 +44,10 @@ pub struct StationApp {
     pub fixed_now: Option<f64>,
     focused: bool,
     last_logic: Option<f64>,
+    /// Stretches the redraw period when drawing costs too much CPU (a software
+    /// rasterizer): `draw_budget.rs`.
+    pub draw_budget: DrawBudget,
+    frames: FrameMeter,
 }
 
 impl StationApp {
@@ -80,6 +84,8 @@ impl StationApp {
             fixed_now: None,
             focused: true,
             last_logic: None,
+            draw_budget: DrawBudget::new(REDRAW_FOCUSED_S),
+            frames: FrameMeter::default(),
         }
     }
 
@@ -344,15 +350,17 @@ impl StationApp {
         ui.add_space(2.0);
     }
 
-    /// How soon the window should draw again: 30 Hz while focused, slower when another
-    /// window has the focus, 1 Hz when minimised. Nothing safety-related depends on it.
+    /// How soon the window should draw again: 30 Hz while focused (slower where the
+    /// draw budget says drawing is expensive), 10 Hz when another window has the focus,
+    /// 1 Hz when minimised. Nothing safety-related depends on it.
     pub fn redraw_after(&self, focused: bool, minimised: bool) -> Duration {
+        let fast = self.draw_budget.period_s();
         let s = if minimised {
             REDRAW_HIDDEN_S
         } else if focused || self.replay.as_ref().is_some_and(|r| r.playing) {
-            REDRAW_FOCUSED_S
+            fast
         } else {
-            REDRAW_UNFOCUSED_S
+            REDRAW_UNFOCUSED_S.max(fast)
         };
         Duration::from_secs_f64(s)
     }
@@ -365,11 +373,16 @@ impl eframe::App for StationApp {
             (v.focused.unwrap_or(true), v.minimized.unwrap_or(false))
         });
         self.logic_step(focused);
+        let now = self.core().station.clock.now();
+        self.draw_budget
+            .observe(now, crate::draw_budget::process_cpu_seconds());
         ctx.request_repaint_after(self.redraw_after(focused, minimised));
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.frame_ui(ui);
+        let now = self.core().station.clock.now();
+        self.frames.frame(now, &self.draw_budget);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
@@ -397,6 +410,10 @@ pub fn run_window(
             .with_inner_size([1400.0, 900.0])
             .with_min_inner_size([900.0, 600.0])
             .with_drag_and_drop(true),
+        // Dithering runs two sRGB conversions with `pow` per fragment: on a CPU
+        // rasterizer (llvmpipe) that is most of a frame's cost, and this window has no
+        // gradients that would band without it.
+        dithering: false,
         ..Default::default()
     };
     eframe::run_native(
@@ -405,6 +422,14 @@ pub fn run_window(
         Box::new(move |cc| {
             let settings = Settings::load(cc.storage);
             let app = build(settings).map_err(|e| format!("{e:#}"))?;
+            if cc.wgpu_render_state.as_ref().is_some_and(|rs| {
+                rs.adapter.get_info().device_type == eframe::egui_wgpu::wgpu::DeviceType::Cpu
+            }) {
+                log::info!(
+                    "software renderer: the window redraws as often as {:.1} cores of CPU allow",
+                    crate::draw_budget::CPU_BUDGET_CORES
+                );
+            }
             Ok(Box::new(app))
         }),
     )

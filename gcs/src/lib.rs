@@ -5,6 +5,7 @@
 pub mod app;
 pub mod capture;
 pub mod commands;
+pub mod draw_budget;
 pub mod export;
 pub mod joystick;
 pub mod kill;

@@ -1,0 +1,159 @@
+//! How often the window may redraw. On a GPU a frame of this window costs a millisecond
+//! or two; on a CPU rasterizer (Mesa llvmpipe on a VM, or a laptop without GPU drivers)
+//! it was measured at 100–200 ms of CPU, so 30 Hz would take every core of the machine
+//! the link, the core thread and the embedded vehicle share. [`DrawBudget`] watches the
+//! process's CPU time and stretches the redraw period until the station stays within
+//! [`CPU_BUDGET_CORES`]; it shortens it again, down to the focused rate, when drawing
+//! gets cheap. No duty of the station depends on it: they run on the core thread.
+
+/// What the whole station process may use, in cores, averaged over a few seconds.
+pub const CPU_BUDGET_CORES: f64 = 0.8;
+/// The longest redraw period the budget will choose while the window is visible, s.
+pub const LONGEST_PERIOD_S: f64 = 1.0;
+/// How often the budget looks at the CPU time, s.
+const SAMPLE_EVERY_S: f64 = 2.0;
+
+/// CPU seconds the process has used (user + system), if the platform tells.
+pub fn process_cpu_seconds() -> Option<f64> {
+    // Linux: fields 14 and 15 of /proc/self/stat, in USER_HZ (100 on every Linux ABI).
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The command name (field 2) may hold spaces; the fields after it are plain.
+    let after_name = stat.rsplit_once(')')?.1;
+    let mut fields = after_name.split_whitespace().skip(11);
+    let utime: f64 = fields.next()?.parse().ok()?;
+    let stime: f64 = fields.next()?.parse().ok()?;
+    Some((utime + stime) / 100.0)
+}
+
+#[derive(Debug, Clone)]
+pub struct DrawBudget {
+    /// The redraw period chosen now, s.
+    period_s: f64,
+    /// The shortest period allowed (the focused rate), s.
+    shortest_s: f64,
+    last: Option<(f64, f64)>,
+    /// Cores the process used over the last sample.
+    pub used_cores: Option<f64>,
+}
+
+impl DrawBudget {
+    pub fn new(shortest_s: f64) -> DrawBudget {
+        DrawBudget {
+            period_s: shortest_s,
+            shortest_s,
+            last: None,
+            used_cores: None,
+        }
+    }
+
+    pub fn period_s(&self) -> f64 {
+        self.period_s
+    }
+
+    /// Take a reading: `now` wall seconds, `cpu_s` the process's CPU seconds.
+    pub fn observe(&mut self, now: f64, cpu_s: Option<f64>) {
+        let Some(cpu) = cpu_s else {
+            return;
+        };
+        let Some((t0, c0)) = self.last else {
+            self.last = Some((now, cpu));
+            return;
+        };
+        let dt = now - t0;
+        if dt < SAMPLE_EVERY_S {
+            return;
+        }
+        self.last = Some((now, cpu));
+        let used = ((cpu - c0) / dt).max(0.0);
+        self.used_cores = Some(used);
+        if used > CPU_BUDGET_CORES {
+            // Drawing dominates the process: scale the period with the overshoot.
+            self.period_s *= (used / CPU_BUDGET_CORES).min(4.0);
+        } else if used < 0.6 * CPU_BUDGET_CORES {
+            self.period_s *= 0.8;
+        }
+        self.period_s = self.period_s.clamp(self.shortest_s, LONGEST_PERIOD_S);
+    }
+}
+
+/// Frames actually drawn, for the log (`RUST_LOG=hexa_gcs=debug`).
+#[derive(Debug, Default)]
+pub struct FrameMeter {
+    frames: u32,
+    since: Option<f64>,
+}
+
+impl FrameMeter {
+    pub fn frame(&mut self, now: f64, budget: &DrawBudget) {
+        let since = *self.since.get_or_insert(now);
+        self.frames += 1;
+        if now - since >= 10.0 {
+            log::debug!(
+                "window: {:.1} frames/s over {:.0} s; redraw period {:.3} s; process {}",
+                f64::from(self.frames) / (now - since),
+                now - since,
+                budget.period_s(),
+                budget
+                    .used_cores
+                    .map_or("?".to_owned(), |c| format!("{c:.2} cores")),
+            );
+            self.frames = 0;
+            self.since = Some(now);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_expensive_window_slows_down_and_a_cheap_one_returns_to_its_rate() {
+        let mut b = DrawBudget::new(1.0 / 30.0);
+        let mut cpu = 0.0;
+        let mut t = 0.0;
+        // Drawing at 1.5 cores: the period grows until the process fits the budget.
+        for _ in 0..10 {
+            t += 2.0;
+            cpu += 2.0 * 1.5;
+            b.observe(t, Some(cpu));
+        }
+        assert!(b.period_s() > 1.5 / 30.0, "{}", b.period_s());
+        assert!(b.period_s() <= LONGEST_PERIOD_S);
+        // Cheap again (0.1 core): back to 30 Hz, never faster.
+        for _ in 0..40 {
+            t += 2.0;
+            cpu += 2.0 * 0.1;
+            b.observe(t, Some(cpu));
+        }
+        assert!((b.period_s() - 1.0 / 30.0).abs() < 1e-12);
+        // Within budget: left alone.
+        let before = b.period_s();
+        t += 2.0;
+        cpu += 2.0 * 0.7;
+        b.observe(t, Some(cpu));
+        assert_eq!(b.period_s(), before);
+    }
+
+    #[test]
+    fn no_cpu_reading_changes_nothing() {
+        let mut b = DrawBudget::new(0.05);
+        b.observe(10.0, None);
+        b.observe(20.0, None);
+        assert_eq!(b.period_s(), 0.05);
+    }
+
+    #[test]
+    fn this_process_has_a_cpu_time_on_linux() {
+        if cfg!(target_os = "linux") {
+            let a = process_cpu_seconds().expect("/proc/self/stat");
+            let mut x = 0u64;
+            for k in 0..20_000_000u64 {
+                x = x.wrapping_add(k * k);
+            }
+            std::hint::black_box(x);
+            let b = process_cpu_seconds().expect("/proc/self/stat");
+            assert!(b >= a);
+        }
+    }
+}

@@ -264,3 +264,83 @@ fn a_stalled_core_stops_heartbeats_and_the_embedded_vehicle_lands_within_its_sec
         "Landing {after:.3} s after the last heartbeat"
     );
 }
+
+#[test]
+fn on_a_driven_clock_heartbeats_sit_exactly_on_their_grid_and_a_stall_skips_slots() {
+    let fake = Fake::default();
+    fake.with(|l| l.plugged = true);
+    let clock = hexa_gcs::link::StationClock::manual();
+    let mut station = hexa_gcs::station::Station::with_clock(clock.clone());
+    station.connect_with(
+        Box::new(fake.clone()),
+        hexa_gcs::station::LinkTarget::Serial {
+            path: "fake".into(),
+            baud: 115_200,
+        },
+    );
+    let mut core = StationCore::new(station);
+    // Wait (in wall time) until the link thread has opened the port, at t = 0.
+    let start = Instant::now();
+    while !core.station.is_connected()
+        || core.station.link_state() == hexa_gcs::link::LinkState::Connecting
+    {
+        core.step(clock.now(), &[]);
+        assert!(start.elapsed() < Duration::from_secs(2), "port opened");
+        thread::sleep(Duration::from_millis(5));
+    }
+    // 5 s in steps of 7 ms (not a divisor of 100 ms), then a 0.35 s stall, then 2 s more.
+    let mut run = |secs: f64| {
+        for _ in 0..(secs / 0.007).round() as u32 {
+            clock.advance(0.007);
+            core.step(clock.now(), &[]);
+        }
+    };
+    run(5.0);
+    clock.advance(0.35);
+    run(2.0);
+    let hb = core
+        .station
+        .store
+        .commands()
+        .iter()
+        .filter(|c| c.id == TokenId::Heartbeat)
+        .map(|c| c.t)
+        .collect::<Vec<_>>();
+    // Each heartbeat goes out at the first step on or after its slot: never more than
+    // one step late, so the grid does not drift. The one exception is the first after
+    // the stall, which goes out at once, at the first step after it.
+    let first_after_stall = (5.0f64 / 0.007).round() * 0.007 + 0.35 + 0.007;
+    let after_stall = hb
+        .iter()
+        .position(|t| *t > 5.0)
+        .expect("heartbeats after the stall");
+    assert!(
+        (hb[after_stall] - first_after_stall).abs() < 1e-6,
+        "at once after the stall: {:.6} s",
+        hb[after_stall]
+    );
+    for t in hb
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| *k != after_stall)
+        .map(|(_, t)| t)
+    {
+        // The manual clock counts whole microseconds.
+        let late_us = ((t * 1e6).round() as i64).rem_euclid(100_000);
+        assert!(
+            late_us <= 7_000,
+            "heartbeat at {t:.6} s is {late_us} µs late"
+        );
+    }
+    let gaps: Vec<f64> = hb.windows(2).map(|w| w[1] - w[0]).collect();
+    // The stall skipped its slots: one heartbeat at once, then the grid again, no burst
+    // of catch-up heartbeats (the one short gap is the rest of that slot).
+    let short = gaps.iter().filter(|g| **g < 0.09).count();
+    assert!(
+        short <= 1 && gaps.iter().all(|g| *g > 0.04),
+        "no burst: {gaps:.3?}"
+    );
+    assert!(gaps.iter().any(|g| *g > 0.3), "the stall shows as one gap");
+    // 7.35 s of clock minus the 0.35 s stall's three or four slots.
+    assert!((70..=73).contains(&hb.len()), "{} heartbeats", hb.len());
+}

@@ -33,35 +33,46 @@ pub fn encode(
     if !entry.in_range(value) {
         return Err(EncodeError::OutOfRange { id, value });
     }
-    let mut tok = [0u8; MAX_TOKEN_LEN];
-    let mut n = 0;
-    if link == Link::Downlink {
-        tok[0] = b'[';
-        n = 1;
-    }
-    let body_start = n;
-    tok[n] = entry.kind;
-    tok[n + 1] = entry.channel;
-    n += 2;
-    if value < 0 {
-        tok[n] = b'-';
-        n += 1;
-    }
-    n += write_decimal(value.unsigned_abs(), &mut tok[n..]);
-    if checksum {
-        let sum = tok[body_start..n].iter().fold(0u8, |a, &b| a ^ b);
-        tok[n] = b'*';
-        tok[n + 1] = HEX_UPPER[usize::from(sum >> 4)];
-        tok[n + 2] = HEX_UPPER[usize::from(sum & 0xf)];
-        n += 3;
-    }
-    tok[n] = if link == Link::Downlink { b']' } else { b';' };
-    n += 1;
+    // The length first, so the token is written straight into `buf`: building it in a
+    // local array and copying it out cost two `memmove` calls per token (variable
+    // lengths), about a third of the encoder's time.
+    let downlink = link == Link::Downlink;
+    let magnitude = value.unsigned_abs();
+    let digits = decimal_len(magnitude);
+    let n = usize::from(downlink)
+        + 2
+        + usize::from(value < 0)
+        + digits
+        + if checksum { 3 } else { 0 }
+        + 1;
+    debug_assert!(n <= MAX_TOKEN_LEN);
     let have = buf.len();
-    let dst = buf
+    let tok = buf
         .get_mut(..n)
         .ok_or(EncodeError::BufferTooSmall { need: n, have })?;
-    dst.copy_from_slice(&tok[..n]);
+    let mut at = 0;
+    if downlink {
+        tok[0] = b'[';
+        at = 1;
+    }
+    let body_start = at;
+    tok[at] = entry.kind;
+    tok[at + 1] = entry.channel;
+    at += 2;
+    if value < 0 {
+        tok[at] = b'-';
+        at += 1;
+    }
+    write_decimal(magnitude, &mut tok[at..at + digits]);
+    at += digits;
+    if checksum {
+        let sum = tok[body_start..at].iter().fold(0u8, |a, &b| a ^ b);
+        tok[at] = b'*';
+        tok[at + 1] = HEX_UPPER[usize::from(sum >> 4)];
+        tok[at + 2] = HEX_UPPER[usize::from(sum & 0xf)];
+        at += 3;
+    }
+    tok[at] = if downlink { b']' } else { b';' };
     Ok(n)
 }
 
@@ -78,29 +89,35 @@ static PAIRS: [[u8; 2]; 100] = {
     t
 };
 
-/// Decimal digits of `v` into the start of `out` (which holds ≥ 10 bytes).
-fn write_decimal(mut v: u32, out: &mut [u8]) -> usize {
-    let mut digits = [0u8; 10];
-    let mut i = digits.len();
-    while v >= 100 {
+/// Number of decimal digits of `v` (1 for 0).
+fn decimal_len(v: u32) -> usize {
+    let mut len = 1;
+    let mut bound = 10u64;
+    while u64::from(v) >= bound {
+        len += 1;
+        bound *= 10;
+    }
+    len
+}
+
+/// Decimal digits of `v` into `out`, which is exactly [`decimal_len`]`(v)` bytes long,
+/// from the right.
+fn write_decimal(mut v: u32, out: &mut [u8]) {
+    let mut i = out.len();
+    while v >= 100 && i >= 2 {
         let pair = PAIRS[(v % 100) as usize];
         v /= 100;
         i -= 2;
-        digits[i] = pair[0];
-        digits[i + 1] = pair[1];
+        out[i] = pair[0];
+        out[i + 1] = pair[1];
     }
-    if v >= 10 {
+    if v >= 10 && i >= 2 {
         let pair = PAIRS[v as usize];
-        i -= 2;
-        digits[i] = pair[0];
-        digits[i + 1] = pair[1];
-    } else {
-        i -= 1;
-        digits[i] = b'0' + v as u8;
+        out[i - 2] = pair[0];
+        out[i - 1] = pair[1];
+    } else if i >= 1 {
+        out[i - 1] = b'0' + (v % 10) as u8;
     }
-    let len = digits.len() - i;
-    out[..len].copy_from_slice(&digits[i..]);
-    len
 }
 
 /// Encodes a sequence of tokens into a fixed buffer, e.g. one telemetry cycle.

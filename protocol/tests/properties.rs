@@ -46,6 +46,30 @@ proptest! {
         prop_assert!(pending < MAX_TOKEN_LEN);
     }
 
+    /// The encoder's bytes are the SPEC §2 text spelled out with `format!`, and a buffer
+    /// one byte short is refused without being written.
+    #[test]
+    fn encode_matches_the_spelled_out_grammar(
+        (link, (id, value)) in link().prop_flat_map(|l| (Just(l), token_on(l))),
+        checksum in any::<bool>(),
+    ) {
+        let e = id.entry();
+        let body = format!("{}{}{}", e.kind as char, e.channel as char, value);
+        let sum = body.bytes().fold(0u8, |a, b| a ^ b);
+        let tail = if checksum { format!("*{sum:02X}") } else { String::new() };
+        let want = match link {
+            Link::Downlink => format!("[{body}{tail}]"),
+            Link::Uplink => format!("{body}{tail};"),
+        };
+        let mut buf = [0u8; MAX_TOKEN_LEN];
+        let n = hexa_protocol::encode(link, id, value, checksum, &mut buf)
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
+        prop_assert_eq!(&buf[..n], want.as_bytes());
+        let mut short = vec![0xAAu8; n - 1];
+        prop_assert!(hexa_protocol::encode(link, id, value, checksum, &mut short).is_err());
+        prop_assert!(short.iter().all(|&b| b == 0xAA));
+    }
+
     /// At most one corruption per token (what an 8-bit XOR can promise): no token comes
     /// out with a value or id that was not sent at that place, every untouched token
     /// survives, and every lost token is accounted for by a counter.

@@ -42,6 +42,36 @@ pub struct Plant {
     /// Fastest downward speed at floor contact so far, m/s.
     pub max_impact_mps: f64,
     params: PlantParams,
+    level: LevelMemo,
+}
+
+/// The attitude kept level with its yaw, `from_euler(0, 0, yaw(q))`, remembered for
+/// the last input: standing with the motors off, the same attitude comes back every
+/// step, and the round trip costs an `atan2`, an `asin`, a `sin` and a `cos`.
+#[derive(Debug, Clone)]
+struct LevelMemo {
+    input: Option<[u64; 4]>,
+    output: UnitQuaternion<f64>,
+}
+
+impl LevelMemo {
+    fn new() -> LevelMemo {
+        LevelMemo {
+            input: None,
+            output: UnitQuaternion::identity(),
+        }
+    }
+
+    fn level(&mut self, q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+        let c = &q.as_ref().coords;
+        let bits = [c.x.to_bits(), c.y.to_bits(), c.z.to_bits(), c.w.to_bits()];
+        if self.input != Some(bits) {
+            let (_, _, yaw) = q.euler_angles();
+            self.input = Some(bits);
+            self.output = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
+        }
+        self.output
+    }
 }
 
 impl Plant {
@@ -55,6 +85,7 @@ impl Plant {
             accel_earth: Vector3::zeros(),
             max_impact_mps: 0.0,
             params: params.clone(),
+            level: LevelMemo::new(),
         }
     }
 
@@ -90,8 +121,7 @@ impl Plant {
                 // Resting on its legs: no sliding, no tipping; the yaw stays.
                 self.body.velocity = Vector3::zeros();
                 self.body.omega = Vector3::zeros();
-                let (_, _, yaw) = self.body.attitude.euler_angles();
-                self.body.attitude = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
+                self.body.attitude = self.level.level(&self.body.attitude);
             }
         }
         self.accel_earth = (self.body.velocity - v_before) / dt;

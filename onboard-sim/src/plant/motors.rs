@@ -34,6 +34,10 @@ pub struct Motors {
     current_per_n_1_5: f64,
     /// Lag coefficient cached for the last step size.
     lag: (f64, f64),
+    /// Steady thrust of each motor's last PWM (`u32::MAX` = none yet): the PWM changes
+    /// at the attitude loop's 150 Hz, the plant steps at 1 kHz, and the curve costs a
+    /// division.
+    steady: [(u32, f64); 6],
 }
 
 /// PWM → steady thrust (N): 0 at `pwm_stop`, linear from (pwm_low, thrust_low) to
@@ -103,6 +107,7 @@ impl Motors {
                 p.motor_current_at_max_a / (high_n * high_n.sqrt())
             },
             lag: (f64::NAN, 0.0),
+            steady: [(u32::MAX, 0.0); 6],
         }
     }
 
@@ -127,11 +132,12 @@ impl Motors {
         }
         let k = self.lag.1;
         for i in 0..6 {
-            let target = if lost[i] {
-                0.0
-            } else {
-                self.curve.thrust_n(f64::from(pwm[i]))
-            };
+            let (last_pwm, last_n) = &mut self.steady[i];
+            if *last_pwm != u32::from(pwm[i]) {
+                *last_pwm = u32::from(pwm[i]);
+                *last_n = self.curve.thrust_n(f64::from(pwm[i]));
+            }
+            let target = if lost[i] { 0.0 } else { *last_n };
             self.thrust[i] += k * (target - self.thrust[i]);
         }
     }

@@ -5,7 +5,7 @@
 
 use std::collections::VecDeque;
 
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -122,8 +122,7 @@ impl SensorSuite {
                 });
             }
             if self.accel_rate[board as usize].due(now) {
-                let f = r_t * (plant.accel_earth - Vector3::new(0.0, 0.0, G)) / G;
-                let load = (plant.motors.total_thrust_n() / self.hover_thrust_n).min(2.0);
+                let (f, load) = self.specific_force_and_load(plant, &r_t);
                 let vib = self.p.vibration_g_rms * load;
                 let sigma = self.accel_sigma * self.faults.accel_noise_scale;
                 let noisy = f + self.normal3(sigma) + self.normal3(vib);
@@ -182,6 +181,21 @@ impl SensorSuite {
             }
             out.push(Sample::Battery { t: now, cells });
         }
+    }
+
+    /// What the accelerometers feel (g, body frame) and the motor load (fraction of
+    /// hover thrust, at most 2). Out of line on purpose: inlined, the compiler hoisted
+    /// the rotation and the two divisions above the `due` checks, so every tick paid for
+    /// them (15 % of `sample`) although the accelerometers read at 130 Hz.
+    #[inline(never)]
+    fn specific_force_and_load(
+        &self,
+        plant: &Plant,
+        r_t: &UnitQuaternion<f64>,
+    ) -> (Vector3<f64>, f64) {
+        let f = r_t * (plant.accel_earth - Vector3::new(0.0, 0.0, G)) / G;
+        let load = (plant.motors.total_thrust_n() / self.hover_thrust_n).min(2.0);
+        (f, load)
     }
 
     /// A pinhole camera fixed to the body (optical axis = body x, image right = body y,

@@ -284,7 +284,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let mut v = vehicle(&common)?;
             let file = std::fs::File::create(&out)
                 .with_context(|| format!("cannot create {}", out.display()))?;
-            let summary = script::run(&mut v, &lines, std::io::BufWriter::new(file))?;
+            // 256 KiB a write: the 9 MB of a 600 s run in 35 system calls, not 1100.
+            let csv = std::io::BufWriter::with_capacity(1 << 18, file);
+            let summary = script::run(&mut v, &lines, csv)?;
             eprintln!(
                 "hexa-sim: {:.1} s simulated, {} rows to {}, final mode {}",
                 summary.duration_s,

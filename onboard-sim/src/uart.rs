@@ -8,6 +8,8 @@ use crate::hal::Frame;
 #[derive(Debug, Clone)]
 pub struct Uart {
     bytes_per_s: f64,
+    /// Telemetry frames the queue may hold (worked out once, not at every step).
+    max_frames: usize,
     credit: f64,
     current: Option<(Frame, usize)>,
     /// Telemetry frames dropped because the queue held more than it can send in
@@ -22,8 +24,10 @@ const MIN_BACKLOG_FRAMES: usize = 2 * hexa_protocol::COUNT;
 
 impl Uart {
     pub fn new(baud: u32) -> Uart {
+        let bytes_per_s = f64::from(baud) / 10.0;
         Uart {
-            bytes_per_s: f64::from(baud) / 10.0,
+            bytes_per_s,
+            max_frames: ((bytes_per_s * MAX_BACKLOG_S / 10.0) as usize).max(MIN_BACKLOG_FRAMES),
             credit: 0.0,
             current: None,
             dropped_frames: 0,
@@ -38,9 +42,7 @@ impl Uart {
         telemetry: &mut VecDeque<Frame>,
         wire: &mut Vec<u8>,
     ) {
-        let max_frames =
-            ((self.bytes_per_s * MAX_BACKLOG_S / 10.0) as usize).max(MIN_BACKLOG_FRAMES);
-        while telemetry.len() > max_frames {
+        while telemetry.len() > self.max_frames {
             telemetry.pop_front();
             self.dropped_frames += 1;
         }

@@ -36,9 +36,10 @@ pub struct Plant {
     pub battery: Battery,
     pub target: Target,
     pub faults: PlantFaults,
-    /// Earth-frame acceleration over the last step, m/s² (what an accelerometer feels,
-    /// plus gravity).
-    pub accel_earth: Vector3<f64>,
+    /// Velocity before and after the last step and its length: the earth-frame
+    /// acceleration ([`Plant::accel_earth`]) is worked out from them when a sensor asks
+    /// (260 times a second), not divided out at every 1 kHz step.
+    last_step: (Vector3<f64>, Vector3<f64>, f64),
     /// Fastest downward speed at floor contact so far, m/s.
     pub max_impact_mps: f64,
     params: PlantParams,
@@ -82,7 +83,7 @@ impl Plant {
             battery: Battery::new(params),
             target: Target::default(),
             faults: PlantFaults::default(),
-            accel_earth: Vector3::zeros(),
+            last_step: (Vector3::zeros(), Vector3::zeros(), 1.0),
             max_impact_mps: 0.0,
             params: params.clone(),
             level: LevelMemo::new(),
@@ -124,8 +125,15 @@ impl Plant {
                 self.body.attitude = self.level.level(&self.body.attitude);
             }
         }
-        self.accel_earth = (self.body.velocity - v_before) / dt;
+        self.last_step = (v_before, self.body.velocity, dt);
         self.target.step(dt);
+    }
+
+    /// Earth-frame acceleration over the last step, m/s² (what an accelerometer feels,
+    /// plus gravity); zero before the first step.
+    pub fn accel_earth(&self) -> Vector3<f64> {
+        let (before, after, dt) = &self.last_step;
+        (after - before) / *dt
     }
 
     pub fn on_floor(&self) -> bool {
@@ -144,6 +152,38 @@ impl Plant {
         match self.faults.battery_volts {
             Some(v) => [v / 6.0; 6],
             None => self.battery.cell_volts(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The memo gives, bit for bit, what the round trip gives, for repeated and for
+    /// changing attitudes (a stale answer would keep an old yaw on the floor).
+    #[test]
+    fn level_memo_is_the_round_trip() {
+        let direct = |q: &UnitQuaternion<f64>| {
+            let (_, _, yaw) = q.euler_angles();
+            UnitQuaternion::from_euler_angles(0.0, 0.0, yaw)
+        };
+        let mut memo = LevelMemo::new();
+        let attitudes = [
+            UnitQuaternion::from_euler_angles(0.01, -0.02, 0.3),
+            UnitQuaternion::from_euler_angles(0.01, -0.02, 0.3),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, -2.9),
+            UnitQuaternion::identity(),
+            UnitQuaternion::identity(),
+            UnitQuaternion::from_euler_angles(0.2, 0.1, 1.0),
+        ];
+        for q in &attitudes {
+            let got = memo.level(q);
+            let want = direct(q);
+            assert_eq!(
+                got.as_ref().coords.map(f64::to_bits),
+                want.as_ref().coords.map(f64::to_bits)
+            );
         }
     }
 }

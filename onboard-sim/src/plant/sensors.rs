@@ -193,7 +193,7 @@ impl SensorSuite {
         plant: &Plant,
         r_t: &UnitQuaternion<f64>,
     ) -> (Vector3<f64>, f64) {
-        let f = r_t * (plant.accel_earth - Vector3::new(0.0, 0.0, G)) / G;
+        let f = r_t * (plant.accel_earth() - Vector3::new(0.0, 0.0, G)) / G;
         let load = (plant.motors.total_thrust_n() / self.hover_thrust_n).min(2.0);
         (f, load)
     }

@@ -94,14 +94,6 @@ impl StationApp {
         self.core.lock()
     }
 
-    pub fn shared_core(&self) -> &SharedCore {
-        &self.core
-    }
-
-    pub fn core_thread(&self) -> Option<&CoreThread> {
-        self.core_thread.as_ref()
-    }
-
     pub fn apply_settings(&mut self, s: &Settings) {
         self.core().joystick.mapping = s.mapping.clone();
         self.layout = s.layout.clone();
@@ -375,7 +367,7 @@ impl eframe::App for StationApp {
         self.logic_step(focused);
         let now = self.core().station.clock.now();
         self.draw_budget
-            .observe(now, crate::draw_budget::process_cpu_seconds());
+            .observe(now, crate::draw_budget::process_cpu_seconds);
         ctx.request_repaint_after(self.redraw_after(focused, minimised));
     }
 

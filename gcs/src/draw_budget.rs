@@ -50,20 +50,19 @@ impl DrawBudget {
         self.period_s
     }
 
-    /// Take a reading: `now` wall seconds, `cpu_s` the process's CPU seconds.
-    pub fn observe(&mut self, now: f64, cpu_s: Option<f64>) {
-        let Some(cpu) = cpu_s else {
+    /// Called every frame at `now` (wall seconds); asks `cpu_s` for the process's CPU
+    /// seconds only every [`SAMPLE_EVERY_S`] (on Linux it reads a `/proc` file).
+    pub fn observe(&mut self, now: f64, cpu_s: impl FnOnce() -> Option<f64>) {
+        if self.last.is_some_and(|(t0, _)| now - t0 < SAMPLE_EVERY_S) {
+            return;
+        }
+        let Some(cpu) = cpu_s() else {
             return;
         };
-        let Some((t0, c0)) = self.last else {
-            self.last = Some((now, cpu));
+        let Some((t0, c0)) = self.last.replace((now, cpu)) else {
             return;
         };
         let dt = now - t0;
-        if dt < SAMPLE_EVERY_S {
-            return;
-        }
-        self.last = Some((now, cpu));
         let used = ((cpu - c0) / dt).max(0.0);
         self.used_cores = Some(used);
         if used > CPU_BUDGET_CORES {
@@ -116,7 +115,7 @@ mod tests {
         for _ in 0..10 {
             t += 2.0;
             cpu += 2.0 * 1.5;
-            b.observe(t, Some(cpu));
+            b.observe(t, || Some(cpu));
         }
         assert!(b.period_s() > 1.5 / 30.0, "{}", b.period_s());
         assert!(b.period_s() <= LONGEST_PERIOD_S);
@@ -124,22 +123,36 @@ mod tests {
         for _ in 0..40 {
             t += 2.0;
             cpu += 2.0 * 0.1;
-            b.observe(t, Some(cpu));
+            b.observe(t, || Some(cpu));
         }
         assert!((b.period_s() - 1.0 / 30.0).abs() < 1e-12);
         // Within budget: left alone.
         let before = b.period_s();
         t += 2.0;
         cpu += 2.0 * 0.7;
-        b.observe(t, Some(cpu));
+        b.observe(t, || Some(cpu));
         assert_eq!(b.period_s(), before);
+    }
+
+    #[test]
+    fn the_cpu_time_is_read_only_when_a_sample_is_due() {
+        let mut b = DrawBudget::new(0.05);
+        let mut reads = 0;
+        for k in 0..100 {
+            // A frame every 50 ms for 5 s.
+            b.observe(f64::from(k) * 0.05, || {
+                reads += 1;
+                Some(0.0)
+            });
+        }
+        assert_eq!(reads, 3, "at 0, 2 and 4 s");
     }
 
     #[test]
     fn no_cpu_reading_changes_nothing() {
         let mut b = DrawBudget::new(0.05);
-        b.observe(10.0, None);
-        b.observe(20.0, None);
+        b.observe(10.0, || None);
+        b.observe(20.0, || None);
         assert_eq!(b.period_s(), 0.05);
     }
 

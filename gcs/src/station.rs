@@ -467,9 +467,7 @@ impl Station {
     // ---- what telemetry says -----------------------------------------------------------
 
     pub fn mode(&self) -> Option<FlightMode> {
-        self.store
-            .latest_value(TokenId::FlightMode)
-            .and_then(FlightMode::from_wire)
+        crate::commands::mode(&self.store)
     }
 
     pub fn motor_state(&self) -> Option<MotorState> {

@@ -10,7 +10,7 @@
 //! the vehicle's own link-loss failsafe acts, as designed.
 
 use std::io;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -41,8 +41,6 @@ pub struct StationCore {
     pub gamepad_error: Option<String>,
     /// When the window last drew the motor-test panel with the focus.
     motor_test_panel_at: Option<f64>,
-    /// Steps taken (for tests and the status line).
-    steps: u64,
 }
 
 impl StationCore {
@@ -54,17 +52,11 @@ impl StationCore {
             tuning: Tuning::default(),
             gamepad_error: None,
             motor_test_panel_at: None,
-            steps: 0,
         }
-    }
-
-    pub fn steps(&self) -> u64 {
-        self.steps
     }
 
     /// One step at `now` (station clock) with the input events read since the last.
     pub fn step(&mut self, now: f64, input: &[InputEvent]) {
-        self.steps += 1;
         self.station.tick_at(now);
         self.fly_joystick(now, input);
         self.motor_test_duty(now);
@@ -155,7 +147,6 @@ pub struct CoreThread {
     shared: SharedCore,
     stop: Arc<AtomicBool>,
     stalled: Arc<AtomicBool>,
-    late_steps: Arc<AtomicU64>,
     thread: Option<JoinHandle<()>>,
 }
 
@@ -164,21 +155,14 @@ impl CoreThread {
     pub fn spawn(shared: SharedCore, gamepads: Option<GamepadFactory>) -> io::Result<CoreThread> {
         let stop = Arc::new(AtomicBool::new(false));
         let stalled = Arc::new(AtomicBool::new(false));
-        let late_steps = Arc::new(AtomicU64::new(0));
-        let (sh, st, sl, late) = (
-            shared.clone(),
-            stop.clone(),
-            stalled.clone(),
-            late_steps.clone(),
-        );
+        let (sh, st, sl) = (shared.clone(), stop.clone(), stalled.clone());
         let thread = std::thread::Builder::new()
             .name("hexa-core".into())
-            .spawn(move || core_thread(sh, gamepads, st, sl, late))?;
+            .spawn(move || core_thread(sh, gamepads, st, sl))?;
         Ok(CoreThread {
             shared,
             stop,
             stalled,
-            late_steps,
             thread: Some(thread),
         })
     }
@@ -191,11 +175,6 @@ impl CoreThread {
     /// its thread hung.
     pub fn set_stalled(&self, stalled: bool) {
         self.stalled.store(stalled, Ordering::Release);
-    }
-
-    /// Steps that started more than one period late (the machine was busy).
-    pub fn late_steps(&self) -> u64 {
-        self.late_steps.load(Ordering::Relaxed)
     }
 
     fn shutdown(&mut self) {
@@ -219,7 +198,6 @@ fn core_thread(
     gamepads: Option<GamepadFactory>,
     stop: Arc<AtomicBool>,
     stalled: Arc<AtomicBool>,
-    late_steps: Arc<AtomicU64>,
 ) {
     let mut source = gamepads.and_then(|make| match make() {
         Ok(s) => Some(s),
@@ -249,7 +227,6 @@ fn core_thread(
             std::thread::sleep(due - now);
         } else {
             // Behind (a busy machine): keep the grid, skip what was missed.
-            late_steps.fetch_add(1, Ordering::Relaxed);
             while due <= now {
                 due += period;
             }

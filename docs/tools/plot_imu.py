@@ -34,7 +34,7 @@ def main(trial, quats, out):
     fig, axes = plt.subplots(3, 1, figsize=(10, 7), sharex=True)
     for k, name in enumerate(["roll (°)", "pitch (°)", "yaw (°)"]):
         axes[k].plot(t, [r[k] for r in ref], label="optical reference", linewidth=1.6)
-        axes[k].plot(t, [e[k] for e in est], label="hexa DCM filter", linewidth=0.9)
+        axes[k].plot(t, [e[k] for e in est], label="hexa inertial filter (flight default)", linewidth=0.9)
         axes[k].set_ylabel(name)
         axes[k].grid(alpha=0.3)
     axes[0].legend(loc="upper right")

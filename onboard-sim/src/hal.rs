@@ -70,6 +70,27 @@ pub const FOV_V_DEG: f64 = 49.0;
 /// HMC5883L at its default gain: 1090 LSB per gauss, i.e. µT per count.
 pub const MAG_UT_PER_COUNT: f64 = 100.0 / 1090.0;
 
+/// The sensor's measuring range, per axis: readings beyond it are clipped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorRange {
+    pub gyro_dps: f64,
+    pub accel_g: f64,
+}
+
+impl SensorRange {
+    /// No known limit (recordings whose sensor is not known).
+    pub const UNLIMITED: SensorRange = SensorRange {
+        gyro_dps: f64::INFINITY,
+        accel_g: f64::INFINITY,
+    };
+}
+
+/// The MPU9250s' measuring range as the thesis sets them up: ±250 °/s, ±2 g.
+pub const IMU_RANGE: SensorRange = SensorRange {
+    gyro_dps: 250.0,
+    accel_g: 2.0,
+};
+
 /// Motor outputs the firmware writes, µs (1000 = stop).
 pub type Pwm = [u16; 6];
 

@@ -5,6 +5,8 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+mod imu_eval_cli;
+
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use hexa_sim::LinkConfig;
@@ -82,8 +84,21 @@ enum Command {
         args: Vec<String>,
     },
     /// Score the firmware's attitude filter on BROAD recordings (IMU + optical truth),
-    /// beside Madgwick (β 0.12) and Mahony (Kp 0.74, Ki 0.0012) from the `ahrs` crate.
+    /// beside Madgwick (β 0.12), Mahony (Kp 0.74, Ki 0.0012) and VQF (its defaults).
     ImuEval {
+        /// Which of the firmware's estimators to score.
+        #[arg(long, value_enum, default_value = "inertial")]
+        estimator: imu_eval_cli::Estimator,
+        /// Also inject each fault (magnet, shock, saturation, gap, bias-step) into every
+        /// file and report how far each filter strays and how fast it recovers.
+        #[arg(long = "faults")]
+        fault_table: bool,
+        /// Also fit τ_acc on all files but one and score the one left out, for each file.
+        #[arg(long)]
+        leave_one_out: bool,
+        /// Also score the inertial filter with each of its design choices off in turn.
+        #[arg(long)]
+        ablation: bool,
         /// One JSON array, one object per file, instead of a table.
         #[arg(long)]
         json: bool,
@@ -127,101 +142,6 @@ fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
         v.apply_fault(*f);
     }
     Ok(v)
-}
-
-fn imu_eval(
-    files: &[PathBuf],
-    json: bool,
-    use_mag: bool,
-    quat_out: Option<&std::path::Path>,
-) -> anyhow::Result<()> {
-    use hexa_sim::imu_eval::{self, Peer};
-    let params = hexa_sim::params::FirmwareParams::default();
-    if let Some(dir) = quat_out {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    }
-    let mut objects = Vec::new();
-    let mut failed = 0;
-    let mut sums = [0.0f64; 3];
-    let mut n = 0;
-    if !json {
-        println!(
-            "{:<46} {:>9} {:>9} {:>9}   {:>9} {:>9}   {:>9} {:>9}",
-            "file", "incl", "heading", "total", "Madg.inc", "Madg.hdg", "Mah.inc", "Mah.hdg"
-        );
-    }
-    for f in files {
-        let name = f.file_stem().map_or_else(
-            || f.display().to_string(),
-            |s| s.to_string_lossy().into_owned(),
-        );
-        let trial = match imu_eval::load(f) {
-            Ok(t) => t,
-            Err(e) => {
-                failed += 1;
-                eprintln!("hexa-sim: {}: {e}", f.display());
-                objects.push(
-                    serde_json::json!({ "file": f.display().to_string(), "error": e.to_string() }),
-                );
-                continue;
-            }
-        };
-        let ours = imu_eval::run_hexa(&trial, &params, use_mag);
-        let s = imu_eval::score(&ours, &trial);
-        let mg = imu_eval::score(&imu_eval::run_peer(&trial, Peer::Madgwick, use_mag), &trial);
-        let mh = imu_eval::score(&imu_eval::run_peer(&trial, Peer::Mahony, use_mag), &trial);
-        if let Some(dir) = quat_out {
-            imu_eval::write_quats(&dir.join(format!("{name}.csv")), &trial, &ours)?;
-        }
-        sums[0] += s.inclination_deg;
-        sums[1] += mg.inclination_deg;
-        sums[2] += mh.inclination_deg;
-        n += 1;
-        if json {
-            objects.push(serde_json::json!({
-                "file": f.display().to_string(),
-                "inclination_rmse_deg": s.inclination_deg,
-                "heading_rmse_deg": s.heading_deg,
-                "total_rmse_deg": s.total_deg,
-                "samples": s.samples,
-                "madgwick": { "inclination_rmse_deg": mg.inclination_deg, "heading_rmse_deg": mg.heading_deg, "total_rmse_deg": mg.total_deg },
-                "mahony": { "inclination_rmse_deg": mh.inclination_deg, "heading_rmse_deg": mh.heading_deg, "total_rmse_deg": mh.total_deg },
-            }));
-        } else {
-            println!(
-                "{name:<46} {:>9.2} {:>9.2} {:>9.2}   {:>9.2} {:>9.2}   {:>9.2} {:>9.2}",
-                s.inclination_deg,
-                s.heading_deg,
-                s.total_deg,
-                mg.inclination_deg,
-                mg.heading_deg,
-                mh.inclination_deg,
-                mh.heading_deg
-            );
-        }
-    }
-    if json {
-        println!("{}", serde_json::to_string_pretty(&objects)?);
-    } else if n > 0 {
-        let k = n as f64;
-        println!(
-            "{:<46} {:>9.2} {:>9} {:>9}   {:>9.2} {:>9}   {:>9.2}",
-            "mean inclination",
-            sums[0] / k,
-            "",
-            "",
-            sums[1] / k,
-            "",
-            sums[2] / k
-        );
-        println!(
-            "(BROAD: Laidig, Caruso, Cereatti, Seel, Data 6(7) 2021, doi:10.3390/data6070072, CC BY 4.0)"
-        );
-    }
-    if failed > 0 {
-        anyhow::bail!("{failed} of {} files could not be evaluated", files.len());
-    }
-    Ok(())
 }
 
 fn parse_speed(s: &str) -> Result<f64, String> {
@@ -274,11 +194,24 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             args.join(" ")
         ),
         Command::ImuEval {
+            estimator,
+            fault_table,
+            leave_one_out,
+            ablation,
             json,
             no_mag,
             quat_out,
             files,
-        } => imu_eval(&files, json, !no_mag, quat_out.as_deref()),
+        } => imu_eval_cli::run(&imu_eval_cli::Options {
+            files: &files,
+            json,
+            use_mag: !no_mag,
+            quat_out: quat_out.as_deref(),
+            estimator,
+            faults: fault_table,
+            leave_one_out,
+            ablation,
+        }),
         Command::Run { script, out } => {
             let lines = script::parse_file(&script)?;
             let mut v = vehicle(&common)?;

@@ -210,11 +210,106 @@ pub struct Gains {
     pub d: f64,
 }
 
+/// Which attitude filter the firmware runs (docs/IMU.md compares them on real data).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AttitudeEstimator {
+    /// Accelerometer low-passed in an almost-inertial frame, bias estimated at rest and
+    /// in motion, magnetometer for heading only (VQF's structure): the flight default.
+    #[default]
+    Inertial,
+    /// The thesis's DCM complementary filter (eq 3.11 ff.), kept for comparison.
+    Dcm,
+}
+
+/// The inertial attitude filter's parameters. One set for every vehicle and every
+/// recording: the values are VQF's published defaults (Laidig & Seel 2023), which its
+/// authors chose on the whole BROAD benchmark, not on the eight trials shipped here,
+/// and each is a physical time or noise figure (docs/IMU.md says why each is what it is).
+#[derive(Debug, Clone, PartialEq)]
+pub struct InertialParams {
+    /// Each design choice can be switched off, to measure what it buys
+    /// (`hexa-sim imu-eval --ablation`); all are on in flight.
+    pub motion_bias_estimation: bool,
+    pub rest_bias_estimation: bool,
+    pub mag_disturbance_rejection: bool,
+    pub reacquisition: bool,
+    /// Low-pass of the specific force in the almost-inertial frame, s.
+    pub tau_acc_s: f64,
+    /// Time constant of the heading correction, s.
+    pub tau_mag_s: f64,
+    /// Bias: initial uncertainty, the uncertainty in motion and at rest (°/s), the time
+    /// over which a known bias is forgotten (s), the largest bias believed (°/s), and
+    /// how weakly the unobservable vertical part is pulled (relative).
+    pub bias_sigma_init_dps: f64,
+    pub bias_sigma_motion_dps: f64,
+    pub bias_sigma_rest_dps: f64,
+    pub bias_forgetting_s: f64,
+    pub bias_clip_dps: f64,
+    pub bias_vertical_forgetting: f64,
+    /// Rest: how long, the low-pass the signals are compared with (s), and how far the
+    /// rate (°/s) and the specific force (g) may stray from it.
+    pub rest_min_s: f64,
+    pub rest_filter_tau_s: f64,
+    pub rest_gyro_dps: f64,
+    pub rest_accel_g: f64,
+    /// Magnetic disturbance: low-pass of norm and dip (s), reference update (s),
+    /// tolerated norm change (relative) and dip change (°).
+    pub mag_current_tau_s: f64,
+    pub mag_ref_tau_s: f64,
+    pub mag_norm_threshold: f64,
+    pub mag_dip_threshold_deg: f64,
+    /// A new field is accepted after this long consistent while turning faster than
+    /// `mag_new_min_rate_dps` (the first one sooner); the field must be back for
+    /// `mag_min_undisturbed_s` before it is trusted again.
+    pub mag_new_s: f64,
+    pub mag_new_first_s: f64,
+    pub mag_new_min_rate_dps: f64,
+    pub mag_min_undisturbed_s: f64,
+    /// After this long rejected the field is used again, at gain ÷ `mag_rejection_factor`.
+    pub mag_max_rejection_s: f64,
+    pub mag_rejection_factor: f64,
+}
+
+impl Default for InertialParams {
+    fn default() -> InertialParams {
+        InertialParams {
+            motion_bias_estimation: true,
+            rest_bias_estimation: true,
+            mag_disturbance_rejection: true,
+            reacquisition: true,
+            tau_acc_s: 3.0,
+            tau_mag_s: 9.0,
+            bias_sigma_init_dps: 0.5,
+            bias_sigma_motion_dps: 0.1,
+            bias_sigma_rest_dps: 0.03,
+            bias_forgetting_s: 100.0,
+            bias_clip_dps: 2.0,
+            bias_vertical_forgetting: 1e-4,
+            rest_min_s: 1.5,
+            rest_filter_tau_s: 0.5,
+            rest_gyro_dps: 2.0,
+            rest_accel_g: 0.5 / 9.81,
+            mag_current_tau_s: 0.05,
+            mag_ref_tau_s: 20.0,
+            mag_norm_threshold: 0.1,
+            mag_dip_threshold_deg: 10.0,
+            mag_new_s: 20.0,
+            mag_new_first_s: 5.0,
+            mag_new_min_rate_dps: 20.0,
+            mag_min_undisturbed_s: 0.5,
+            mag_max_rejection_s: 60.0,
+            mag_rejection_factor: 2.0,
+        }
+    }
+}
+
 /// The flight software's tunables.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FirmwareParams {
     pub attitude_hz: f64,
     pub position_hz: f64,
+    pub attitude_estimator: AttitudeEstimator,
+    pub inertial: InertialParams,
     /// DCM PI correction gains in flight, 1/s and 1/s². Low: in flight the
     /// accelerometer sees thrust and manoeuvres as well as gravity.
     pub dcm_kp: f64,
@@ -278,6 +373,8 @@ impl Default for FirmwareParams {
         FirmwareParams {
             attitude_hz: 150.0,
             position_hz: 30.0,
+            attitude_estimator: AttitudeEstimator::default(),
+            inertial: InertialParams::default(),
             dcm_kp: 0.08,
             dcm_ki: 0.002,
             dcm_kp_rest: 3.0,
@@ -429,6 +526,64 @@ impl VehicleConfig {
         c.non_negative("firmware.dcm_ki", f.dcm_ki);
         c.non_negative("firmware.dcm_kp_rest", f.dcm_kp_rest);
         c.non_negative("firmware.dcm_ki_rest", f.dcm_ki_rest);
+        let i = &f.inertial;
+        for (name, v) in [
+            ("firmware.inertial.tau_acc_s", i.tau_acc_s),
+            ("firmware.inertial.tau_mag_s", i.tau_mag_s),
+            (
+                "firmware.inertial.bias_sigma_init_dps",
+                i.bias_sigma_init_dps,
+            ),
+            (
+                "firmware.inertial.bias_sigma_motion_dps",
+                i.bias_sigma_motion_dps,
+            ),
+            (
+                "firmware.inertial.bias_sigma_rest_dps",
+                i.bias_sigma_rest_dps,
+            ),
+            ("firmware.inertial.bias_forgetting_s", i.bias_forgetting_s),
+            ("firmware.inertial.bias_clip_dps", i.bias_clip_dps),
+            (
+                "firmware.inertial.bias_vertical_forgetting",
+                i.bias_vertical_forgetting,
+            ),
+            ("firmware.inertial.rest_gyro_dps", i.rest_gyro_dps),
+            ("firmware.inertial.rest_accel_g", i.rest_accel_g),
+            ("firmware.inertial.mag_norm_threshold", i.mag_norm_threshold),
+            (
+                "firmware.inertial.mag_dip_threshold_deg",
+                i.mag_dip_threshold_deg,
+            ),
+            (
+                "firmware.inertial.mag_rejection_factor",
+                i.mag_rejection_factor,
+            ),
+        ] {
+            c.positive(name, v);
+        }
+        for (name, v) in [
+            ("firmware.inertial.rest_min_s", i.rest_min_s),
+            ("firmware.inertial.rest_filter_tau_s", i.rest_filter_tau_s),
+            ("firmware.inertial.mag_current_tau_s", i.mag_current_tau_s),
+            ("firmware.inertial.mag_ref_tau_s", i.mag_ref_tau_s),
+            ("firmware.inertial.mag_new_s", i.mag_new_s),
+            ("firmware.inertial.mag_new_first_s", i.mag_new_first_s),
+            (
+                "firmware.inertial.mag_new_min_rate_dps",
+                i.mag_new_min_rate_dps,
+            ),
+            (
+                "firmware.inertial.mag_min_undisturbed_s",
+                i.mag_min_undisturbed_s,
+            ),
+            (
+                "firmware.inertial.mag_max_rejection_s",
+                i.mag_max_rejection_s,
+            ),
+        ] {
+            c.non_negative(name, v);
+        }
         if f.accel_average_len == 0 {
             c.0.push(ParamError {
                 name: "firmware.accel_average_len",

@@ -193,7 +193,7 @@ fn dcm_stays_orthonormal_through_an_hour_of_flight() {
         v.set_target(pos, Vector3::new(dir.0, dir.1, 0.0));
         for _ in 0..60 {
             v.run_for(1.0);
-            worst = worst.max(v.firmware().controller().dcm().orthonormality_error());
+            worst = worst.max(v.firmware().controller().ahrs().orthonormality_error());
         }
     }
     assert!(worst < 1e-6, "‖RRᵀ−I‖ reached {worst:e}");

@@ -1,7 +1,11 @@
 //! The BROAD evaluation: frames and metric on synthetic data with a known answer.
 
-use hexa_sim::imu_eval::{Trial, errors, ned_to_enu, nwu_to_enu, run_hexa, score};
-use hexa_sim::params::FirmwareParams;
+use hexa_sim::imu_eval::faults::{self, Fault};
+use hexa_sim::imu_eval::held_out::leave_one_out;
+use hexa_sim::imu_eval::{
+    Peer, Trial, errors, ned_to_enu, nwu_to_enu, run_hexa, run_hexa_with_range, run_peer, score,
+};
+use hexa_sim::params::{AttitudeEstimator, FirmwareParams};
 use nalgebra::{UnitQuaternion, Vector3};
 
 #[test]
@@ -128,11 +132,10 @@ fn bad_files_are_errors_for_that_file() {
     assert!(text.contains("\"error\""), "{text}");
 }
 
-/// On the real BROAD trials in `shared/` beside the repository (CI puts a copy there):
-/// below the published Madgwick and Mahony means. Data: BROAD, Laidig et al. 2021,
-/// CC BY 4.0. Missing data fail the test: an evaluation that did not run is no pass.
-#[test]
-fn beats_the_published_figures_on_the_broad_trials() {
+/// The eight BROAD trials in `shared/` beside the repository (CI puts a copy there).
+/// Data: BROAD, Laidig et al. 2021, CC BY 4.0. Missing data fail the test: an
+/// evaluation that did not run is no pass.
+fn broad_trials() -> Vec<(String, Trial)> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/broad");
     let entries = match std::fs::read_dir(&dir) {
         Ok(entries) => entries,
@@ -149,19 +152,127 @@ fn beats_the_published_figures_on_the_broad_trials() {
         .collect();
     files.sort();
     assert_eq!(files.len(), 8, "the eight trials");
-    let mut incl = Vec::new();
-    for f in &files {
-        let tr = hexa_sim::imu_eval::load(f).expect("loads");
+    files
+        .iter()
+        .map(|f| {
+            let name = f.file_stem().map(|s| s.to_string_lossy().into_owned());
+            (
+                name.unwrap_or_default(),
+                hexa_sim::imu_eval::load(f).expect("loads"),
+            )
+        })
+        .collect()
+}
+
+/// VQF class on the shared trials: mean inclination ≤ 0.8°, below Madgwick and Mahony
+/// on every trial, and no worse than VQF itself run beside it.
+#[test]
+fn reaches_vqf_accuracy_on_the_broad_trials() {
+    let (mut ours, mut vqf) = (Vec::new(), Vec::new());
+    for (name, tr) in broad_trials() {
         let s = score(&run_hexa(&tr, &FirmwareParams::default(), true), &tr);
+        let peer = |p| score(&run_peer(&tr, p, true).expect("peer built in"), &tr).inclination_deg;
+        let (mg, mh, vq) = (peer(Peer::Madgwick), peer(Peer::Mahony), peer(Peer::Vqf));
         println!(
-            "{}: incl {:.2}° heading {:.2}°",
-            f.display(),
-            s.inclination_deg,
-            s.heading_deg
+            "{name}: incl {:.2}° heading {:.2}° (Madgwick {mg:.2}°, Mahony {mh:.2}°, VQF {vq:.2}°)",
+            s.inclination_deg, s.heading_deg
         );
-        incl.push(s.inclination_deg);
+        assert!(
+            s.inclination_deg < mg && s.inclination_deg < mh,
+            "{name}: {:.2}° against Madgwick {mg:.2}°, Mahony {mh:.2}°",
+            s.inclination_deg
+        );
+        ours.push(s.inclination_deg);
+        vqf.push(vq);
     }
-    let mean = incl.iter().sum::<f64>() / incl.len() as f64;
-    println!("mean inclination RMSE {mean:.2}° (Madgwick 2.32°, Mahony 3.32°)");
-    assert!(mean < 2.32, "mean inclination {mean:.2}°");
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (m, mv) = (mean(&ours), mean(&vqf));
+    println!(
+        "mean inclination RMSE {m:.3}° (VQF {mv:.3}°; Madgwick 2.32°, Mahony 3.32° published)"
+    );
+    assert!(m <= 0.8, "mean inclination {m:.3}°");
+    assert!(m <= mv + 0.02, "mean {m:.3}° against VQF's {mv:.3}°");
+}
+
+/// The thesis's DCM filter stays available and is still scored (it is the comparison
+/// in docs/IMU.md): below the published Madgwick mean, as it was.
+#[test]
+fn the_dcm_mode_still_runs_and_stays_below_the_published_madgwick_mean() {
+    let p = FirmwareParams {
+        attitude_estimator: AttitudeEstimator::Dcm,
+        ..FirmwareParams::default()
+    };
+    let trials = broad_trials();
+    let mean = trials
+        .iter()
+        .map(|(_, tr)| score(&run_hexa(tr, &p, true), tr).inclination_deg)
+        .sum::<f64>()
+        / trials.len() as f64;
+    println!("DCM mode: mean inclination {mean:.2}°");
+    assert!(mean < 2.32, "DCM mean inclination {mean:.2}°");
+}
+
+/// Leaving a trial out of the choice of τ_acc changes nothing on these trials: the
+/// held-out mean equals the in-sample one within 0.05°.
+#[test]
+fn held_out_figures_match_in_sample_ones() {
+    let trials: Vec<Trial> = broad_trials().into_iter().map(|(_, t)| t).collect();
+    let loo = leave_one_out(&trials, &FirmwareParams::default(), true);
+    let in_sample: f64 = trials
+        .iter()
+        .map(|tr| score(&run_hexa(tr, &FirmwareParams::default(), true), tr).inclination_deg)
+        .sum::<f64>()
+        / trials.len() as f64;
+    println!(
+        "held out {:.3}°, in sample {in_sample:.3}°, folds {:?}",
+        loo.held_out_mean(),
+        loo.folds
+    );
+    assert!((loo.held_out_mean() - in_sample).abs() < 0.05);
+}
+
+/// Each fault on every shared trial: how far the estimate strays from its clean run and
+/// how fast it comes back, within bounds set at about 1.5× what was measured
+/// (docs/IMU.md has the table).
+#[test]
+fn faults_stay_within_their_bounds() {
+    let trials = broad_trials();
+    let params = FirmwareParams::default();
+    for fault in Fault::ALL {
+        let (mut incl, mut head, mut late, mut rmse, mut recovery) =
+            (0.0f64, 0.0f64, 0.0f64, 0.0, 0.0f64);
+        let mut unrecovered = 0;
+        for (_, tr) in &trials {
+            let range = faults::sensor_range(fault);
+            let clean = run_hexa_with_range(tr, &params, true, range);
+            let f = faults::inject(tr, fault);
+            let est = run_hexa_with_range(&f.trial, &params, true, range);
+            let e = faults::effect(&f, &est, &clean);
+            incl = incl.max(e.inclination_deg);
+            head = head.max(e.heading_deg);
+            late = late.max(e.inclination_late_deg);
+            rmse += score(&est, &f.trial).inclination_deg / trials.len() as f64;
+            match e.recovery_s {
+                Some(r) => recovery = recovery.max(r),
+                None => unrecovered += 1,
+            }
+        }
+        println!(
+            "{}: incl stray {incl:.2}° (late {late:.2}°), heading stray {head:.2}°, \
+             rmse {rmse:.2}°, recovery {recovery:.2} s, {unrecovered} not recovered",
+            fault.name()
+        );
+        match fault {
+            // The field is not used while it is disturbed: tilt untouched, heading
+            // held on the gyro for 30 s to within 36° on the worst trial (a magnet that
+            // never leaves is a new field and cannot be told from the Earth's).
+            Fault::Magnet => assert!(incl < 0.05 && rmse < 0.7 && head < 55.0),
+            Fault::Shock => assert!(incl < 1.0 && head < 0.9 && recovery < 4.5 && unrecovered == 0),
+            // A gyro at its rail loses the rotation; the tilt comes back from the
+            // accelerometer instead of staying lost.
+            Fault::Saturation => assert!(rmse < 21.0 && late < 80.0),
+            Fault::Gap => assert!(rmse < 2.0 && recovery < 40.0 && unrecovered == 0),
+            Fault::BiasStep => assert!(incl < 7.0 && rmse < 2.9),
+        }
+    }
 }

@@ -1,58 +1,41 @@
-//! The attitude filter as the firmware runs it: the DCM complementary filter plus what
-//! makes it good on real motion — gyro bias learnt at rest, accelerometer trust that
-//! falls as |a| leaves 1 g, magnetometer rejected when its norm or dip says it is
-//! disturbed, and a start from the first samples. `hexa-sim imu-eval` runs exactly this.
+//! The attitude filter as the firmware runs it, whichever estimator the parameters
+//! choose: [`InertialFilter`] (the default; VQF's structure) or the thesis's DCM filter
+//! ([`DcmFilter`], kept for comparison). `hexa-sim imu-eval` runs exactly this.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use super::dcm::Dcm;
-use super::imu::RestBias;
+use super::dcm_filter::DcmFilter;
+use super::inertial_filter::{InertialFilter, SensorRange};
 use crate::clock::Micros;
+use crate::params::{AttitudeEstimator, FirmwareParams};
 
-/// Below this rate and within this of 1 g, for this long, the sensor is at rest.
-pub const REST_RATE_DPS: f64 = 3.0;
-pub const REST_ACCEL_BAND_G: f64 = 0.05;
-pub const REST_HOLD_S: f64 = 0.3;
-/// Field norm and dip may differ this much from the reference before the magnetometer
-/// is treated as disturbed (relative, degrees).
-pub const MAG_NORM_TOLERANCE: f64 = 0.10;
-pub const MAG_DIP_TOLERANCE_DEG: f64 = 6.0;
-
+// One lives in the controller, moved never: the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
-pub struct AttitudeFilter {
-    pub dcm: Dcm,
-    pub rest_bias: RestBias,
-    still_for: f64,
-    last: Option<Micros>,
-    /// Field norm (µT) and dip (rad) seen at rest: what an undisturbed field looks like.
-    mag_reference: Option<(f64, f64)>,
-    pub mag_rejected: bool,
-    at_rest: bool,
+pub enum AttitudeFilter {
+    Inertial(InertialFilter),
+    Dcm(DcmFilter),
 }
 
 impl AttitudeFilter {
-    pub fn new(dcm: Dcm) -> AttitudeFilter {
-        AttitudeFilter {
-            dcm,
-            rest_bias: RestBias::default(),
-            still_for: 0.0,
-            last: None,
-            mag_reference: None,
-            mag_rejected: false,
-            at_rest: false,
+    /// `range`: the IMU's measuring range (the DCM filter does not use it).
+    pub fn new(params: &FirmwareParams, range: SensorRange) -> AttitudeFilter {
+        match params.attitude_estimator {
+            AttitudeEstimator::Inertial => {
+                AttitudeFilter::Inertial(InertialFilter::new(&params.inertial, range))
+            }
+            AttitudeEstimator::Dcm => AttitudeFilter::Dcm(DcmFilter::new(Dcm::new(
+                params.dcm_kp,
+                params.dcm_ki,
+                params.dcm_kp_rest,
+                params.dcm_ki_rest,
+            ))),
         }
     }
 
-    pub fn at_rest(&self) -> bool {
-        self.at_rest
-    }
-
-    /// The gyro rate less the bias learnt at rest, °/s.
-    pub fn corrected_dps(&self, raw_dps: &Vector3<f64>) -> Vector3<f64> {
-        raw_dps - self.rest_bias.bias_dps()
-    }
-
-    /// One step. `rest_allowed`: the vehicle may be standing still (its motors are off).
+    /// One step: the averaged raw rate (°/s), specific force (g) and field (µT).
+    /// `rest_allowed`: the vehicle may be standing still (its motors are off).
     pub fn update(
         &mut self,
         t: Micros,
@@ -61,52 +44,74 @@ impl AttitudeFilter {
         mag_ut: Option<&Vector3<f64>>,
         rest_allowed: bool,
     ) {
-        let dt = self.last.map_or(0.0, |t0| t.secs_since(t0).clamp(0.0, 0.1));
-        self.last = Some(t);
-        if !self.dcm.is_initialised() {
-            self.dcm.initialise(accel_g, mag_ut, t);
-            return;
+        match self {
+            AttitudeFilter::Inertial(f) => {
+                let rad = raw_gyro_dps.map(f64::to_radians);
+                f.update(t, &rad, accel_g, mag_ut, rest_allowed);
+            }
+            AttitudeFilter::Dcm(f) => f.update(t, raw_gyro_dps, accel_g, mag_ut, rest_allowed),
         }
-        let gyro = self.corrected_dps(raw_gyro_dps);
-        let quiet = rest_allowed
-            && gyro.norm() < REST_RATE_DPS
-            && (accel_g.norm() - 1.0).abs() < REST_ACCEL_BAND_G;
-        self.still_for = if quiet { self.still_for + dt } else { 0.0 };
-        self.at_rest = self.still_for >= REST_HOLD_S;
-        if self.at_rest {
-            self.rest_bias.learn(raw_gyro_dps, dt);
-        }
-        let mag = mag_ut.filter(|m| self.mag_trusted(m));
-        self.mag_rejected = mag_ut.is_some() && mag.is_none();
-        self.dcm.set_at_rest(self.at_rest);
-        let gyro_rad = self.corrected_dps(raw_gyro_dps).map(f64::to_radians);
-        self.dcm.update(t, &gyro_rad, Some(accel_g), mag);
     }
 
-    /// Norm and dip of the field against what it was at rest.
-    fn mag_trusted(&mut self, m: &Vector3<f64>) -> bool {
-        let norm = m.norm();
-        if norm < 1e-6 {
-            return false;
-        }
-        let earth = self.dcm.rotation() * m;
-        let dip = (earth.z / norm).clamp(-1.0, 1.0).asin();
-        match self.mag_reference {
-            None => {
-                if self.at_rest {
-                    self.mag_reference = Some((norm, dip));
-                }
-                true
-            }
-            Some((n0, d0)) => {
-                let ok = ((norm - n0) / n0).abs() <= MAG_NORM_TOLERANCE
-                    && (dip - d0).abs().to_degrees() <= MAG_DIP_TOLERANCE_DEG;
-                if ok && self.at_rest {
-                    // Follow slow changes of the undisturbed field.
-                    self.mag_reference = Some((n0 + 0.01 * (norm - n0), d0 + 0.01 * (dip - d0)));
-                }
-                ok
-            }
+    pub fn is_initialised(&self) -> bool {
+        match self {
+            AttitudeFilter::Inertial(f) => f.is_initialised(),
+            AttitudeFilter::Dcm(f) => f.dcm.is_initialised(),
         }
     }
+
+    /// Body → NED.
+    pub fn rotation(&self) -> &Matrix3<f64> {
+        match self {
+            AttitudeFilter::Inertial(f) => f.rotation(),
+            AttitudeFilter::Dcm(f) => f.dcm.rotation(),
+        }
+    }
+
+    /// Roll, pitch, yaw (ZYX), radians.
+    pub fn euler(&self) -> (f64, f64, f64) {
+        euler_zyx(self.rotation())
+    }
+
+    /// The estimated gyro bias, °/s.
+    pub fn bias_dps(&self) -> Vector3<f64> {
+        match self {
+            AttitudeFilter::Inertial(f) => f.bias_radps().map(f64::to_degrees),
+            AttitudeFilter::Dcm(f) => f.rest_bias.bias_dps(),
+        }
+    }
+
+    /// The rate less the estimated bias, °/s.
+    pub fn corrected_dps(&self, raw_dps: &Vector3<f64>) -> Vector3<f64> {
+        raw_dps - self.bias_dps()
+    }
+
+    pub fn at_rest(&self) -> bool {
+        match self {
+            AttitudeFilter::Inertial(f) => f.at_rest(),
+            AttitudeFilter::Dcm(f) => f.at_rest(),
+        }
+    }
+
+    /// The magnetometer is not being used for heading now.
+    pub fn mag_rejected(&self) -> bool {
+        match self {
+            AttitudeFilter::Inertial(f) => f.mag_disturbed(),
+            AttitudeFilter::Dcm(f) => f.mag_rejected,
+        }
+    }
+
+    /// ‖R Rᵀ − I‖ (Frobenius): how far R is from a rotation.
+    pub fn orthonormality_error(&self) -> f64 {
+        let r = self.rotation();
+        (r * r.transpose() - Matrix3::identity()).norm()
+    }
+}
+
+/// Roll, pitch, yaw (ZYX) of a body → NED rotation, radians.
+pub fn euler_zyx(r: &Matrix3<f64>) -> (f64, f64, f64) {
+    let pitch = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
+    let roll = r[(2, 1)].atan2(r[(2, 2)]);
+    let yaw = r[(1, 0)].atan2(r[(0, 0)]);
+    (roll, pitch, yaw)
 }

@@ -6,7 +6,6 @@ use nalgebra::Vector3;
 
 use super::ahrs::AttitudeFilter;
 use super::attitude_pid::{AttitudePid, AttitudeTarget};
-use super::dcm::Dcm;
 use super::imu::Imu;
 use super::mixer::Mixer;
 use super::pid;
@@ -126,12 +125,7 @@ impl Controller {
                 params.mag_lpf_tau_s,
                 params.mag_hard_iron_counts,
             ),
-            ahrs: AttitudeFilter::new(Dcm::new(
-                params.dcm_kp,
-                params.dcm_ki,
-                params.dcm_kp_rest,
-                params.dcm_ki_rest,
-            )),
+            ahrs: AttitudeFilter::new(params, crate::hal::IMU_RANGE),
             history: AttitudeHistory::new(48),
             estimator: PositionEstimator::new(params.vision_filter_hz, params.height_filter_hz),
             attitude_pid: AttitudePid::new(params),
@@ -163,10 +157,6 @@ impl Controller {
 
     pub fn status(&self) -> &Status {
         &self.status
-    }
-
-    pub fn dcm(&self) -> &Dcm {
-        &self.ahrs.dcm
     }
 
     pub fn ahrs(&self) -> &AttitudeFilter {
@@ -232,7 +222,7 @@ impl Controller {
             Sample::Ultrasonic { t, range_m } => {
                 self.status.ultrasonic_m = range_m;
                 if let Some(r) = range_m {
-                    let down = self.ahrs.dcm.rotation()[(2, 2)];
+                    let down = self.ahrs.rotation()[(2, 2)];
                     if down > 0.5 {
                         self.estimator
                             .on_height(t, r * down - self.params.ultrasonic_mount_m);
@@ -273,7 +263,7 @@ impl Controller {
         // The 10 Hz field is low-passed and held: used at every step, its correction
         // has the same time constant as the accelerometer's.
         let mag = self.imu.mag_ut();
-        if !self.ahrs.dcm.is_initialised() && mag.is_none() {
+        if !self.ahrs.is_initialised() && mag.is_none() {
             return; // start from accelerometer and magnetometer together
         }
         // The vehicle can only be standing still with its motors off.
@@ -281,12 +271,12 @@ impl Controller {
         self.ahrs
             .update(now, &raw_gyro, &accel, mag.as_ref(), rest_allowed);
         let gyro = self.ahrs.corrected_dps(&raw_gyro);
-        let r = *self.ahrs.dcm.rotation();
+        let r = *self.ahrs.rotation();
         self.history.push(now, r);
         let accel_ned = r * accel * G + Vector3::new(0.0, 0.0, G);
         self.estimator.predict(now, &accel_ned, dt);
 
-        let (roll, pitch, yaw) = self.ahrs.dcm.euler();
+        let (roll, pitch, yaw) = self.ahrs.euler();
         let est = (roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees());
         self.status.attitude_deg = [est.0, est.1, est.2];
         self.status.gyro_dps = gyro.into();
@@ -371,7 +361,7 @@ impl Controller {
         );
         let horizontal =
             (self.estimator.vision_valid() && !attitude_step).then_some((&rel, &vel, &set));
-        let (_, _, yaw) = self.ahrs.dcm.euler();
+        let (_, _, yaw) = self.ahrs.euler();
         let out = self.position_pid.update(
             horizontal,
             yaw,

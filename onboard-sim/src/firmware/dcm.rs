@@ -153,11 +153,7 @@ impl Dcm {
 
     /// Roll, pitch, yaw (ZYX), radians.
     pub fn euler(&self) -> (f64, f64, f64) {
-        let r = &self.r;
-        let pitch = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
-        let roll = r[(2, 1)].atan2(r[(2, 2)]);
-        let yaw = r[(1, 0)].atan2(r[(0, 0)]);
-        (roll, pitch, yaw)
+        super::ahrs::euler_zyx(&self.r)
     }
 
     /// The integrator's estimate of the gyro bias, rad/s (it cancels the bias).

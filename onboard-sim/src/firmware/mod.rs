@@ -16,14 +16,20 @@ pub mod battery;
 pub mod commands;
 pub mod controller;
 pub mod dcm;
+pub mod dcm_filter;
 pub mod downlink;
 pub mod failsafe;
 pub mod fsm;
+pub mod gyro_bias;
 pub mod imu;
+pub mod inertial_filter;
+pub mod lowpass2;
+pub mod mag_reference;
 pub mod mixer;
 pub mod pid;
 pub mod position_estimator;
 pub mod position_pid;
+pub mod rest_detector;
 pub mod step_test;
 pub mod telemetry;
 pub mod touchdown;
@@ -439,7 +445,7 @@ impl Firmware {
             .last_imu
             .is_some_and(|t| now.secs_since(t) <= failsafe::SENSOR_TIMEOUT_S);
         let sensors = imu_fresh
-            && self.controller.dcm().is_initialised()
+            && self.controller.ahrs().is_initialised()
             && !flags.contains(Failsafe::SENSOR_FAULT);
         let heartbeat = self
             .commands

@@ -13,7 +13,7 @@ use rand_distr::{Distribution, StandardNormal};
 use super::{G, Plant};
 use crate::clock::{Micros, Rate};
 use crate::hal::{
-    Detection, FOV_H_DEG, FOV_V_DEG, IMAGE_HEIGHT, IMAGE_WIDTH, MAG_UT_PER_COUNT, Sample,
+    Detection, FOV_H_DEG, FOV_V_DEG, IMAGE_HEIGHT, IMAGE_WIDTH, IMU_RANGE, MAG_UT_PER_COUNT, Sample,
 };
 use crate::params::SensorParams;
 
@@ -114,7 +114,7 @@ impl SensorSuite {
                 let bias = Vector3::from(self.gyro_bias[board as usize])
                     .add_scalar(self.faults.gyro_bias_dps);
                 let w = body.omega.map(f64::to_degrees) + bias + self.normal3(self.gyro_sigma);
-                let dps = w.map(|v| v.clamp(-250.0, 250.0));
+                let dps = w.map(|v| v.clamp(-IMU_RANGE.gyro_dps, IMU_RANGE.gyro_dps));
                 out.push(Sample::Gyro {
                     t: now,
                     board,
@@ -126,7 +126,7 @@ impl SensorSuite {
                 let vib = self.p.vibration_g_rms * load;
                 let sigma = self.accel_sigma * self.faults.accel_noise_scale;
                 let noisy = f + self.normal3(sigma) + self.normal3(vib);
-                let g = noisy.map(|v| v.clamp(-2.0, 2.0));
+                let g = noisy.map(|v| v.clamp(-IMU_RANGE.accel_g, IMU_RANGE.accel_g));
                 out.push(Sample::Accel {
                     t: now,
                     board,

@@ -2,7 +2,8 @@
 //! optical ground truth (the BROAD benchmark: D. Laidig, M. Caruso, A. Cereatti, T. Seel,
 //! "BROAD — A Benchmark for Robust Inertial Orientation Estimation", Data 6(7), 2021,
 //! doi:10.3390/data6070072; data CC BY 4.0), scored exactly as the benchmark defines,
-//! beside the `ahrs` crate's Madgwick and Mahony filters.
+//! beside three peers (`peers`: Madgwick, Mahony, VQF), with injected faults (`faults`)
+//! and a leave-one-trial-out check of the parameter choice (`held_out`).
 //!
 //! Frames: the dataset's earth frame is ENU, ours is NED. The firmware estimates the
 //! sensor-to-NED rotation; it is turned into sensor-to-ENU by the fixed rotation
@@ -12,15 +13,21 @@
 
 use std::path::Path;
 
-use ahrs::Ahrs;
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 
 use crate::clock::Micros;
 use crate::firmware::ahrs::AttitudeFilter;
-use crate::firmware::dcm::Dcm;
+use crate::hal::SensorRange;
 use crate::params::FirmwareParams;
 
-const G: f64 = 9.80665;
+pub mod ablation;
+pub mod faults;
+pub mod held_out;
+pub mod peers;
+
+pub use peers::{Peer, run_peer};
+
+pub(crate) const G: f64 = 9.80665;
 
 /// One trial.
 #[derive(Debug, Clone, Default)]
@@ -147,13 +154,20 @@ pub fn nwu_to_enu() -> UnitQuaternion<f64> {
 }
 
 /// The firmware's filter over a trial: sensor-to-ENU for every sample.
+/// The recordings' sensor range is not in the files; the unfaulted data are taken as
+/// unclipped.
 pub fn run_hexa(trial: &Trial, params: &FirmwareParams, use_mag: bool) -> Vec<UnitQuaternion<f64>> {
-    let mut f = AttitudeFilter::new(Dcm::new(
-        params.dcm_kp,
-        params.dcm_ki,
-        params.dcm_kp_rest,
-        params.dcm_ki_rest,
-    ));
+    run_hexa_with_range(trial, params, use_mag, SensorRange::UNLIMITED)
+}
+
+/// The same, for a sensor of known range (the saturation fault's).
+pub fn run_hexa_with_range(
+    trial: &Trial,
+    params: &FirmwareParams,
+    use_mag: bool,
+    range: SensorRange,
+) -> Vec<UnitQuaternion<f64>> {
+    let mut f = AttitudeFilter::new(params, range);
     let to_enu = ned_to_enu();
     let mut out = Vec::with_capacity(trial.t.len());
     for i in 0..trial.t.len() {
@@ -162,58 +176,10 @@ pub fn run_hexa(trial: &Trial, params: &FirmwareParams, use_mag: bool) -> Vec<Un
         let acc_g = trial.acc[i] / G;
         let mag = use_mag.then_some(&trial.mag[i]);
         f.update(t, &gyro_dps, &acc_g, mag, true);
-        let r = Rotation3::from_matrix_unchecked(*f.dcm.rotation());
+        let r = Rotation3::from_matrix_unchecked(*f.rotation());
         out.push(to_enu * UnitQuaternion::from_rotation_matrix(&r));
     }
     out
-}
-
-/// A peer filter from the `ahrs` crate, started at the same attitude as ours.
-pub fn run_peer(trial: &Trial, which: Peer, use_mag: bool) -> Vec<UnitQuaternion<f64>> {
-    let dt = if trial.t.len() > 1 {
-        (trial.t[trial.t.len() - 1] - trial.t[0]) / (trial.t.len() - 1) as f64
-    } else {
-        1.0 / 285.714
-    };
-    let start = initial_nwu(trial, use_mag);
-    let to_enu = nwu_to_enu();
-    let mut out = Vec::with_capacity(trial.t.len());
-    let mut madgwick = ahrs::Madgwick::new_with_quat(dt, 0.12, start);
-    let mut mahony = ahrs::Mahony::new_with_quat(dt, 0.74, 0.0012, start);
-    for i in 0..trial.t.len() {
-        let (g, a, m) = (&trial.gyr[i], &trial.acc[i], &trial.mag[i]);
-        let f: &mut dyn Ahrs<f64> = match which {
-            Peer::Madgwick => &mut madgwick,
-            Peer::Mahony => &mut mahony,
-        };
-        let q = if use_mag {
-            f.update(g, a, m).copied()
-        } else {
-            f.update_imu(g, a).copied()
-        };
-        let q = q.unwrap_or_else(|_| *f.update_gyro(g));
-        out.push(to_enu * q);
-    }
-    out
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Peer {
-    Madgwick,
-    Mahony,
-}
-
-/// The attitude the first sample shows, sensor-to-NWU (for the peers' start).
-fn initial_nwu(trial: &Trial, use_mag: bool) -> UnitQuaternion<f64> {
-    let mut d = Dcm::new(0.0, 0.0, 0.0, 0.0);
-    d.initialise(
-        &(trial.acc[0] / G),
-        use_mag.then_some(&trial.mag[0]),
-        Micros::ZERO,
-    );
-    let ned =
-        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*d.rotation()));
-    nwu_to_enu().inverse() * ned_to_enu() * ned
 }
 
 /// RMSE in degrees over the movement phase.

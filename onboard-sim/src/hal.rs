@@ -61,11 +61,56 @@ pub struct Detection {
     pub depth_m: f64,
 }
 
-/// Kinect image geometry (SPEC §5).
+/// Kinect image geometry (SPEC §5, §8).
 pub const IMAGE_WIDTH: f64 = 640.0;
 pub const IMAGE_HEIGHT: f64 = 480.0;
 pub const FOV_H_DEG: f64 = 62.0;
 pub const FOV_V_DEG: f64 = 49.0;
+/// The same grid in pixels.
+pub const FRAME_WIDTH: usize = 640;
+pub const FRAME_HEIGHT: usize = 480;
+/// Depth the Kinect reports, mm (outside it: 0, no reading).
+pub const DEPTH_MIN_MM: u16 = 800;
+pub const DEPTH_MAX_MM: u16 = 4000;
+
+/// Pinhole intrinsics of the Kinect's registered grid (SPEC §8): a point (x forward,
+/// y right, z down, camera = body frame) lands at u = CX + FX·y/x, v = CY + FY·z/x,
+/// pixel (col, row) covering [col, col+1) × [row, row+1).
+pub fn camera_fx() -> f64 {
+    (IMAGE_WIDTH / 2.0) / (FOV_H_DEG / 2.0).to_radians().tan()
+}
+pub fn camera_fy() -> f64 {
+    (IMAGE_HEIGHT / 2.0) / (FOV_V_DEG / 2.0).to_radians().tan()
+}
+pub const CAMERA_CX: f64 = IMAGE_WIDTH / 2.0;
+pub const CAMERA_CY: f64 = IMAGE_HEIGHT / 2.0;
+
+/// One registered RGB-D frame as the Kinect delivers it: 8-bit RGB, row-major from the
+/// top-left, 3 bytes a pixel; depth in mm on the same grid, 0 = no reading.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RgbdFrame {
+    pub width: usize,
+    pub height: usize,
+    pub rgb: Vec<u8>,
+    pub depth_mm: Vec<u16>,
+}
+
+impl RgbdFrame {
+    /// A black frame with no depth, `width` × `height`.
+    pub fn blank(width: usize, height: usize) -> RgbdFrame {
+        RgbdFrame {
+            width,
+            height,
+            rgb: vec![0; width * height * 3],
+            depth_mm: vec![0; width * height],
+        }
+    }
+
+    /// A black 640×480 frame.
+    pub fn kinect() -> RgbdFrame {
+        RgbdFrame::blank(FRAME_WIDTH, FRAME_HEIGHT)
+    }
+}
 
 /// HMC5883L at its default gain: 1090 LSB per gauss, i.e. µT per count.
 pub const MAG_UT_PER_COUNT: f64 = 100.0 / 1090.0;

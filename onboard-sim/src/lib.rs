@@ -14,6 +14,7 @@ pub mod clock;
 pub mod faults;
 pub mod firmware;
 pub mod fixed;
+pub mod frames_io;
 pub mod hal;
 pub mod imu_eval;
 pub mod link_config;

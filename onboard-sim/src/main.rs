@@ -5,7 +5,11 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+mod gestures_cli;
 mod imu_eval_cli;
+mod vision_cli;
+mod vision_detect_cli;
+mod vision_render_cli;
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
@@ -82,6 +86,16 @@ enum Command {
     Stepinfo {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
         args: Vec<String>,
+    },
+    /// The Kinect colour-target pipeline on frames from disk, and the plant's camera.
+    Vision {
+        #[command(subcommand)]
+        command: vision_cli::VisionCommand,
+    },
+    /// Synthetic operators, the human/noise classifier and the gesture network.
+    Gestures {
+        #[command(subcommand)]
+        command: gestures_cli::GesturesCommand,
     },
     /// Score the firmware's attitude filter on BROAD recordings (IMU + optical truth),
     /// beside Madgwick (β 0.12), Mahony (Kp 0.74, Ki 0.0012) and VQF (its defaults).
@@ -193,6 +207,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             "stepinfo moved to the station: run `hexa-gcs stepinfo {}`",
             args.join(" ")
         ),
+        Command::Vision { command } => vision_cli::run(command),
+        Command::Gestures { command } => gestures_cli::run(command),
         Command::ImuEval {
             estimator,
             fault_table,

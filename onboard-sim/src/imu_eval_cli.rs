@@ -13,18 +13,12 @@ use serde_json::json;
 const ATTRIBUTION: &str =
     "(BROAD: Laidig, Caruso, Cereatti, Seel, Data 6(7) 2021, doi:10.3390/data6070072, CC BY 4.0)";
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Estimator {
-    Inertial,
-    Dcm,
-}
-
 pub struct Options<'a> {
     pub files: &'a [PathBuf],
     pub json: bool,
     pub use_mag: bool,
     pub quat_out: Option<&'a Path>,
-    pub estimator: Estimator,
+    pub estimator: AttitudeEstimator,
     pub faults: bool,
     pub leave_one_out: bool,
     pub ablation: bool,
@@ -39,10 +33,7 @@ struct Row {
 
 pub fn run(o: &Options) -> anyhow::Result<()> {
     let params = FirmwareParams {
-        attitude_estimator: match o.estimator {
-            Estimator::Inertial => AttitudeEstimator::Inertial,
-            Estimator::Dcm => AttitudeEstimator::Dcm,
-        },
+        attitude_estimator: o.estimator,
         ..FirmwareParams::default()
     };
     if let Some(dir) = o.quat_out {

@@ -56,6 +56,10 @@ struct Common {
     /// (for tests that do not measure timing).
     #[arg(long, global = true, default_value_t = 1.0, value_parser = parse_speed)]
     speed: f64,
+    /// The firmware's attitude filter: `inertial` (the flight default) or the thesis's
+    /// `dcm` (docs/IMU.md compares them).
+    #[arg(long, global = true, value_enum, default_value = "inertial")]
+    estimator: hexa_sim::params::AttitudeEstimator,
     /// Link baud rate (8N1); the telemetry schedule is sized to it.
     #[arg(long, global = true, default_value_t = 115_200, value_parser = clap::value_parser!(u32).range(1200..=4_000_000))]
     baud: u32,
@@ -100,9 +104,6 @@ enum Command {
     /// Score the firmware's attitude filter on BROAD recordings (IMU + optical truth),
     /// beside Madgwick (β 0.12), Mahony (Kp 0.74, Ki 0.0012) and VQF (its defaults).
     ImuEval {
-        /// Which of the firmware's estimators to score.
-        #[arg(long, value_enum, default_value = "inertial")]
-        estimator: imu_eval_cli::Estimator,
         /// Also inject each fault (magnet, shock, saturation, gap, bias-step) into every
         /// file and report how far each filter strays and how fast it recovers.
         #[arg(long = "faults")]
@@ -141,7 +142,7 @@ fn main() -> ExitCode {
 }
 
 fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
-    let config = VehicleConfig {
+    let mut config = VehicleConfig {
         seed: common.seed,
         link: LinkConfig {
             baud: common.baud,
@@ -150,6 +151,7 @@ fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
         },
         ..VehicleConfig::default()
     };
+    config.firmware.attitude_estimator = common.estimator;
     let mut v = Vehicle::new(&config).context("vehicle parameters")?;
     for f in &common.faults {
         log::info!("fault {f}");
@@ -210,7 +212,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Vision { command } => vision_cli::run(command),
         Command::Gestures { command } => gestures_cli::run(command),
         Command::ImuEval {
-            estimator,
             fault_table,
             leave_one_out,
             ablation,
@@ -223,7 +224,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             json,
             use_mag: !no_mag,
             quat_out: quat_out.as_deref(),
-            estimator,
+            estimator: common.estimator,
             faults: fault_table,
             leave_one_out,
             ablation,

@@ -211,7 +211,7 @@ pub struct Gains {
 }
 
 /// Which attitude filter the firmware runs (docs/IMU.md compares them on real data).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum AttitudeEstimator {
     /// Accelerometer low-passed in an almost-inertial frame, bias estimated at rest and
     /// in motion, magnetometer for heading only (VQF's structure): the flight default.

@@ -276,3 +276,58 @@ fn faults_stay_within_their_bounds() {
         }
     }
 }
+
+/// The command line: every section in the JSON, the estimator chosen by flag, and a
+/// wrong estimator refused with exit 2.
+#[test]
+fn the_cli_reports_every_section_and_refuses_a_wrong_estimator() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/broad");
+    let files = [
+        dir.join("02_undisturbed_slow_rotation_B.csv"),
+        dir.join("24_disturbed_tapping_A.csv"),
+    ];
+    let run = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_hexa-sim"))
+            .arg("imu-eval")
+            .args(extra)
+            .args(&files)
+            .output()
+            .expect("run")
+    };
+    let out = run(&["--json", "--faults", "--ablation", "--leave-one-out"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(doc["trials"].as_array().map(Vec::len), Some(2));
+    assert!(doc["trials"][0]["vqf"]["inclination_rmse_deg"].is_number());
+    assert!(
+        doc["data"]
+            .as_str()
+            .is_some_and(|s| s.contains("CC BY 4.0"))
+    );
+    assert_eq!(doc["faults"].as_array().map(Vec::len), Some(5 * 4));
+    assert_eq!(doc["ablation"].as_array().map(Vec::len), Some(7));
+    assert_eq!(
+        doc["leave_one_out"]["folds"].as_array().map(Vec::len),
+        Some(2)
+    );
+    let incl = |o: &std::process::Output| -> f64 {
+        let d: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+        d["trials"][1]["inclination_rmse_deg"]
+            .as_f64()
+            .unwrap_or(f64::NAN)
+    };
+    let inertial = incl(&run(&["--json"]));
+    let dcm = incl(&run(&["--json", "--estimator", "dcm"]));
+    assert!(
+        inertial < 0.9 && dcm > 1.5,
+        "tapping: inertial {inertial}°, dcm {dcm}°"
+    );
+    let bad = run(&["--estimator", "kalman"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("possible values: inertial, dcm"));
+}

@@ -27,11 +27,14 @@ pub enum Sample {
     /// PING ultrasonic: range along body z in metres, `None` when there is no echo.
     Ultrasonic { t: Micros, range_m: Option<f64> },
     /// Kinect target detection. `exposed` is when the frame was taken; the sample
-    /// arrives later (latency). `None`: no target in the frame.
+    /// arrives later (latency). `None`: no target in the frame. `area_px` is the chosen
+    /// blob's area (0: no blob), reported to the station whether or not a detection
+    /// came of it (a blob without valid depth is not one).
     Camera {
         t: Micros,
         exposed: Micros,
         detection: Option<Detection>,
+        area_px: u32,
     },
     /// Battery cell voltages through the divider, volts.
     Battery { t: Micros, cells: [f64; 6] },

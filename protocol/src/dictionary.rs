@@ -43,6 +43,8 @@ pub enum Unit {
     Microsecond,
     Volt,
     Percent,
+    /// Image pixels (a blob's area is a count of them).
+    Pixel,
     /// Codes, counts, flags and dimensionless gains.
     None,
 }
@@ -60,6 +62,7 @@ impl Unit {
             Unit::Microsecond => "µs",
             Unit::Volt => "V",
             Unit::Percent => "%",
+            Unit::Pixel => "px",
             Unit::None => "",
         }
     }
@@ -76,6 +79,7 @@ impl Unit {
             Unit::Microsecond => "us",
             Unit::Volt => "V",
             Unit::Percent => "pct",
+            Unit::Pixel => "px",
             Unit::None => "",
         }
     }
@@ -286,7 +290,10 @@ dictionary! {
     SetX = b'q' b'x', "setpoint_x", "position setpoint relative to the target, north", Setpoint, Metre, 0.001, "mm", -10000, 10000, Downlink;
     SetY = b'q' b'y', "setpoint_y", "position setpoint relative to the target, east", Setpoint, Metre, 0.001, "mm", -10000, 10000, Downlink;
     SetZ = b'q' b'z', "setpoint_z", "position setpoint relative to the target, down", Setpoint, Metre, 0.001, "mm", -10000, 10000, Downlink;
+    PosValid = b'p' b'v', "pos_valid", "relative position: 0 unknown (no vision fix within the timeout), 1 measured", Position, None, 1.0, "—", 0, 1, Downlink;
     VisionDetected = b'v' b'd', "vision_detected", "vision: target detected (0/1)", Vision, None, 1.0, "—", 0, 1, Downlink;
+    VisionArea = b'v' b'a', "vision_area", "vision: area of the chosen blob, 0 = no blob", Vision, Pixel, 1.0, "px", 0, 307200, Downlink;
+    VisionDepth = b'v' b'r', "vision_depth", "vision: distance to the target the position used, 0 = none", Vision, Metre, 0.001, "mm", 0, 6000, Downlink;
     Ultrasonic = b'h' b'u', "ultrasonic", "ultrasonic range to the floor, 0 = no echo", Ultrasonic, Metre, 0.001, "mm", 0, 4000, Downlink;
     Collective = b'c' b't', "collective", "collective throttle", Collective, Microsecond, 1.0, "µs", 1000, 2000, Downlink;
     PackVoltage = b'b' b'v', "pack_voltage", "battery pack voltage", Battery, Volt, 0.001, "mV", 0, 30000, Downlink;

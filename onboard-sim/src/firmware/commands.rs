@@ -286,6 +286,9 @@ pub(crate) fn wire_value(fw: &mut Firmware, id: TokenId) -> i32 {
         TokenId::SetY => phys(s.setpoint_m[1]),
         TokenId::SetZ => phys(s.setpoint_m[2]),
         TokenId::VisionDetected => i32::from(s.vision_detected),
+        TokenId::PosValid => i32::from(s.vision_valid),
+        TokenId::VisionArea => i32::try_from(s.vision_area_px).unwrap_or(i32::MAX),
+        TokenId::VisionDepth => s.vision_depth_m.map_or(0, phys),
         TokenId::Ultrasonic => s.ultrasonic_m.map_or(0, phys),
         TokenId::Collective => phys(s.collective_us.max(1000.0)),
         TokenId::Motor1

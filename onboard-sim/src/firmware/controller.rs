@@ -84,7 +84,15 @@ pub struct Status {
     /// Setpoint in the same frame (z: the relative z at which the height setpoint is met).
     pub setpoint_m: [f64; 3],
     pub vision_detected: bool,
+    /// The relative position was measured within [`VISION_TIMEOUT_S`]; otherwise it is
+    /// unknown and held, not integrated (`pv`).
+    ///
+    /// [`VISION_TIMEOUT_S`]: super::position_estimator::VISION_TIMEOUT_S
     pub vision_valid: bool,
+    /// Area of the blob in the last frame, px (0: none) (`va`).
+    pub vision_area_px: u32,
+    /// Distance to the target the last frame gave the estimator, m (`vr`).
+    pub vision_depth_m: Option<f64>,
     /// Last ultrasonic range, m (`None`: no echo).
     pub ultrasonic_m: Option<f64>,
     pub height_m: f64,
@@ -230,9 +238,14 @@ impl Controller {
                 }
             }
             Sample::Camera {
-                exposed, detection, ..
+                exposed,
+                detection,
+                area_px,
+                ..
             } => {
                 self.status.vision_detected = detection.is_some();
+                self.status.vision_area_px = area_px;
+                self.status.vision_depth_m = detection.map(|d| d.depth_m);
                 if let (Some(d), Some(r)) = (detection, self.history.at(exposed)) {
                     let rel = vision::vehicle_relative_to_target(&d, &r);
                     self.estimator.on_vision(exposed, &rel);

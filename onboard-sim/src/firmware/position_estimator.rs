@@ -61,7 +61,10 @@ pub struct PositionEstimator {
     vision_valid: bool,
 }
 
-/// Seconds without a frame before the relative position is no longer trusted.
+/// Seconds since the last frame's exposure before the relative position is unknown.
+/// 15 frames at 30 fps: a few dropped or missed frames are bridged by the accelerometer
+/// (with 2 mg of residual bias the coast errs by 2.5 mm in 0.5 s), and it is well inside
+/// the vision-lost failsafe's 1 s, so the failsafe acts on an honest flag.
 pub const VISION_TIMEOUT_S: f64 = 0.5;
 
 impl PositionEstimator {
@@ -79,9 +82,24 @@ impl PositionEstimator {
     }
 
     /// Propagate with the earth-frame acceleration (m/s², NED, gravity removed).
+    ///
+    /// The relative position coasts on the accelerometer only while the last frame is
+    /// fresh. Past the timeout nobody has measured it: integrating on would walk a
+    /// vehicle standing on the ground to the ±10 m clamp within half an hour (the
+    /// accelerometer's residual bias, twice integrated), so it is held where it was last
+    /// seen, with no velocity, and reported unknown until the next frame.
     pub fn predict(&mut self, t: Micros, accel_ned: &Vector3<f64>, dt: f64) {
-        for (axis, a) in self.rel.iter_mut().zip(accel_ned.iter()) {
-            axis.predict(*a, dt);
+        if let Some(t0) = self.last_vision {
+            self.vision_valid = t.secs_since(t0) < VISION_TIMEOUT_S;
+        }
+        if self.vision_valid {
+            for (axis, a) in self.rel.iter_mut().zip(accel_ned.iter()) {
+                axis.predict(*a, dt);
+            }
+        } else {
+            for axis in self.rel.iter_mut() {
+                axis.v = 0.0;
+            }
         }
         self.height.predict(-accel_ned.z, dt);
         let entry = (t, self.relative());
@@ -90,9 +108,6 @@ impl PositionEstimator {
         } else {
             self.history[self.next] = entry;
             self.next = (self.next + 1) % HISTORY;
-        }
-        if let Some(t0) = self.last_vision {
-            self.vision_valid = t.secs_since(t0) < VISION_TIMEOUT_S;
         }
     }
 

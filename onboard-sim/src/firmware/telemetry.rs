@@ -43,6 +43,17 @@ impl Tier {
 
     /// Tier of a downlink token, from its dictionary group.
     pub fn of(id: TokenId) -> Option<Tier> {
+        // The camera's diagnostics and the position's validity were added to a plan
+        // that was already full at 9600 and 19200 baud: in the Slower tier with the
+        // position they would thin the mode tier at 19200 (4 → 2 Hz); in the Slow
+        // tier every existing rate stays. Validity changes rarely, and the station
+        // also has the target bit of `fp` in the State tier.
+        if matches!(
+            id,
+            TokenId::PosValid | TokenId::VisionArea | TokenId::VisionDepth
+        ) {
+            return Some(Tier::Slow);
+        }
         let e = id.entry();
         Some(match e.group {
             Group::Clock => return None, // the cycle header
@@ -232,5 +243,21 @@ mod tests {
             );
         }
         assert!(plan(115_200, true).cycle_hz >= 25.0);
+    }
+
+    /// The rates before the camera tokens (`pv`, `va`, `vr`) were added, measured with
+    /// this function on that tree: adding tokens must not thin anything else.
+    #[test]
+    fn the_camera_tokens_leave_every_existing_rate_alone() {
+        let before: [(u32, f64, [u32; 6]); 4] = [
+            (9600, 5.0, [1, 2, 5, 25, 10, 100]),
+            (19200, 4.0, [1, 1, 1, 2, 4, 20]),
+            (57_600, 30.0, [1, 3, 2, 15, 30, 150]),
+            (115_200, 30.0, [1, 3, 1, 3, 6, 30]),
+        ];
+        for (baud, cycle_hz, every) in before {
+            let p = plan(baud, true);
+            assert_eq!((p.cycle_hz, p.every), (cycle_hz, every), "{baud}: {p:?}");
+        }
     }
 }

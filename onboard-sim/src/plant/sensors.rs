@@ -160,10 +160,12 @@ impl SensorSuite {
         if self.camera_rate.due(now) {
             let detection = self.detect(now, plant);
             let t = now.saturating_add_secs(self.p.camera_latency_s);
+            let area_px = detection.map_or(0, |d| model_blob_area_px(d.depth_m));
             self.camera_queue.push_back(Sample::Camera {
                 t,
                 exposed: now,
                 detection,
+                area_px,
             });
         }
         while let Some(s) = self.camera_queue.front() {
@@ -221,4 +223,18 @@ impl SensorSuite {
         let depth_m = dist * (1.0 + nd * self.p.camera_depth_noise_frac);
         Some(Detection { px, py, depth_m })
     }
+}
+
+/// Radius of the target sphere, m (SPEC §8: 0.20 m across).
+const TARGET_RADIUS_M: f64 = 0.10;
+
+/// What the detection model reports as the blob's area: the sphere's image, a disc of
+/// radius f·r/d on the pinhole grid, so the station sees the area shrink as the target
+/// moves away. The rendered camera measures it instead.
+fn model_blob_area_px(depth_m: f64) -> u32 {
+    let fx = (IMAGE_WIDTH / 2.0) / (FOV_H_DEG / 2.0).to_radians().tan();
+    let fy = (IMAGE_HEIGHT / 2.0) / (FOV_V_DEG / 2.0).to_radians().tan();
+    let d = depth_m.max(TARGET_RADIUS_M);
+    let area = std::f64::consts::PI * (fx * TARGET_RADIUS_M / d) * (fy * TARGET_RADIUS_M / d);
+    area.min(IMAGE_WIDTH * IMAGE_HEIGHT) as u32
 }

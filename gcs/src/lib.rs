@@ -11,6 +11,7 @@ pub mod joystick;
 pub mod kill;
 pub mod link;
 pub mod monitor;
+pub mod position_validity;
 pub mod motor_test;
 pub mod recording;
 pub mod replay;

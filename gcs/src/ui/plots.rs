@@ -10,10 +10,11 @@
 use std::collections::{HashMap, HashSet};
 
 use egui::Color32;
-use egui_plot::{Line, LineStyle, Plot, PlotPoints, VLine};
+use egui_plot::{Line, LineStyle, Plot, PlotPoint, PlotPoints, Polygon, Text, VLine};
 use hexa_protocol::{Group, TokenId};
 
 use super::plot_scale::{self, X_LABEL_PX, Y_LABEL_PX};
+use crate::position_validity::{in_spans, unknown_spans};
 use crate::store::{ColumnCache, TelemetryStore};
 
 /// x/roll, y/pitch, z/yaw: the usual red, green, blue, bright enough on dark grey.
@@ -34,6 +35,11 @@ const SIX_COLORS: [Color32; 6] = [
 const SINGLE_COLOR: Color32 = Color32::from_rgb(120, 190, 240);
 const COLLECTIVE_COLOR: Color32 = Color32::from_gray(225);
 const COMMAND_COLOR: Color32 = Color32::from_gray(140);
+/// A position nobody measured: its line and the span behind it.
+const UNKNOWN_COLOR: Color32 = Color32::from_gray(110);
+const UNKNOWN_FILL: Color32 = Color32::from_rgba_premultiplied(40, 40, 40, 60);
+/// The label of such a span.
+pub const UNKNOWN_LABEL: &str = "position unknown";
 
 /// One line in a plot.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,7 +123,9 @@ pub fn groups() -> Vec<PlotGroup> {
             &[Group::Position],
             &[Group::Setpoint],
             0.5,
-        ),
+        )
+        // Validity is drawn as greyed spans over the position, not as a line.
+        .only(|id| id != TokenId::PosValid),
         group(
             "Motors and collective (µs)",
             "Motors",
@@ -411,6 +419,11 @@ pub fn plot_group_ui(
             (p.plot_bounds().min()[0], p.plot_bounds().max()[0])
         };
         let mut values = Vec::new();
+        let unknown = if shows_position(group) {
+            unknown_spans(store, v0, v1)
+        } else {
+            Vec::new()
+        };
         for s in group.series.iter().filter(|s| !hidden.contains(&s.id)) {
             let cache = cache.entry((group.title, s.id)).or_default();
             let pts = series_points(store, s.id, v0, v1, columns, cache);
@@ -418,18 +431,41 @@ pub fn plot_group_ui(
                 continue;
             }
             values.extend(pts.iter().map(|p| p[1]));
-            let mut line = Line::new(s.id.entry().name, PlotPoints::new(pts)).color(s.color);
-            if s.dashed {
-                line = line.style(LineStyle::dashed_loose());
+            let greyed = s.id.entry().group == Group::Position;
+            for (run, known) in validity_runs(pts, &unknown, greyed) {
+                let color = if known { s.color } else { UNKNOWN_COLOR };
+                let mut line = Line::new(s.id.entry().name, PlotPoints::new(run)).color(color);
+                if s.dashed {
+                    line = line.style(LineStyle::dashed_loose());
+                }
+                p.line(line);
             }
-            p.line(line);
         }
-        if follow {
+        let (lo, hi) = if follow {
             // Ours, not egui_plot's auto-bounds: those collapse onto a flat signal and
             // leave a single tick ("0") or none.
             p.set_plot_bounds_x(t0..=t1);
             let (lo, hi) = plot_scale::y_range(values, group.min_span);
             p.set_plot_bounds_y(lo..=hi);
+            (lo, hi)
+        } else {
+            (p.plot_bounds().min()[1], p.plot_bounds().max()[1])
+        };
+        for (a, b) in &unknown {
+            let corners = vec![[*a, lo], [*b, lo], [*b, hi], [*a, hi]];
+            p.polygon(
+                Polygon::new(UNKNOWN_LABEL, PlotPoints::new(corners))
+                    .fill_color(UNKNOWN_FILL)
+                    .stroke(egui::Stroke::NONE),
+            );
+            p.text(
+                Text::new(
+                    UNKNOWN_LABEL,
+                    PlotPoint::new(*a, hi),
+                    egui::RichText::new(UNKNOWN_LABEL).small().color(UNKNOWN_COLOR),
+                )
+                .anchor(egui::Align2::LEFT_TOP),
+            );
         }
         for c in store
             .commands()
@@ -443,4 +479,38 @@ pub fn plot_group_ui(
     shown.response.widget_info(|| {
         egui::WidgetInfo::labeled(egui::Role::Figure, true, format!("{} plot", group.title))
     });
+}
+
+/// The group plots the relative position, whose validity the vehicle reports.
+fn shows_position(group: &PlotGroup) -> bool {
+    group
+        .series
+        .iter()
+        .any(|s| s.id.entry().group == Group::Position)
+}
+
+/// `pts` cut into runs that are all measured or all unknown (`greyed` series only;
+/// others are one measured run). Neighbouring runs share their boundary point so the
+/// line stays continuous.
+pub fn validity_runs(
+    pts: Vec<[f64; 2]>,
+    unknown: &[(f64, f64)],
+    greyed: bool,
+) -> Vec<(Vec<[f64; 2]>, bool)> {
+    if !greyed || unknown.is_empty() {
+        return vec![(pts, true)];
+    }
+    let mut runs: Vec<(Vec<[f64; 2]>, bool)> = Vec::new();
+    for p in pts {
+        let known = !in_spans(unknown, p[0]);
+        match runs.last_mut() {
+            Some((run, k)) if *k == known => run.push(p),
+            Some((run, _)) => {
+                let joint = run.last().copied();
+                runs.push((joint.into_iter().chain([p]).collect(), known));
+            }
+            None => runs.push((vec![p], known)),
+        }
+    }
+    runs
 }

@@ -1,8 +1,11 @@
 //! The indoor X–Y view, seen from above with north up: the target at the centre, the
 //! vehicle where vision places it, the distance setpoint, and the camera's field of view.
+//! A position the vehicle reports unknown (`pv` 0) gets no marker: the last value it
+//! holds is not a place, and the view says so.
 
 use hexa_protocol::TokenId;
 
+use crate::position_validity::PositionValidity;
 use crate::store::TelemetryStore;
 
 /// Metres from the centre to the edge of the view.
@@ -11,7 +14,10 @@ const HALF_SPAN_M: f32 = 3.0;
 pub fn xy_view_ui(ui: &mut egui::Ui, store: &TelemetryStore, size: f32) {
     let (rect, resp) = ui.allocate_exact_size(egui::vec2(size, size), egui::Sense::hover());
     let get = |id| store.latest_physical(id).map(|v| v as f32);
-    let vehicle = get(TokenId::PosX).zip(get(TokenId::PosY));
+    let validity = PositionValidity::latest(store);
+    let vehicle = get(TokenId::PosX)
+        .zip(get(TokenId::PosY))
+        .filter(|_| validity.is_drawable());
     let setpoint = get(TokenId::SetX).zip(get(TokenId::SetY));
     let yaw = get(TokenId::EstYaw).unwrap_or(0.0).to_radians();
     let seen = store.latest_value(TokenId::VisionDetected) == Some(1);
@@ -19,6 +25,9 @@ pub fn xy_view_ui(ui: &mut egui::Ui, store: &TelemetryStore, size: f32) {
         let text = match vehicle {
             Some((n, e)) => {
                 format!("Position view: vehicle {n:.2} m north, {e:.2} m east of the target")
+            }
+            None if validity == PositionValidity::Unknown => {
+                "Position view: position unknown (no vision fix)".to_owned()
             }
             None => "Position view: no position yet".to_owned(),
         };
@@ -90,6 +99,15 @@ pub fn xy_view_ui(ui: &mut egui::Ui, store: &TelemetryStore, size: f32) {
             "vehicle",
             egui::FontId::proportional(12.0),
             ui.visuals().text_color(),
+        );
+    }
+    if validity == PositionValidity::Unknown {
+        painter.text(
+            rect.center_bottom() - egui::vec2(0.0, 8.0),
+            egui::Align2::CENTER_BOTTOM,
+            "position unknown: no vision fix",
+            egui::FontId::proportional(13.0),
+            ui.visuals().weak_text_color(),
         );
     }
     painter.text(

@@ -17,6 +17,7 @@ use crate::ui;
 use crate::ui::connection_bar::{BarAction, ConnectionForm};
 use crate::ui::console::ConsoleForm;
 use crate::ui::replay::OpenDialog;
+use crate::ui::camera::CameraTab;
 use crate::ui::tabs::{JoystickTab, MotorTestTab, PlotsTab, TabContext, TabView, TuningTab};
 
 /// Redraw period while the window is focused and live data arrive, s (30 Hz).
@@ -36,6 +37,7 @@ pub struct StationApp {
     motor_test_tab: MotorTestTab,
     joystick_tab: JoystickTab,
     tuning_tab: TuningTab,
+    pub camera_tab: CameraTab,
     pub replay: Option<ReplaySession>,
     pub open_dialog: OpenDialog,
     /// A notice for the operator (e.g. why the station fell back to the simulator).
@@ -78,6 +80,7 @@ impl StationApp {
             motor_test_tab: MotorTestTab,
             joystick_tab: JoystickTab,
             tuning_tab: TuningTab,
+            camera_tab: CameraTab::default(),
             replay: None,
             open_dialog: OpenDialog::default(),
             notice: None,
@@ -165,6 +168,7 @@ impl StationApp {
             Tab::MotorTest => &mut self.motor_test_tab,
             Tab::Joystick => &mut self.joystick_tab,
             Tab::Tuning => &mut self.tuning_tab,
+            Tab::Camera => &mut self.camera_tab,
         }
     }
 
@@ -231,7 +235,13 @@ impl StationApp {
             }
             egui::CentralPanel::default().show(ui, |ui| {
                 ui.horizontal(|ui| {
-                    for t in [Tab::Plots, Tab::MotorTest, Tab::Joystick, Tab::Tuning] {
+                    for t in [
+                        Tab::Plots,
+                        Tab::MotorTest,
+                        Tab::Joystick,
+                        Tab::Tuning,
+                        Tab::Camera,
+                    ] {
                         let replay = self.replay.is_some();
                         let view = self.tab_view(t);
                         if !replay || view.in_replay() {

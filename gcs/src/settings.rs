@@ -18,6 +18,7 @@ pub enum Tab {
     MotorTest,
     Joystick,
     Tuning,
+    Camera,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

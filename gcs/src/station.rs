@@ -18,6 +18,7 @@ use crate::link::port::SerialConnector;
 use crate::link::quality::LinkQuality;
 #[cfg(feature = "simulator")]
 use crate::link::simulator::SimulatorConnector;
+use crate::camera::CameraFeed;
 use crate::link::{Connector, LOST_AFTER_S, LinkEvent, LinkHandle, LinkState, StationClock};
 use crate::recording::Recorder;
 use crate::store::TelemetryStore;
@@ -92,6 +93,9 @@ pub struct Station {
     capture: Option<VehicleCapture>,
     /// A kill being repeated until the vehicle confirms it (`kill.rs`).
     pending_kill: Option<PendingKill>,
+    /// Camera frames from the embedded simulator; `None` on a real vehicle's link,
+    /// whose pixels stay on board.
+    pub camera: Option<CameraFeed>,
 }
 
 impl Station {
@@ -124,6 +128,7 @@ impl Station {
             vehicle_clock: None,
             capture: None,
             pending_kill: None,
+            camera: None,
         }
     }
 
@@ -135,9 +140,17 @@ impl Station {
     /// the simulator refuses [`LinkTarget::Simulator`] with [`NO_SIMULATOR`] in
     /// `last_error` and keeps what it had.
     pub fn connect(&mut self, target: LinkTarget) {
+        // Only the embedded simulator has pixels to show.
+        #[cfg(feature = "simulator")]
+        let camera = matches!(target, LinkTarget::Simulator).then(CameraFeed::new);
+        #[cfg(not(feature = "simulator"))]
+        let camera: Option<CameraFeed> = None;
         let connector: Box<dyn Connector> = match &target {
             #[cfg(feature = "simulator")]
-            LinkTarget::Simulator => Box::new(SimulatorConnector::new(self.sim_config.clone())),
+            LinkTarget::Simulator => Box::new(SimulatorConnector::with_camera(
+                self.sim_config.clone(),
+                camera.clone().unwrap_or_default(),
+            )),
             #[cfg(not(feature = "simulator"))]
             LinkTarget::Simulator => {
                 self.last_error = Some(NO_SIMULATOR.into());
@@ -149,6 +162,7 @@ impl Station {
             }),
         };
         self.connect_with(connector, target);
+        self.camera = camera;
     }
 
     /// Connect through any connector (tests use fakes).
@@ -192,6 +206,7 @@ impl Station {
         self.vehicle_clock = None;
         self.capture = None;
         self.pending_kill = None;
+        self.camera = None;
     }
 
     /// The vehicle clock of the newest telemetry cycle, s.

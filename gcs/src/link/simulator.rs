@@ -10,20 +10,35 @@ use hexa_sim::transport::{self, PipeEnd, Port as _};
 use hexa_sim::{Vehicle, VehicleConfig};
 
 use super::port::{Connector, StationPort};
+use crate::camera::CameraFeed;
 
 /// The embedded simulator: a vehicle in a thread of its own, in real time, talking
 /// through an in-process pipe — the same bytes a serial line would carry.
 pub struct SimulatorConnector {
     config: VehicleConfig,
+    /// Where the vehicle's camera frames go for the Camera panel (the producer end:
+    /// the vehicle thread publishes, the panel draws).
+    camera: CameraFeed,
     running: Option<(Arc<AtomicBool>, std::thread::JoinHandle<()>)>,
 }
 
 impl SimulatorConnector {
     pub fn new(config: VehicleConfig) -> SimulatorConnector {
+        SimulatorConnector::with_camera(config, CameraFeed::new())
+    }
+
+    /// A simulator whose camera frames go to `camera`.
+    pub fn with_camera(config: VehicleConfig, camera: CameraFeed) -> SimulatorConnector {
         SimulatorConnector {
             config,
+            camera,
             running: None,
         }
+    }
+
+    /// The producer end of the camera feed.
+    pub fn camera(&self) -> &CameraFeed {
+        &self.camera
     }
 }
 

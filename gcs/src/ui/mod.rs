@@ -4,6 +4,7 @@
 
 pub mod attitude;
 pub mod banner;
+pub mod camera;
 pub mod commands;
 pub mod connection_bar;
 pub mod console;

@@ -14,10 +14,10 @@ use crate::settings::{Layout, SavedLink, Settings, Tab};
 use crate::station::Station;
 use crate::station_core::{CoreThread, GamepadFactory, SharedCore, StationCore};
 use crate::ui;
+use crate::ui::camera::CameraTab;
 use crate::ui::connection_bar::{BarAction, ConnectionForm};
 use crate::ui::console::ConsoleForm;
 use crate::ui::replay::OpenDialog;
-use crate::ui::camera::CameraTab;
 use crate::ui::tabs::{JoystickTab, MotorTestTab, PlotsTab, TabContext, TabView, TuningTab};
 
 /// Redraw period while the window is focused and live data arrive, s (30 Hz).

@@ -205,8 +205,7 @@ mod tests {
     use super::*;
 
     fn frame(t: f64) -> CameraSnapshot {
-        CameraSnapshot::new(4, 2, vec![0u8; 24].into(), vec![0u8; 8].into(), t)
-            .expect("consistent")
+        CameraSnapshot::new(4, 2, vec![0u8; 24].into(), vec![0u8; 8].into(), t).expect("consistent")
     }
 
     #[test]

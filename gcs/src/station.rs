@@ -12,13 +12,13 @@ use hexa_protocol::{
 #[cfg(feature = "simulator")]
 use hexa_sim::VehicleConfig;
 
+use crate::camera::CameraFeed;
 use crate::capture::VehicleCapture;
 use crate::kill::{KILL_COPIES, KillStep, PendingKill, asks_for_motion};
 use crate::link::port::SerialConnector;
 use crate::link::quality::LinkQuality;
 #[cfg(feature = "simulator")]
 use crate::link::simulator::SimulatorConnector;
-use crate::camera::CameraFeed;
 use crate::link::{Connector, LOST_AFTER_S, LinkEvent, LinkHandle, LinkState, StationClock};
 use crate::recording::Recorder;
 use crate::store::TelemetryStore;

@@ -53,7 +53,10 @@ fn a_published_frame_reaches_the_panel_and_is_uploaded_only_when_it_changes() {
     let producer = feed.clone();
     let mut h = panel(feed);
     h.run();
-    assert!(h.query_by_label_contains("Waiting for the simulator").is_some());
+    assert!(
+        h.query_by_label_contains("Waiting for the simulator")
+            .is_some()
+    );
     producer.publish(synthetic_frame(12.5));
     h.run();
     assert!(h.query_by_label("Camera RGB frame").is_some());
@@ -68,7 +71,11 @@ fn a_published_frame_reaches_the_panel_and_is_uploaded_only_when_it_changes() {
     for _ in 0..5 {
         h.run();
     }
-    assert_eq!(h.state().0.uploads, after_first, "the same frame is not uploaded again");
+    assert_eq!(
+        h.state().0.uploads,
+        after_first,
+        "the same frame is not uploaded again"
+    );
     producer.publish(synthetic_frame(12.533));
     h.run();
     assert_eq!(h.state().0.uploads, after_first + 2, "a new frame is");
@@ -126,7 +133,10 @@ fn in_the_window_the_tab_shows_the_feed_or_only_the_tokens() {
     assert!(h.query_by_label("blob 3900 px").is_some());
     assert!(h.query_by_label("depth 1.52 m").is_some());
     assert!(h.query_by_label("position measured").is_some());
-    assert!(h.query_by_label_contains("keeps its camera frames on board").is_some());
+    assert!(
+        h.query_by_label_contains("keeps its camera frames on board")
+            .is_some()
+    );
     assert!(h.query_by_label("Camera RGB frame").is_none());
     // The embedded simulator's feed: the frame is drawn.
     let feed = CameraFeed::new();

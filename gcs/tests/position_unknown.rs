@@ -30,7 +30,10 @@ fn the_unknown_span_is_where_the_vehicle_said_so() {
     let spans = unknown_spans(&store, 0.0, 60.0);
     assert_eq!(spans.len(), 1, "{spans:?}");
     let (a, b) = spans[0];
-    assert!((a - 40.0).abs() < 1e-9 && (b - 50.0).abs() < 1e-9, "{spans:?}");
+    assert!(
+        (a - 40.0).abs() < 1e-9 && (b - 50.0).abs() < 1e-9,
+        "{spans:?}"
+    );
     // The px line is cut there: measured, unknown, measured again.
     let pts: Vec<[f64; 2]> = store
         .series(TokenId::PosX)
@@ -40,13 +43,22 @@ fn the_unknown_span_is_where_the_vehicle_said_so() {
     let runs = validity_runs(pts, &spans, true);
     let kinds: Vec<bool> = runs.iter().map(|(_, known)| *known).collect();
     assert_eq!(kinds, vec![true, false, true]);
-    assert!(runs[1].0.iter().skip(1).all(|p| (40.0..50.0).contains(&p[0])));
+    assert!(
+        runs[1]
+            .0
+            .iter()
+            .skip(1)
+            .all(|p| (40.0..50.0).contains(&p[0]))
+    );
 }
 
 fn xy_harness(store: TelemetryStore) -> Harness<'static, TelemetryStore> {
     let mut h = Harness::builder()
         .with_size(egui::vec2(300.0, 300.0))
-        .build_ui_state(|ui, store: &mut TelemetryStore| xy_view_ui(ui, store, 260.0), store);
+        .build_ui_state(
+            |ui, store: &mut TelemetryStore| xy_view_ui(ui, store, 260.0),
+            store,
+        );
     h.run();
     h
 }

@@ -87,11 +87,7 @@ impl CameraTab {
             for (fault, on) in SceneFault::ALL.iter().zip(faults_on.iter_mut()) {
                 if ui
                     .toggle_value(on, fault.label())
-                    .on_hover_text(format!(
-                        "{}={}",
-                        fault.name(),
-                        fault.value(true)
-                    ))
+                    .on_hover_text(format!("{}={}", fault.name(), fault.value(true)))
                     .changed()
                 {
                     feed.request_fault(*fault, *on);
@@ -115,7 +111,11 @@ impl CameraTab {
             return;
         }
         let rgb = ColorImage::from_rgb(size, &snap.rgb);
-        let mask_bytes: Vec<u8> = snap.mask.iter().map(|m| if *m > 0 { 255 } else { 0 }).collect();
+        let mask_bytes: Vec<u8> = snap
+            .mask
+            .iter()
+            .map(|m| if *m > 0 { 255 } else { 0 })
+            .collect();
         let mask = ColorImage::from_gray(size, &mask_bytes);
         let nearest = TextureOptions::NEAREST;
         match &mut self.rgb {
@@ -159,9 +159,10 @@ pub fn vision_tokens_ui(ui: &mut egui::Ui, store: &TelemetryStore) {
         let (text, color) = match validity {
             PositionValidity::Measured => ("position measured", palette::OK),
             PositionValidity::Unknown => ("position unknown", palette::WARN),
-            PositionValidity::NotReported => {
-                ("position validity not reported", ui.visuals().weak_text_color())
-            }
+            PositionValidity::NotReported => (
+                "position validity not reported",
+                ui.visuals().weak_text_color(),
+            ),
         };
         ui.colored_label(color, text);
     });
@@ -169,9 +170,9 @@ pub fn vision_tokens_ui(ui: &mut egui::Ui, store: &TelemetryStore) {
 
 /// The numbers of a frame, one line.
 pub fn snapshot_text(s: &CameraSnapshot) -> String {
-    let centre = s
-        .centre_px
-        .map_or("no blob".to_owned(), |[x, y]| format!("centre ({x:.1}, {y:.1}) px"));
+    let centre = s.centre_px.map_or("no blob".to_owned(), |[x, y]| {
+        format!("centre ({x:.1}, {y:.1}) px")
+    });
     let depth = s
         .depth_m
         .map_or("no depth".to_owned(), |d| format!("depth {d:.2} m"));

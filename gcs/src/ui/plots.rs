@@ -66,7 +66,9 @@ pub struct PlotGroup {
 fn series_of(solid: &[Group], dashed: &[Group]) -> Vec<PlotSeries> {
     let of = |g: Group| -> Vec<TokenId> {
         TokenId::on(hexa_protocol::Link::Downlink)
-            .filter(|t| t.entry().group == g)
+            // The position's validity is drawn as greyed spans over it, not as a line
+            // (and px py pz keep their x y z colours).
+            .filter(|t| t.entry().group == g && *t != TokenId::PosValid)
             .collect()
     };
     let mut out = Vec::new();
@@ -123,9 +125,7 @@ pub fn groups() -> Vec<PlotGroup> {
             &[Group::Position],
             &[Group::Setpoint],
             0.5,
-        )
-        // Validity is drawn as greyed spans over the position, not as a line.
-        .only(|id| id != TokenId::PosValid),
+        ),
         group(
             "Motors and collective (µs)",
             "Motors",
@@ -462,7 +462,9 @@ pub fn plot_group_ui(
                 Text::new(
                     UNKNOWN_LABEL,
                     PlotPoint::new(*a, hi),
-                    egui::RichText::new(UNKNOWN_LABEL).small().color(UNKNOWN_COLOR),
+                    egui::RichText::new(UNKNOWN_LABEL)
+                        .small()
+                        .color(UNKNOWN_COLOR),
                 )
                 .anchor(egui::Align2::LEFT_TOP),
             );

@@ -3,6 +3,7 @@
 //! [`replay`], [`export`], [`monitor`]), and [`ui`], which only draws them.
 
 pub mod app;
+pub mod camera;
 pub mod capture;
 pub mod commands;
 pub mod draw_budget;
@@ -12,6 +13,7 @@ pub mod kill;
 pub mod link;
 pub mod monitor;
 pub mod motor_test;
+pub mod position_validity;
 pub mod recording;
 pub mod replay;
 pub mod settings;

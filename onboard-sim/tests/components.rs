@@ -236,10 +236,22 @@ fn bad_parameters_are_refused_by_name() {
 
 #[test]
 fn firmware_never_names_the_plant() {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/src/firmware");
+    let root = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/src/firmware"));
     let mut checked = 0;
-    for entry in std::fs::read_dir(dir).expect("firmware sources") {
-        let path = entry.expect("dir entry").path();
+    // Folders too (`vision_pipeline/`): every file under firmware/.
+    let mut folders = vec![root];
+    let mut files = Vec::new();
+    while let Some(dir) = folders.pop() {
+        for entry in std::fs::read_dir(&dir).expect("firmware sources") {
+            let path = entry.expect("dir entry").path();
+            if path.is_dir() {
+                folders.push(path);
+            } else {
+                files.push(path);
+            }
+        }
+    }
+    for path in files {
         let text = std::fs::read_to_string(&path).expect("readable source");
         for (n, line) in text.lines().enumerate() {
             let code = line.split("//").next().unwrap_or("");

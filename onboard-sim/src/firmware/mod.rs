@@ -34,6 +34,7 @@ pub mod step_test;
 pub mod telemetry;
 pub mod touchdown;
 pub mod vision;
+pub mod vision_pipeline;
 
 pub use controller::{AttitudeCommand, ControlMode, Controller, HoldSetpoint, Status};
 

@@ -1,0 +1,215 @@
+//! Binary opening and closing with a 3×3 square, on a mask packed 64 pixels a word.
+//!
+//! A 3×3 square is separable: the minimum (erosion) or maximum (dilation) over three
+//! columns, then over three rows. Packed, a row's three-column step is two shifts and
+//! two ANDs (or ORs) per 64 pixels. As in OpenCV's `erode`/`dilate` with their default
+//! border, pixels outside the frame never change the result: they count as set for an
+//! erosion and as clear for a dilation.
+
+/// A binary mask, row-major, bit `c % 64` of word `c / 64` of a row is column `c`.
+/// Padding bits beyond the width are always clear.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct BitMask {
+    width: usize,
+    height: usize,
+    words_per_row: usize,
+    bits: Vec<u64>,
+}
+
+impl BitMask {
+    /// Resize for a `width` × `height` mask (allocates only when it grows).
+    pub fn reset(&mut self, width: usize, height: usize) {
+        self.width = width;
+        self.height = height;
+        self.words_per_row = width.div_ceil(64);
+        self.bits.clear();
+        self.bits.resize(self.words_per_row * height, 0);
+    }
+
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// One row's words.
+    pub fn row(&self, row: usize) -> &[u64] {
+        &self.bits[row * self.words_per_row..(row + 1) * self.words_per_row]
+    }
+
+    pub fn get(&self, col: usize, row: usize) -> bool {
+        self.row(row)[col / 64] >> (col % 64) & 1 == 1
+    }
+
+    /// Pack a byte mask (non-zero = set) of `width` × `height`.
+    pub fn pack_from(&mut self, mask: &[u8], width: usize, height: usize) {
+        self.reset(width, height);
+        if width == 0 {
+            return;
+        }
+        for (row_bytes, row_words) in mask
+            .chunks_exact(width)
+            .zip(self.bits.chunks_exact_mut(self.words_per_row))
+        {
+            for (chunk, word) in row_bytes.chunks(64).zip(row_words.iter_mut()) {
+                let mut w = 0u64;
+                for (i, &b) in chunk.iter().enumerate() {
+                    w |= u64::from(b != 0) << i;
+                }
+                *word = w;
+            }
+        }
+    }
+
+    /// Unpack into a byte mask, 255 where set.
+    pub fn unpack_into(&self, out: &mut Vec<u8>) {
+        out.clear();
+        out.reserve(self.width * self.height);
+        for row in 0..self.height {
+            let words = self.row(row);
+            for col in 0..self.width {
+                out.push(if words[col / 64] >> (col % 64) & 1 == 1 { 255 } else { 0 });
+            }
+        }
+    }
+
+    /// Set bits in the last word of a row that lie inside the frame.
+    fn last_word_mask(&self) -> u64 {
+        match self.width % 64 {
+            0 => u64::MAX,
+            n => (1u64 << n) - 1,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Op {
+    Erode,
+    Dilate,
+}
+
+/// Scratch for [`open_close`]: one intermediate mask, reused every frame.
+#[derive(Debug, Clone, Default)]
+pub struct Morphology {
+    rows: BitMask,
+}
+
+impl Morphology {
+    /// Opening (erode, dilate) then closing (dilate, erode), each 3×3, in place.
+    pub fn open_close(&mut self, mask: &mut BitMask) {
+        for op in [Op::Erode, Op::Dilate, Op::Dilate, Op::Erode] {
+            self.apply(mask, op);
+        }
+    }
+
+    /// Opening alone (for tests and the benchmark's comparison with imageproc).
+    pub fn open(&mut self, mask: &mut BitMask) {
+        self.apply(mask, Op::Erode);
+        self.apply(mask, Op::Dilate);
+    }
+
+    /// Closing alone.
+    pub fn close(&mut self, mask: &mut BitMask) {
+        self.apply(mask, Op::Dilate);
+        self.apply(mask, Op::Erode);
+    }
+
+    fn apply(&mut self, mask: &mut BitMask, op: Op) {
+        let (w, h) = (mask.words_per_row, mask.height);
+        if w == 0 || h == 0 {
+            return;
+        }
+        self.rows.reset(mask.width, h);
+        let last = mask.last_word_mask();
+        // Outside the frame: set for an erosion, clear for a dilation.
+        let outside = if op == Op::Erode { u64::MAX } else { 0 };
+        // Three columns. Padding bits count as outside.
+        let pad = !last & outside;
+        let word = |src: &[u64], i: usize| src[i] | if i + 1 == w { pad } else { 0 };
+        for (src, dst) in mask
+            .bits
+            .chunks_exact(w)
+            .zip(self.rows.bits.chunks_exact_mut(w))
+        {
+            for (i, out) in dst.iter_mut().enumerate() {
+                let x = word(src, i);
+                let before = if i == 0 { outside } else { word(src, i - 1) };
+                let after = if i + 1 == w { outside } else { word(src, i + 1) };
+                // Bit c of `left` is column c − 1, of `right` column c + 1.
+                let left = (x << 1) | (before >> 63);
+                let right = (x >> 1) | (after << 63);
+                let v = match op {
+                    Op::Erode => x & left & right,
+                    Op::Dilate => x | left | right,
+                };
+                *out = if i + 1 == w { v & last } else { v };
+            }
+        }
+        // Three rows, back into `mask`.
+        let rows = &self.rows.bits;
+        for r in 0..h {
+            for i in 0..w {
+                let mid = rows[r * w + i];
+                let up = if r == 0 { outside } else { rows[(r - 1) * w + i] };
+                let down = if r + 1 == h { outside } else { rows[(r + 1) * w + i] };
+                let v = match op {
+                    Op::Erode => up & mid & down,
+                    Op::Dilate => up | mid | down,
+                };
+                mask.bits[r * w + i] = v & if i + 1 == w { last } else { u64::MAX };
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Straightforward 3×3 min/max on bytes, outside pixels neutral.
+    fn naive(mask: &[u8], w: usize, h: usize, erode: bool) -> Vec<u8> {
+        let mut out = vec![0; w * h];
+        for r in 0..h {
+            for c in 0..w {
+                let mut acc = erode;
+                for dr in -1i64..=1 {
+                    for dc in -1i64..=1 {
+                        let (rr, cc) = (r as i64 + dr, c as i64 + dc);
+                        if rr < 0 || cc < 0 || rr >= h as i64 || cc >= w as i64 {
+                            continue;
+                        }
+                        let v = mask[rr as usize * w + cc as usize] != 0;
+                        acc = if erode { acc && v } else { acc || v };
+                    }
+                }
+                out[r * w + c] = if acc { 255 } else { 0 };
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn packed_open_close_equals_the_byte_version_on_odd_sizes() {
+        let mut state = 12345u64;
+        for &(w, h) in &[(1, 1), (63, 5), (64, 3), (65, 7), (130, 9), (640, 4)] {
+            let bytes: Vec<u8> = (0..w * h)
+                .map(|_| {
+                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    if state >> 61 < 5 { 255 } else { 0 }
+                })
+                .collect();
+            let mut expect = naive(&bytes, w, h, true);
+            for erode in [false, false, true] {
+                expect = naive(&expect, w, h, erode);
+            }
+            let mut m = BitMask::default();
+            m.pack_from(&bytes, w, h);
+            Morphology::default().open_close(&mut m);
+            let mut got = Vec::new();
+            m.unpack_into(&mut got);
+            assert_eq!(got, expect, "{w}×{h}");
+        }
+    }
+}

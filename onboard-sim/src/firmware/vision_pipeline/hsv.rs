@@ -119,23 +119,33 @@ impl Limits {
         }
     }
 
+    /// Branch-free, so that the compiler can run it on several pixels at once.
     #[inline(always)]
     fn accepts(&self, r: i32, g: i32, b: i32) -> bool {
         let v = r.max(g).max(b);
         let d = v - r.min(g).min(b);
-        let t = hue_numerator(r, g, b, v, d);
+        let is_r = v == r;
+        let is_g = !is_r & (v == g);
+        let num = select(is_r, g - b, select(is_g, b - r, r - g));
+        let base = select(is_r, select(num < 0, 180, 0), select(is_g, 60, 120));
+        let t = 60 * num + 2 * base * d;
+        let t = select(t >= 359 * d, t - 360 * d, t);
         let above_lo = t >= self.hue_lo_k * d;
         let below_hi = t < self.hue_hi_k * d;
-        let hue = if d == 0 {
-            self.zero_hue_in_band
-        } else if self.wraps {
+        let in_band = if self.wraps {
             above_lo | below_hi
         } else {
             above_lo & below_hi
         };
+        let hue = select(d == 0, self.zero_hue_in_band as i32, in_band as i32) != 0;
         let sat = self.sat_any | ((d > 0) & (510 * d >= self.sat_k * v));
         hue & sat & (v >= self.val_min)
     }
+}
+
+#[inline(always)]
+fn select(c: bool, a: i32, b: i32) -> i32 {
+    if c { a } else { b }
 }
 
 /// Threshold a row-major RGB buffer (3 bytes a pixel) into `mask`: 255 where the colour
@@ -143,11 +153,43 @@ impl Limits {
 /// buffers are not touched.
 pub fn threshold_into(rgb: &[u8], thresholds: &ColourThresholds, mask: &mut [u8]) {
     let limits = Limits::new(thresholds);
-    for (px, m) in rgb.chunks_exact(3).zip(mask.iter_mut()) {
-        let ok = limits.accepts(i32::from(px[0]), i32::from(px[1]), i32::from(px[2]));
-        *m = if ok { 255 } else { 0 };
+    if limits.wraps {
+        threshold_with::<true>(&limits, rgb, mask);
+    } else {
+        threshold_with::<false>(&limits, rgb, mask);
     }
 }
+
+/// The loop, with the band's shape fixed at compile time (one branch less per pixel).
+fn threshold_with<const WRAPS: bool>(limits: &Limits, rgb: &[u8], mask: &mut [u8]) {
+    let limits = Limits {
+        wraps: WRAPS,
+        ..*limits
+    };
+    // Blocks of LANES pixels, deinterleaved into arrays first: a fixed-length loop over
+    // arrays is what the compiler turns into vector instructions.
+    const LANES: usize = 16;
+    let n = (rgb.len() / 3).min(mask.len());
+    let (rgb, mask) = (&rgb[..3 * n], &mut mask[..n]);
+    let mut blocks = rgb.chunks_exact(3 * LANES).zip(mask.chunks_exact_mut(LANES));
+    for (px, m) in &mut blocks {
+        let (mut r, mut g, mut b) = ([0i32; LANES], [0i32; LANES], [0i32; LANES]);
+        for i in 0..LANES {
+            r[i] = i32::from(px[3 * i]);
+            g[i] = i32::from(px[3 * i + 1]);
+            b[i] = i32::from(px[3 * i + 2]);
+        }
+        for i in 0..LANES {
+            m[i] = 0u8.wrapping_sub(u8::from(limits.accepts(r[i], g[i], b[i])));
+        }
+    }
+    let done = n - n % LANES;
+    for (px, m) in rgb[3 * done..].chunks_exact(3).zip(&mut mask[done..]) {
+        let ok = limits.accepts(i32::from(px[0]), i32::from(px[1]), i32::from(px[2]));
+        *m = 0u8.wrapping_sub(u8::from(ok));
+    }
+}
+
 
 /// The straightforward floating-point version of the same formula: the test oracle and
 /// the threshold benchmark's baseline.

@@ -54,11 +54,7 @@ impl BitMask {
             .zip(self.bits.chunks_exact_mut(self.words_per_row))
         {
             for (chunk, word) in row_bytes.chunks(64).zip(row_words.iter_mut()) {
-                let mut w = 0u64;
-                for (i, &b) in chunk.iter().enumerate() {
-                    w |= u64::from(b != 0) << i;
-                }
-                *word = w;
+                *word = pack_word(chunk);
             }
         }
     }
@@ -66,11 +62,19 @@ impl BitMask {
     /// Unpack into a byte mask, 255 where set.
     pub fn unpack_into(&self, out: &mut Vec<u8>) {
         out.clear();
-        out.reserve(self.width * self.height);
-        for row in 0..self.height {
-            let words = self.row(row);
-            for col in 0..self.width {
-                out.push(if words[col / 64] >> (col % 64) & 1 == 1 { 255 } else { 0 });
+        out.resize(self.width * self.height, 0);
+        if self.width == 0 {
+            return;
+        }
+        for (row_bytes, row_words) in out
+            .chunks_exact_mut(self.width)
+            .zip(self.bits.chunks_exact(self.words_per_row))
+        {
+            for (chunk, &word) in row_bytes.chunks_mut(64).zip(row_words) {
+                for (i, bytes) in chunk.chunks_mut(8).enumerate() {
+                    let spread = spread_byte((word >> (8 * i)) as u8).to_le_bytes();
+                    bytes.copy_from_slice(&spread[..bytes.len()]);
+                }
             }
         }
     }
@@ -83,6 +87,56 @@ impl BitMask {
         }
     }
 }
+
+/// Up to 64 mask bytes (non-zero = set) → one word, eight bytes at a time.
+#[inline(always)]
+fn pack_word(chunk: &[u8]) -> u64 {
+    let mut w = 0u64;
+    let mut eights = chunk.chunks_exact(8);
+    for (i, eight) in (&mut eights).enumerate() {
+        let mut b = [0u8; 8];
+        b.copy_from_slice(eight);
+        w |= u64::from(gather_byte(u64::from_le_bytes(b))) << (8 * i);
+    }
+    let done = chunk.len() - eights.remainder().len();
+    for (i, &b) in eights.remainder().iter().enumerate() {
+        w |= u64::from(b != 0) << (done + i);
+    }
+    w
+}
+
+/// Eight bytes, each 0 or not → eight bits (byte k → bit k).
+#[inline(always)]
+fn gather_byte(x: u64) -> u8 {
+    // Any set bit of a byte → its low bit: OR the byte's bits down.
+    let x = x | (x >> 4);
+    let x = x | (x >> 2);
+    let x = (x | (x >> 1)) & 0x0101_0101_0101_0101;
+    // Byte k's low bit lands in bit 56 + k.
+    (x.wrapping_mul(0x0102_0408_1020_4080) >> 56) as u8
+}
+
+/// Eight bits → eight bytes, 255 where set (bit k → byte k).
+#[inline(always)]
+fn spread_byte(b: u8) -> u64 {
+    SPREAD[usize::from(b)]
+}
+
+const SPREAD: [u64; 256] = {
+    let mut t = [0u64; 256];
+    let mut b = 0;
+    while b < 256 {
+        let mut k = 0;
+        while k < 8 {
+            if b >> k & 1 == 1 {
+                t[b] |= 0xff << (8 * k);
+            }
+            k += 1;
+        }
+        b += 1;
+    }
+    t
+};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Op {

@@ -20,10 +20,18 @@ pub enum Fault {
     Battery(f64),
     /// The camera sees nothing for this many seconds.
     VisionDrop(f64),
+    /// Scene: gain on the room light (1 = nominal, 0.5 = half as bright).
+    Lighting(f64),
+    /// Scene: the small red distractor ball is there (`1`) or not (`0`).
+    Distractor(bool),
+    /// Scene: factor on the camera's RGB noise.
+    CameraNoise(f64),
+    /// Scene: the target is hidden behind an object for this many seconds.
+    TargetOccluded(f64),
 }
 
 /// Fault names as the command line and scripts spell them.
-pub const FAULT_NAMES: [&str; 7] = [
+pub const FAULT_NAMES: [&str; 11] = [
     "link-drop",
     "byte-error",
     "gyro-bias",
@@ -31,6 +39,10 @@ pub const FAULT_NAMES: [&str; 7] = [
     "motor-loss",
     "battery",
     "vision-drop",
+    "lighting",
+    "distractor",
+    "camera-noise",
+    "target-occluded",
 ];
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -103,6 +115,32 @@ impl Fault {
                 }
                 Fault::VisionDrop(s)
             }
+            "lighting" => {
+                let g = number("a light gain ≥ 0")?;
+                if g < 0.0 {
+                    return Err(bad("a light gain ≥ 0"));
+                }
+                Fault::Lighting(g)
+            }
+            "distractor" => match value.trim() {
+                "0" => Fault::Distractor(false),
+                "1" => Fault::Distractor(true),
+                _ => return Err(bad("1 (on) or 0 (off)")),
+            },
+            "camera-noise" => {
+                let k = number("a factor ≥ 0")?;
+                if k < 0.0 {
+                    return Err(bad("a factor ≥ 0"));
+                }
+                Fault::CameraNoise(k)
+            }
+            "target-occluded" => {
+                let s = number("a duration in seconds ≥ 0")?;
+                if s < 0.0 {
+                    return Err(bad("a duration in seconds ≥ 0"));
+                }
+                Fault::TargetOccluded(s)
+            }
             other => return Err(FaultError::Unknown(other.to_owned())),
         })
     }
@@ -130,6 +168,99 @@ impl fmt::Display for Fault {
             Fault::MotorLoss(n) => write!(f, "motor-loss={n}"),
             Fault::Battery(v) => write!(f, "battery={v}"),
             Fault::VisionDrop(s) => write!(f, "vision-drop={s}"),
+            Fault::Lighting(g) => write!(f, "lighting={g}"),
+            Fault::Distractor(on) => write!(f, "distractor={}", u8::from(*on)),
+            Fault::CameraNoise(k) => write!(f, "camera-noise={k}"),
+            Fault::TargetOccluded(s) => write!(f, "target-occluded={s}"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn every_name_parses_and_prints_back() {
+        let good = [
+            ("link-drop", "3", Fault::LinkDrop(3.0)),
+            ("byte-error", "0.01", Fault::ByteError(0.01)),
+            ("gyro-bias", "-2.5", Fault::GyroBias(-2.5)),
+            ("accel-noise", "4", Fault::AccelNoise(4.0)),
+            ("motor-loss", "6", Fault::MotorLoss(6)),
+            ("battery", "19.8", Fault::Battery(19.8)),
+            ("vision-drop", "2", Fault::VisionDrop(2.0)),
+            ("lighting", "0.5", Fault::Lighting(0.5)),
+            ("distractor", "1", Fault::Distractor(true)),
+            ("distractor", "0", Fault::Distractor(false)),
+            ("camera-noise", "3", Fault::CameraNoise(3.0)),
+            ("target-occluded", "1.5", Fault::TargetOccluded(1.5)),
+        ];
+        for (name, value, want) in good {
+            let got = Fault::parse(name, value);
+            assert_eq!(got, Ok(want), "{name}={value}");
+            let text = want.to_string();
+            assert_eq!(text.parse::<Fault>(), Ok(want), "{text}");
+            assert!(FAULT_NAMES.contains(&name));
+        }
+        assert_eq!(
+            " lighting = 2 ".trim().parse::<Fault>(),
+            Ok(Fault::Lighting(2.0))
+        );
+    }
+
+    #[test]
+    fn bad_values_are_refused_with_what_was_expected() {
+        let bad = [
+            ("lighting", "-0.1", "a light gain"),
+            ("lighting", "dark", "a light gain"),
+            ("lighting", "inf", "a light gain"),
+            ("distractor", "2", "1 (on) or 0 (off)"),
+            ("distractor", "yes", "1 (on) or 0 (off)"),
+            ("distractor", "", "1 (on) or 0 (off)"),
+            ("camera-noise", "-1", "a factor"),
+            ("camera-noise", "NaN", "a factor"),
+            ("target-occluded", "-3", "a duration"),
+            ("target-occluded", "soon", "a duration"),
+            ("motor-loss", "7", "a motor number"),
+            ("vision-drop", "-1", "a duration"),
+        ];
+        for (name, value, what) in bad {
+            match Fault::parse(name, value) {
+                Err(e @ FaultError::BadValue { .. }) => {
+                    assert!(e.to_string().contains(what), "{name}={value}: {e}")
+                }
+                other => panic!("{name}={value}: {other:?}"),
+            }
+        }
+        assert!(matches!(
+            "glare=1".parse::<Fault>(),
+            Err(FaultError::Unknown(_))
+        ));
+        assert!(matches!(
+            "lighting".parse::<Fault>(),
+            Err(FaultError::Form(_))
+        ));
+        let e = Fault::parse("glare", "1").expect_err("unknown");
+        assert!(e.to_string().contains("target-occluded"), "{e}");
+    }
+
+    proptest! {
+        /// Any text is either a fault or an error, never a panic; what parses prints
+        /// back to the same fault.
+        #[test]
+        fn parsing_never_panics_and_round_trips(name in "[a-z-]{0,16}", value in "\\PC{0,12}") {
+            if let Ok(f) = Fault::parse(&name, &value) {
+                prop_assert_eq!(f.to_string().parse::<Fault>(), Ok(f));
+            }
+        }
+
+        #[test]
+        fn scene_factors_round_trip(g in 0.0f64..100.0, s in 0.0f64..1e6) {
+            for f in [Fault::Lighting(g), Fault::CameraNoise(g), Fault::TargetOccluded(s)] {
+                prop_assert_eq!(f.to_string().parse::<Fault>(), Ok(f));
+            }
         }
     }
 }

@@ -49,7 +49,8 @@ struct Common {
     no_checksum: bool,
     /// Inject a fault at start, NAME=VALUE; repeatable. Names: link-drop (s), byte-error
     /// (probability), gyro-bias (°/s), accel-noise (×), motor-loss (1–6), battery (V),
-    /// vision-drop (s).
+    /// vision-drop (s); camera scene: lighting (gain), distractor (1/0), camera-noise (×),
+    /// target-occluded (s).
     #[arg(long = "fault", global = true, value_name = "NAME=VALUE")]
     faults: Vec<Fault>,
     /// `serve`/`pty`: run simulated time this many times faster than the wall clock
@@ -207,7 +208,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             "stepinfo moved to the station: run `hexa-gcs stepinfo {}`",
             args.join(" ")
         ),
-        Command::Vision { command } => vision_cli::run(command),
+        Command::Vision { command } => vision_cli::run(command, common.seed, &common.faults),
         Command::Gestures { command } => gestures_cli::run(command),
         Command::ImuEval {
             estimator,

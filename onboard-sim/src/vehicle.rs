@@ -13,6 +13,7 @@ use crate::faults::Fault;
 use crate::firmware::{ControlMode, Firmware, HoldSetpoint};
 use crate::hal::{PWM_OFF, Pwm, Sample};
 use crate::params::{ParamError, VehicleConfig};
+use crate::plant::camera::SceneFaults;
 use crate::plant::sensors::SensorSuite;
 use crate::plant::{G, Plant};
 use crate::uart::Uart;
@@ -63,6 +64,8 @@ pub struct Vehicle {
     radio: Radio,
     /// Bytes the UART put on the wire, after the radio, not yet taken.
     tx: Vec<u8>,
+    /// The camera scene's faults, for the renderer to read (it is not in the loop yet).
+    scene_faults: SceneFaults,
 }
 
 /// Ground truth of the plant, for logs and tests (the firmware never sees it).
@@ -98,6 +101,7 @@ impl Vehicle {
                 corrupted: 0,
             },
             tx: Vec::new(),
+            scene_faults: SceneFaults::default(),
         })
     }
 
@@ -168,6 +172,12 @@ impl Vehicle {
             Fault::VisionDrop(s) => {
                 self.sensors.faults.vision_blind_until = now.saturating_add_secs(s)
             }
+            Fault::Lighting(_)
+            | Fault::Distractor(_)
+            | Fault::CameraNoise(_)
+            | Fault::TargetOccluded(_) => {
+                self.scene_faults.apply(fault, now.as_secs_f64());
+            }
         }
     }
 
@@ -209,6 +219,11 @@ impl Vehicle {
 
     pub fn sensors_mut(&mut self) -> &mut SensorSuite {
         &mut self.sensors
+    }
+
+    /// The camera scene's faults injected so far.
+    pub fn scene_faults(&self) -> &SceneFaults {
+        &self.scene_faults
     }
 
     pub fn pwm(&self) -> Pwm {

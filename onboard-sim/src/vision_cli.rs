@@ -9,9 +9,14 @@ pub enum VisionCommand {
     Render(crate::vision_render_cli::RenderArgs),
 }
 
-pub fn run(command: VisionCommand) -> anyhow::Result<()> {
+/// `seed` and `faults` are the global `--seed` and `--fault` (the renderer's flight).
+pub fn run(
+    command: VisionCommand,
+    seed: u64,
+    faults: &[hexa_sim::faults::Fault],
+) -> anyhow::Result<()> {
     match command {
         VisionCommand::Detect(args) => crate::vision_detect_cli::run(&args),
-        VisionCommand::Render(args) => crate::vision_render_cli::run(&args),
+        VisionCommand::Render(args) => crate::vision_render_cli::run(&args, seed, faults),
     }
 }

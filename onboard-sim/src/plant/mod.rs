@@ -2,6 +2,7 @@
 //! through [`sensors::SensorSuite`], which turns plant state into [`crate::hal::Sample`]s.
 
 pub mod battery;
+pub mod camera;
 pub mod motors;
 pub mod rigid_body;
 pub mod sensors;

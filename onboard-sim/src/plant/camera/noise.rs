@@ -1,0 +1,186 @@
+//! Sensor noise from seeded tables, drawn once: each frame reads them from a random
+//! offset, so a frame costs two RNG draws, not one per pixel. Then the Kinect's depth
+//! semantics: noise proportional to range, holes, 0 outside 0.8–4.0 m.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use crate::hal::{DEPTH_MAX_MM, DEPTH_MIN_MM};
+
+/// How far a frame's reading can be shifted into the tables, pixels (≈6 rows).
+pub const SLACK_PX: usize = 4096;
+
+/// Marks a depth hole in the depth table.
+const HOLE: i16 = i16::MIN;
+
+/// Depth noise is stored as a fraction of the range in units of 2⁻¹⁵.
+const DEPTH_Q: f64 = 32768.0;
+
+#[derive(Debug, Clone)]
+pub struct NoiseTables {
+    seed: u64,
+    pixels: usize,
+    /// RGB noise per byte, levels; empty when there is none.
+    rgb: Vec<i8>,
+    rgb_sigma_levels: f64,
+    /// Depth noise per pixel (fraction × 2¹⁵) or [`HOLE`].
+    depth: Vec<i16>,
+}
+
+impl NoiseTables {
+    /// `rgb_sigma_levels`: RGB σ in 8-bit levels (clipped at ±127 per draw).
+    pub fn new(
+        seed: u64,
+        width: usize,
+        height: usize,
+        rgb_sigma_levels: f64,
+        depth_frac: f64,
+        hole_fraction: f64,
+    ) -> NoiseTables {
+        let pixels = width * height;
+        let n = pixels + SLACK_PX;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xDE97_4000);
+        let mut depth: Vec<i16> = (0..n)
+            .map(|_| {
+                let z: f64 = StandardNormal.sample(&mut rng);
+                (z * depth_frac * DEPTH_Q).round().clamp(-32767.0, 32767.0) as i16
+            })
+            .collect();
+        // Holes come in small blobs (radius 0–2 px, mean area ≈ 6 px), as the Kinect
+        // loses a patch of speckle, not single pixels.
+        let blobs = (hole_fraction * n as f64 / 6.0).round() as usize;
+        for _ in 0..blobs {
+            let centre = rng.random_range(0..n) as isize;
+            let r = rng.random_range(0..=2i32) as isize;
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    if dx * dx + dy * dy <= r * r {
+                        let i = centre + dy * width as isize + dx;
+                        if let Some(d) = usize::try_from(i).ok().and_then(|i| depth.get_mut(i)) {
+                            *d = HOLE;
+                        }
+                    }
+                }
+            }
+        }
+        let mut t = NoiseTables {
+            seed,
+            pixels,
+            rgb: Vec::new(),
+            rgb_sigma_levels: f64::NAN,
+            depth,
+        };
+        t.set_rgb_sigma(rgb_sigma_levels);
+        t
+    }
+
+    /// Redraw the RGB table for another σ (the `camera-noise` fault); a no-op if it is
+    /// the current one. Seeded by the σ too, so the same history gives the same bytes.
+    pub fn set_rgb_sigma(&mut self, sigma_levels: f64) {
+        if sigma_levels.to_bits() == self.rgb_sigma_levels.to_bits() {
+            return;
+        }
+        self.rgb_sigma_levels = sigma_levels;
+        self.rgb.clear();
+        if sigma_levels > 0.0 {
+            let mut rng =
+                ChaCha8Rng::seed_from_u64(self.seed ^ 0x0C01_0057 ^ sigma_levels.to_bits());
+            let n = 3 * (self.pixels + SLACK_PX);
+            self.rgb.extend((0..n).map(|_| {
+                let z: f64 = StandardNormal.sample(&mut rng);
+                (z * sigma_levels).round().clamp(-127.0, 127.0) as i8
+            }));
+        }
+    }
+
+    /// Add RGB noise in place, reading the table from pixel `offset`.
+    pub fn apply_rgb(&self, rgb: &mut [u8], offset: usize) {
+        if self.rgb.is_empty() {
+            return;
+        }
+        let start = 3 * offset.min(SLACK_PX);
+        for (px, n) in rgb.iter_mut().zip(&self.rgb[start..]) {
+            *px = (i16::from(*px) + i16::from(*n)).clamp(0, 255) as u8;
+        }
+    }
+
+    /// The depth the Kinect reports from the true planar depth `z_mm`: noise ∝ range,
+    /// holes from the table (read from pixel `offset`), no reading on either side of a
+    /// step of more than 1/16 of the range (`edge_holes`), 0 outside the range.
+    pub fn apply_depth(
+        &self,
+        z_mm: &[u16],
+        width: usize,
+        offset: usize,
+        edge_holes: bool,
+        out: &mut [u16],
+    ) {
+        let table = &self.depth[offset.min(SLACK_PX)..];
+        for ((z_row, out_row), q_row) in z_mm
+            .chunks_exact(width)
+            .zip(out.chunks_exact_mut(width))
+            .zip(table.chunks(width))
+        {
+            for c in 0..width {
+                let z = z_row[c];
+                let left = z_row[c.saturating_sub(1)];
+                let right = z_row[(c + 1).min(width - 1)];
+                let step = z >> 4;
+                let edge = edge_holes && (z.abs_diff(left) > step || z.abs_diff(right) > step);
+                let q = q_row.get(c).copied().unwrap_or(0);
+                let zi = i32::from(z);
+                let noisy = zi + ((zi * i32::from(q)) >> 15);
+                let valid = !edge
+                    && q != HOLE
+                    && (i32::from(DEPTH_MIN_MM)..=i32::from(DEPTH_MAX_MM)).contains(&noisy);
+                out_row[c] = if valid { noisy as u16 } else { 0 };
+            }
+        }
+    }
+}
+
+/// Motion blur: a box filter along each image axis, `radius` px either way (0 = none).
+/// The smear of a rotating camera is along the image motion; yaw moves the image
+/// sideways, pitch up and down.
+pub fn motion_blur(
+    rgb: &mut [u8],
+    scratch: &mut Vec<u8>,
+    width: usize,
+    height: usize,
+    radius: [usize; 2],
+) {
+    let [rh, rv] = radius;
+    if rh > 0 {
+        scratch.clear();
+        scratch.extend_from_slice(rgb);
+        for row in 0..height {
+            for ch in 0..3 {
+                box_line(scratch, rgb, row * width * 3 + ch, 3, width, rh);
+            }
+        }
+    }
+    if rv > 0 {
+        scratch.clear();
+        scratch.extend_from_slice(rgb);
+        for col in 0..width {
+            for ch in 0..3 {
+                box_line(scratch, rgb, col * 3 + ch, width * 3, height, rv);
+            }
+        }
+    }
+}
+
+/// A running-sum box filter over `n` samples from `start` at `stride`, edges held.
+fn box_line(src: &[u8], dst: &mut [u8], start: usize, stride: usize, n: usize, radius: usize) {
+    let at = |i: isize| usize::from(src[start + i.clamp(0, n as isize - 1) as usize * stride]);
+    let r = radius as isize;
+    let mut sum: usize = (-r..=r).map(at).sum();
+    // Fixed-point 1/(2r+1), rounded up so that a flat 255 stays 255: one multiply a
+    // sample instead of a division.
+    let inv = (1usize << 16).div_ceil(2 * radius + 1);
+    for i in 0..n as isize {
+        dst[start + i as usize * stride] = ((sum * inv) >> 16).min(255) as u8;
+        sum = sum + at(i + r + 1) - at(i - r);
+    }
+}

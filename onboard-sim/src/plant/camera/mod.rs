@@ -124,6 +124,9 @@ pub struct CameraRenderer {
     /// Two draws a frame: the offsets into the noise tables.
     rng: ChaCha8Rng,
     z_mm: Vec<u16>,
+    /// A row of depth and shade for the objects, and a frame for the blur.
+    row_z: Vec<u16>,
+    row_shade: Vec<u8>,
     scratch: Vec<u8>,
     pub faults: SceneFaults,
 }
@@ -145,6 +148,8 @@ impl CameraRenderer {
             ),
             rng: ChaCha8Rng::seed_from_u64(seed ^ 0xCA3E_AA00),
             z_mm: vec![u16::MAX; w * h],
+            row_z: vec![0; w],
+            row_shade: vec![0; w],
             scratch: Vec::new(),
             faults: SceneFaults::default(),
         })
@@ -195,6 +200,8 @@ impl CameraRenderer {
         let mut target = Target {
             rgb: &mut out.rgb,
             z_mm: &mut self.z_mm,
+            row_z: &mut self.row_z,
+            row_shade: &mut self.row_shade,
         };
         render::draw_room(&view, &scene.room, gain, &mut target);
         for b in &scene.boxes {

@@ -14,8 +14,9 @@ pub const SLACK_PX: usize = 4096;
 /// Marks a depth hole in the depth table.
 const HOLE: i16 = i16::MIN;
 
-/// Depth noise is stored as a fraction of the range in units of 2⁻¹⁵.
-const DEPTH_Q: f64 = 32768.0;
+/// Depth noise is stored as a fraction of the range in units of 2⁻¹⁶ (σ = 1.5 % is
+/// 983; a draw clipped at ±32767 is ±33 σ).
+const DEPTH_Q: f64 = 65536.0;
 
 #[derive(Debug, Clone)]
 pub struct NoiseTables {
@@ -117,27 +118,46 @@ impl NoiseTables {
         out: &mut [u16],
     ) {
         let table = &self.depth[offset.min(SLACK_PX)..];
-        for ((z_row, out_row), q_row) in z_mm
+        for ((z, o), q) in z_mm
             .chunks_exact(width)
             .zip(out.chunks_exact_mut(width))
-            .zip(table.chunks(width))
+            .zip(table.chunks_exact(width))
         {
-            for c in 0..width {
-                let z = z_row[c];
-                let left = z_row[c.saturating_sub(1)];
-                let right = z_row[(c + 1).min(width - 1)];
-                let step = z >> 4;
-                let edge = edge_holes && (z.abs_diff(left) > step || z.abs_diff(right) > step);
-                let q = q_row.get(c).copied().unwrap_or(0);
-                let zi = i32::from(z);
-                let noisy = zi + ((zi * i32::from(q)) >> 15);
-                let valid = !edge
-                    && q != HOLE
-                    && (i32::from(DEPTH_MIN_MM)..=i32::from(DEPTH_MAX_MM)).contains(&noisy);
-                out_row[c] = if valid { noisy as u16 } else { 0 };
+            let n = width;
+            if n < 3 {
+                for c in 0..n {
+                    o[c] = reading(z[c], z[c], z[c], q[c], edge_holes);
+                }
+                continue;
             }
+            // The interior as straight slices, so that the loop vectorises.
+            for ((((o, &zc), &zl), &zr), &q) in o[1..n - 1]
+                .iter_mut()
+                .zip(&z[1..n - 1])
+                .zip(&z[..n - 2])
+                .zip(&z[2..])
+                .zip(&q[1..n - 1])
+            {
+                *o = reading(zc, zl, zr, q, edge_holes);
+            }
+            o[0] = reading(z[0], z[0], z[1], q[0], edge_holes);
+            o[n - 1] = reading(z[n - 1], z[n - 2], z[n - 1], q[n - 1], edge_holes);
         }
     }
+}
+
+/// One depth reading from the true depth `z` (mm), its neighbours and its table entry.
+#[inline(always)]
+fn reading(z: u16, left: u16, right: u16, q: i16, edge_holes: bool) -> u16 {
+    let step = z >> 4;
+    let edge = edge_holes & ((z.abs_diff(left) > step) | (z.abs_diff(right) > step));
+    // Beyond 32.7 m the reading is out of range either way: 16-bit signed arithmetic
+    // (a multiply-high a lane) is enough.
+    let zc = z.min(i16::MAX as u16) as i16;
+    let noisy = zc.wrapping_add(((i32::from(zc) * i32::from(q)) >> 16) as i16);
+    let valid =
+        !edge & (q != HOLE) & (noisy >= DEPTH_MIN_MM as i16) & (noisy <= DEPTH_MAX_MM as i16);
+    if valid { noisy as u16 } else { 0 }
 }
 
 /// Motion blur: a box filter along each image axis, `radius` px either way (0 = none).

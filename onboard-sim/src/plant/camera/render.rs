@@ -41,10 +41,12 @@ pub struct Rect {
 }
 
 /// The frame's two buffers while drawing: RGB and the true planar depth (mm, the
-/// z-buffer).
+/// z-buffer); and a row's worth of scratch for the objects.
 pub struct Target<'a> {
     pub rgb: &'a mut [u8],
     pub z_mm: &'a mut [u16],
+    pub row_z: &'a mut [u16],
+    pub row_shade: &'a mut [u8],
 }
 
 impl View {
@@ -119,9 +121,40 @@ fn at(l: Line, u: f64) -> f64 {
     l.0 + l.1 * u
 }
 
+/// Split the columns `c0..c1` into runs, each owned by the line that is largest there:
+/// the upper envelope of affine functions is convex, so each line owns at most one run,
+/// and the switches are where two lines cross. `run(line, start, end)` for each.
+fn upper_runs(lines: &[Line], c0: usize, c1: usize, mut run: impl FnMut(usize, usize, usize)) {
+    let mut col = c0;
+    while col < c1 {
+        let u = col as f64 + 0.5;
+        let mut best = 0;
+        for f in 1..lines.len() {
+            if at(lines[f], u) > at(lines[best], u) {
+                best = f;
+            }
+        }
+        let l = lines[best];
+        let mut switch_u = f64::INFINITY;
+        for (f, m) in lines.iter().enumerate() {
+            if f != best && m.1 > l.1 {
+                switch_u = switch_u.min((l.0 - m.0) / (m.1 - l.1));
+            }
+        }
+        // Columns whose centre lies at or before the switch stay on this line.
+        let end = if switch_u >= c1 as f64 {
+            c1
+        } else {
+            ((switch_u - 0.5).floor() + 1.0).max(0.0) as usize
+        }
+        .clamp(col + 1, c1);
+        run(best, col, end);
+        col = end;
+    }
+}
+
 /// The room from inside. Every pixel hits exactly one face: the one whose inverse
-/// distance is largest. The upper envelope of six affine functions is convex, so each
-/// face owns one run of a row: the runs are found analytically and filled flat.
+/// distance is largest, so each face owns one run of a row, filled flat.
 pub fn draw_room(view: &View, room: &ResolvedBox, gain: f32, out: &mut Target<'_>) {
     // A camera outside the room (or on a wall) is kept 1 cm inside it.
     let p: [f64; 3] =
@@ -137,54 +170,66 @@ pub fn draw_room(view: &View, room: &ResolvedBox, gain: f32, out: &mut Target<'_
         });
         let rgb_row = &mut out.rgb[row * w * 3..(row + 1) * w * 3];
         let z_row = &mut out.z_mm[row * w..(row + 1) * w];
-        let mut col = 0;
-        while col < w {
-            let u = col as f64 + 0.5;
-            let mut face = 0;
-            for f in 1..6 {
-                if at(lines[f], u) > at(lines[face], u) {
-                    face = f;
-                }
-            }
-            let l = lines[face];
-            let mut switch_u = f64::INFINITY;
-            for (f, m) in lines.iter().enumerate() {
-                if f != face && m.1 > l.1 {
-                    switch_u = switch_u.min((l.0 - m.0) / (m.1 - l.1));
-                }
-            }
-            // Columns whose centre lies at or before the switch stay on this face.
-            let end = if switch_u >= w as f64 {
-                w
-            } else {
-                ((switch_u - 0.5).floor() + 1.0).max(0.0) as usize
-            }
-            .clamp(col + 1, w);
-            fill_run(
-                &mut rgb_row[col * 3..end * 3],
-                &mut z_row[col..end],
-                (at(l, u), l.1),
-                colours[face],
-            );
-            col = end;
+        upper_runs(&lines, 0, w, |f, s, e| {
+            fill_colour(&mut rgb_row[s * 3..e * 3], colours[f]);
+            let l = lines[f];
+            depth_run(&mut z_row[s..e], (at(l, s as f64 + 0.5), l.1));
+        });
+    }
+}
+
+/// One colour over a run: one pixel, then copies doubling in length (a few memcpys,
+/// not a store a pixel).
+fn fill_colour(rgb: &mut [u8], colour: [u8; 3]) {
+    rgb[..3].copy_from_slice(&colour);
+    let mut done = 3;
+    while done < rgb.len() {
+        let n = done.min(rgb.len() - done);
+        rgb.copy_within(..n, done);
+        done += n;
+    }
+}
+
+/// Depth over a run of a plane whose inverse distance is `a + b·i` (1/m) at its i-th
+/// pixel: `1000 / (a + b·i)` mm.
+fn depth_run(z_mm: &mut [u16], inv_t: Line) {
+    let (a, b) = ((inv_t.0 * 1e-3) as f32, (inv_t.1 * 1e-3) as f32);
+    for (z, i) in z_mm.iter_mut().zip(0i32..) {
+        *z = mm_rounded(1.0 / (a + b * i as f32));
+    }
+}
+
+/// A flat run drawn over what is there where it is nearer: in one go when all of it is
+/// (the usual case: the room behind it).
+fn merge_flat(rgb: &mut [u8], z_mm: &mut [u16], z_new: &[u16], colour: [u8; 3]) {
+    let nearer = z_new.iter().zip(z_mm.iter()).filter(|(n, o)| n < o).count();
+    if nearer == z_new.len() {
+        z_mm.copy_from_slice(z_new);
+        fill_colour(rgb, colour);
+        return;
+    }
+    for ((px, old), &new) in rgb.chunks_exact_mut(3).zip(z_mm.iter_mut()).zip(z_new) {
+        if new < *old {
+            *old = new;
+            px.copy_from_slice(&colour);
         }
     }
 }
 
-/// A flat run: one colour, depth `1000 / (a + b·i)` mm at the i-th pixel.
-fn fill_run(rgb: &mut [u8], z_mm: &mut [u16], inv_t: Line, colour: [u8; 3]) {
-    for px in rgb.chunks_exact_mut(3) {
-        px.copy_from_slice(&colour);
-    }
-    let (a, b) = ((inv_t.0 * 1e-3) as f32, (inv_t.1 * 1e-3) as f32);
-    for (z, i) in z_mm.iter_mut().zip(0i32..) {
-        *z = (1.0 / (a + b * i as f32)) as u16;
-    }
+/// `x` rounded to a u16, saturating, by the float's own rounding: added to 2²³ its
+/// mantissa holds the integer. An `as u16` cast does the same one lane at a time; this
+/// vectorises (SSE2 has no float → u16 conversion).
+#[inline(always)]
+fn mm_rounded(x: f32) -> u16 {
+    let x = x.clamp(0.0, 65535.0);
+    ((x + 8_388_608.0).to_bits() & 0xFFFF) as u16
 }
 
 /// A box seen from outside, by the slab method on inverse distances: the ray is inside
-/// the box between the last entry and the first exit, i.e. where the smallest
-/// entering `1/t` exceeds the largest leaving `1/t`. The entry face gives the colour.
+/// the box between the last entry and the first exit, i.e. where the smallest entering
+/// `1/t` exceeds every leaving one. Those are affine inequalities in the column, so the
+/// box covers one run of a row; within it the entry face (the smallest entering `1/t`)
+/// changes at most twice.
 pub fn draw_box(view: &View, bx: &ResolvedBox, gain: f32, out: &mut Target<'_>) {
     let rel: [[f64; 2]; 3] = std::array::from_fn(|k| {
         // A camera exactly on a face plane would divide by zero: nudge it outwards.
@@ -211,44 +256,89 @@ pub fn draw_box(view: &View, bx: &ResolvedBox, gain: f32, out: &mut Target<'_>) 
     let w = view.width;
     for row in rect.r0..rect.r1 {
         let (a, b) = view.row_ray(row);
-        let mut near = [(f64::INFINITY, 0.0); 3];
-        let mut near_face = [0usize; 3];
+        // Entering planes (with their face) and leaving planes as lines in u.
+        let mut near = [((0.0, 0.0), 0usize); 3];
+        let mut n_near = 0;
         let mut far = [(0.0, 0.0); 6];
         for k in 0..3 {
             let [lo, hi] = rel[k];
             let (l_lo, l_hi) = ((a[k] / lo, b[k] / lo), (a[k] / hi, b[k] / hi));
             if lo > 0.0 {
-                (near[k], near_face[k], far[2 * k], far[2 * k + 1]) = (l_lo, 2 * k, l_hi, l_hi);
+                near[n_near] = (l_lo, 2 * k);
+                (far[2 * k], far[2 * k + 1]) = (l_hi, l_hi);
+                n_near += 1;
             } else if hi < 0.0 {
-                (near[k], near_face[k], far[2 * k], far[2 * k + 1]) = (l_hi, 2 * k + 1, l_lo, l_lo);
+                near[n_near] = (l_hi, 2 * k + 1);
+                (far[2 * k], far[2 * k + 1]) = (l_lo, l_lo);
+                n_near += 1;
             } else {
                 (far[2 * k], far[2 * k + 1]) = (l_lo, l_hi);
             }
         }
-        for col in rect.c0..rect.c1 {
-            let u = col as f64 + 0.5;
-            let (mut w_in, mut face) = (f64::INFINITY, 0);
-            for k in 0..3 {
-                let v = at(near[k], u);
-                if v < w_in {
-                    (w_in, face) = (v, near_face[k]);
-                }
-            }
-            let w_out = far.iter().fold(0.0f64, |m, &l| m.max(at(l, u)));
-            if !(w_in > w_out && w_in > 0.0 && w_in < 1.0 / NEAR_M) {
-                continue;
-            }
-            let z = (1000.0 / w_in) as u16;
-            let i = row * w + col;
-            if z < out.z_mm[i] {
-                out.z_mm[i] = z;
-                out.rgb[i * 3..i * 3 + 3].copy_from_slice(&colours[face]);
+        let near = &near[..n_near];
+        let mut constraints = [(0.0, 0.0); 21];
+        let mut n = 0;
+        for (nl, _) in near {
+            constraints[n] = *nl;
+            n += 1;
+            for fl in &far {
+                constraints[n] = (nl.0 - fl.0, nl.1 - fl.1);
+                n += 1;
             }
         }
+        let Some((c0, c1)) = positive_run(&constraints[..n], rect.c0, rect.c1) else {
+            continue;
+        };
+        let negated: [Line; 3] =
+            std::array::from_fn(|j| near.get(j).map_or((0.0, 0.0), |(l, _)| (-l.0, -l.1)));
+        let rgb_row = &mut out.rgb[row * w * 3..(row + 1) * w * 3];
+        let z_row = &mut out.z_mm[row * w..(row + 1) * w];
+        let scratch = &mut *out.row_z;
+        upper_runs(&negated[..n_near], c0, c1, |j, s, e| {
+            let (l, face) = near[j];
+            let z_new = &mut scratch[..e - s];
+            depth_run(z_new, (at(l, s as f64 + 0.5), l.1));
+            merge_flat(
+                &mut rgb_row[s * 3..e * 3],
+                &mut z_row[s..e],
+                z_new,
+                colours[face],
+            );
+        });
     }
 }
 
+/// The columns in `c0..c1` whose centres satisfy every `a + b·u > 0`, if any.
+fn positive_run(lines: &[Line], c0: usize, c1: usize) -> Option<(usize, usize)> {
+    let (mut lo, mut hi) = (c0 as f64 + 0.5, c1 as f64 - 0.5);
+    for &(a, b) in lines {
+        if b > 0.0 {
+            lo = lo.max(-a / b);
+        } else if b < 0.0 {
+            hi = hi.min(-a / b);
+        } else if a <= 0.0 {
+            return None;
+        }
+    }
+    column_run(lo, hi, c0, c1)
+}
+
+/// Columns whose centres lie in [lo, hi] (u coordinates), within `c0..c1`.
+fn column_run(lo: f64, hi: f64, c0: usize, c1: usize) -> Option<(usize, usize)> {
+    if !(lo <= hi) {
+        return None;
+    }
+    let first = (lo - 0.5).ceil().max(c0 as f64);
+    let last = ((hi - 0.5).floor() + 1.0).min(c1 as f64);
+    (first < last).then(|| (first as usize, last as usize))
+}
+
+/// Shading levels of a ball, from the ambient floor to fully lit.
+const SHADE_LEVELS: usize = 64;
+
 /// A ball, Lambert-shaded towards `light_cam` (camera frame). Returns the pixels it won.
+/// Each row: the run where the ray meets it (a quadratic in the column), its depth and
+/// shade over the run in one vectorised pass, then the z-test.
 pub fn draw_sphere(
     view: &View,
     ball: &ResolvedSphere,
@@ -269,36 +359,77 @@ pub fn draw_sphere(
     let Some(rect) = view.bounds(corners) else {
         return 0;
     };
+    let lut: [[u8; 3]; SHADE_LEVELS] = std::array::from_fn(|i| {
+        let shade = AMBIENT + DIFFUSE * i as f64 / (SHADE_LEVELS - 1) as f64;
+        ball.rgb.map(|v| (f64::from(v * gain) * shade) as u8)
+    });
+    let l = light_cam;
+    let cl = (c.dot(l) / r) as f32;
+    let (ky, ly, k32) = (c.y as f32, (l.y / r) as f32, k as f32);
+    let ddy = (1.0 / view.fx) as f32;
     let w = view.width;
-    let base = ball.rgb.map(|v| f64::from(v * gain));
     let mut won = 0;
     for row in rect.r0..rect.r1 {
         let dz = (row as f64 + 0.5 - view.cy) / view.fy;
         let (dc_row, dd_row) = (c.x + dz * c.z, 1.0 + dz * dz);
-        for col in rect.c0..rect.c1 {
-            let dy = (col as f64 + 0.5 - view.cx) / view.fx;
-            let dc = dc_row + dy * c.y;
-            let dd = dd_row + dy * dy;
-            let disc = dc * dc - dd * k;
+        // The discriminant is a quadratic in dy: where it is positive is one run.
+        let (qa, qb, qc) = (
+            c.y * c.y - k,
+            2.0 * dc_row * c.y,
+            dc_row * dc_row - dd_row * k,
+        );
+        let run = if qa < 0.0 {
+            let disc = qb * qb - 4.0 * qa * qc;
             if disc <= 0.0 {
                 continue;
             }
+            let s = disc.sqrt();
+            let (d0, d1) = ((-qb + s) / (2.0 * qa), (-qb - s) / (2.0 * qa));
+            let u = |d: f64| view.cx + view.fx * d;
+            column_run(u(d0.min(d1)), u(d0.max(d1)), rect.c0, rect.c1)
+        } else {
+            Some((rect.c0, rect.c1))
+        };
+        let Some((c0, c1)) = run else {
+            continue;
+        };
+        let n = c1 - c0;
+        let dy0 = ((c0 as f64 + 0.5 - view.cx) / view.fx) as f32;
+        let (dc_row, dd_row) = (dc_row as f32, dd_row as f32);
+        let dl_row = ((l.x + dz * l.z) / r) as f32;
+        let top = (SHADE_LEVELS - 1) as f32;
+        for ((z, shade), j) in out.row_z[..n]
+            .iter_mut()
+            .zip(out.row_shade[..n].iter_mut())
+            .zip(0i32..)
+        {
+            let dy = dy0 + ddy * j as f32;
+            let dc = dc_row + dy * ky;
+            let dd = dd_row + dy * dy;
+            let disc = (dc * dc - dd * k32).max(0.0);
             let t = (dc - disc.sqrt()) / dd;
-            if t <= NEAR_M {
-                continue;
+            let outside = dc * dc - dd * k32 <= 0.0 || t <= NEAR_M as f32;
+            *z = if outside {
+                u16::MAX
+            } else {
+                mm_rounded(t * 1000.0)
+            };
+            // n·l = (t·d − c)·l / r, with d·l affine in dy.
+            let lambert = (t * (dl_row + dy * ly) - cl).clamp(0.0, 1.0);
+            *shade = mm_rounded(lambert * top) as u8;
+        }
+        let rgb_row = &mut out.rgb[row * w * 3..(row + 1) * w * 3];
+        let z_row = &mut out.z_mm[row * w..(row + 1) * w];
+        for ((px, old), (&new, &s)) in rgb_row[c0 * 3..c1 * 3]
+            .chunks_exact_mut(3)
+            .zip(z_row[c0..c1].iter_mut())
+            .zip(out.row_z[..n].iter().zip(&out.row_shade[..n]))
+        {
+            if new < *old {
+                *old = new;
+                px.copy_from_slice(&lut[usize::from(s).min(SHADE_LEVELS - 1)]);
+                won += 1;
             }
-            let z = (t * 1000.0) as u16;
-            let i = row * w + col;
-            if z >= out.z_mm[i] {
-                continue;
-            }
-            out.z_mm[i] = z;
-            let n = (Vector3::new(t, t * dy, t * dz) - c) / r;
-            let shade = AMBIENT + DIFFUSE * n.dot(light_cam).max(0.0);
-            for (o, b) in out.rgb[i * 3..i * 3 + 3].iter_mut().zip(base) {
-                *o = (b * shade) as u8;
-            }
-            won += 1;
         }
     }
     won

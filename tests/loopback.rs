@@ -14,7 +14,7 @@ use hexa_gcs::link::LinkState;
 use hexa_gcs::recording::{Recording, Tail};
 use hexa_gcs::station::{LinkTarget, Station};
 use hexa_protocol::{Decoder, FlightMode, RejectReason, TokenId};
-use support::{Proc, Pty, Relay, bin, percentile, sim_pty, temp_dir, wait_for};
+use support::{Proc, Pty, Relay, SIM_CAMERA, bin, percentile, sim_pty, temp_dir, wait_for};
 
 fn serial(path: impl Into<String>) -> LinkTarget {
     LinkTarget::Serial {
@@ -34,6 +34,7 @@ fn mission_over_a_pty_and_its_recording_replays_the_same() {
     let vehicle_pty = Pty::open();
     let _sim = Proc(
         Command::new(bin("hexa-sim"))
+            .args(SIM_CAMERA)
             .args([
                 "serve",
                 "--port",

@@ -117,14 +117,17 @@ impl SceneFault {
     }
 
     /// The value the toggle sends: on is a clearly visible fault (half the light,
-    /// a red distractor, three times the noise, the target hidden), off the clean scene.
+    /// a red distractor, three times the noise, the target hidden until the toggle is
+    /// turned off: a day is the vehicle's "for seconds" as good as for ever), off the
+    /// clean scene.
     pub const fn value(self, on: bool) -> f64 {
         match (self, on) {
             (SceneFault::Lighting, true) => 0.5,
             (SceneFault::Lighting, false) => 1.0,
             (SceneFault::CameraNoise, true) => 3.0,
             (SceneFault::CameraNoise, false) => 1.0,
-            (SceneFault::Distractor | SceneFault::TargetOccluded, true) => 1.0,
+            (SceneFault::Distractor, true) => 1.0,
+            (SceneFault::TargetOccluded, true) => 86_400.0,
             (SceneFault::Distractor | SceneFault::TargetOccluded, false) => 0.0,
         }
     }

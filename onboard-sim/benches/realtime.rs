@@ -4,7 +4,11 @@
 //! - `simulate_1s_hover_all_noise` / `simulate_1s_on_ground`: one iteration simulates one
 //!   second of position-hold flight (plant at 1 kHz, both IMUs, magnetometer, ultrasonic,
 //!   camera, battery, firmware loops) or of standing; real-time factor = 1 s / time per
-//!   iteration.
+//!   iteration. These and the mission below use the detection-model camera
+//!   (`--camera model`), as every figure before issue 15 did.
+//! - `simulate_1s_hover_rendered_camera`: the same second of hover with the default
+//!   camera: 30 rendered 640×480 RGB-D frames, each through the onboard vision pipeline
+//!   (issue 15's goal: ≥ 20× real time).
 //! - `run_600s_mission_with_csv`: what `hexa-sim run --script
 //!   assets/scenarios/mission_600s.txt --out FILE --seed 1` does — a fresh vehicle, the
 //!   ten-minute script, 60 000 CSV rows through a `BufWriter` to a file; real-time factor =
@@ -17,6 +21,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use hexa_sim::params::CameraMode;
 use hexa_sim::{Vehicle, VehicleConfig, script};
 
 const MISSION: &str = concat!(
@@ -24,18 +29,37 @@ const MISSION: &str = concat!(
     "/../assets/scenarios/mission_600s.txt"
 );
 
-fn bench(c: &mut Criterion) {
-    let mut v = Vehicle::new(&VehicleConfig::default()).expect("default parameters are valid");
+/// The default vehicle with the detection-model camera.
+fn model_camera() -> VehicleConfig {
+    let mut config = VehicleConfig::default();
+    config.sensors.camera = CameraMode::Model;
+    config
+}
+
+fn hovering(config: &VehicleConfig) -> Vehicle {
+    let mut v = Vehicle::new(config).expect("default parameters are valid");
     v.run_for(5.0);
     v.hold_behind_target(1.5, 1.0);
     v.run_for(10.0);
+    v
+}
+
+fn bench(c: &mut Criterion) {
+    let mut v = hovering(&model_camera());
     c.bench_function("simulate_1s_hover_all_noise", |b| {
         b.iter(|| {
             v.run_for(1.0);
             black_box(v.truth())
         })
     });
-    let mut ground = Vehicle::new(&VehicleConfig::default()).expect("default parameters are valid");
+    let mut rendered = hovering(&VehicleConfig::default());
+    c.bench_function("simulate_1s_hover_rendered_camera", |b| {
+        b.iter(|| {
+            rendered.run_for(1.0);
+            black_box(rendered.truth())
+        })
+    });
+    let mut ground = Vehicle::new(&model_camera()).expect("default parameters are valid");
     c.bench_function("simulate_1s_on_ground", |b| {
         b.iter(|| {
             ground.run_for(1.0);
@@ -47,7 +71,7 @@ fn bench(c: &mut Criterion) {
     let out = std::env::temp_dir().join(format!("hexa-bench-mission-{}.csv", std::process::id()));
     let config = VehicleConfig {
         seed: 1,
-        ..VehicleConfig::default()
+        ..model_camera()
     };
     let mut group = c.benchmark_group("run");
     group.sample_size(10);

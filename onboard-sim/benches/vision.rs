@@ -33,7 +33,11 @@ const H: usize = FRAME_HEIGHT;
 fn baseline(frame: &RgbdFrame, t: &ColourThresholds, mask: &mut [u8]) -> Option<(u32, f64)> {
     hsv::reference::threshold_into_f64(&frame.rgb, t, mask);
     let img = GrayImage::from_raw(W as u32, H as u32, mask.to_vec())?;
-    let img = imageproc::morphology::close(&imageproc::morphology::open(&img, Norm::LInf, 1), Norm::LInf, 1);
+    let img = imageproc::morphology::close(
+        &imageproc::morphology::open(&img, Norm::LInf, 1),
+        Norm::LInf,
+        1,
+    );
     let labels = connected_components(&img, Connectivity::Eight, Luma([0u8]));
     let (label, area) = largest(&labels)?;
     let (mut sum, mut n) = (0u64, 0u64);
@@ -120,14 +124,22 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.bench_function("imageproc", |b| {
-        b.iter(|| largest(&connected_components(black_box(&cleaned), Connectivity::Eight, Luma([0u8]))))
+        b.iter(|| {
+            largest(&connected_components(
+                black_box(&cleaned),
+                Connectivity::Eight,
+                Luma([0u8]),
+            ))
+        })
     });
     g.finish();
 
     let mut pipeline = Pipeline::new(VisionConfig::default());
     let mut g = c.benchmark_group("pipeline");
     g.bench_function("ours", |b| b.iter(|| pipeline.process(black_box(&frame))));
-    g.bench_function("baseline", |b| b.iter(|| baseline(black_box(&frame), &t, &mut mask)));
+    g.bench_function("baseline", |b| {
+        b.iter(|| baseline(black_box(&frame), &t, &mut mask))
+    });
     g.finish();
 }
 

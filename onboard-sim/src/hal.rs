@@ -2,13 +2,16 @@
 //! firmware. Samples carry raw sensor units and the time they were taken, as the
 //! drivers on the real vehicle deliver them.
 
+use std::sync::Arc;
+
 use crate::clock::Micros;
 
 /// Which of the two MPU9250 boards a reading came from.
 pub type Board = u8;
 
-/// One sensor reading, stamped with the time it was taken.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// One sensor reading, stamped with the time it was taken. Not `Copy`: a camera frame
+/// is shared (`Arc`), never copied, between the camera and the onboard computer.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Sample {
     /// Angular rate, body frame, °/s (MPU9250, ±250 °/s).
     Gyro {
@@ -26,15 +29,24 @@ pub enum Sample {
     Mag { t: Micros, counts: [f64; 3] },
     /// PING ultrasonic: range along body z in metres, `None` when there is no echo.
     Ultrasonic { t: Micros, range_m: Option<f64> },
-    /// Kinect target detection. `exposed` is when the frame was taken; the sample
-    /// arrives later (latency). `None`: no target in the frame. `area_px` is the chosen
-    /// blob's area (0: no blob), reported to the station whether or not a detection
-    /// came of it (a blob without valid depth is not one).
+    /// Kinect target detection from the detection model (`--camera model`): what the
+    /// vision pipeline would have reported, without the pixels. `exposed` is when the
+    /// frame was taken; the sample arrives later (latency). `None`: no target in the
+    /// frame. `area_px` is the chosen blob's area (0: no blob), reported to the station
+    /// whether or not a detection came of it (a blob without valid depth is not one).
     Camera {
         t: Micros,
         exposed: Micros,
         detection: Option<Detection>,
         area_px: u32,
+    },
+    /// One registered RGB-D frame from the Kinect (`--camera rendered`, the default):
+    /// the onboard computer runs the vision pipeline on it. `exposed` as for `Camera`;
+    /// `t` is when the frame reaches the onboard computer.
+    Frame {
+        t: Micros,
+        exposed: Micros,
+        frame: Arc<RgbdFrame>,
     },
     /// Battery cell voltages through the divider, volts.
     Battery { t: Micros, cells: [f64; 6] },
@@ -48,6 +60,7 @@ impl Sample {
             | Sample::Mag { t, .. }
             | Sample::Ultrasonic { t, .. }
             | Sample::Camera { t, .. }
+            | Sample::Frame { t, .. }
             | Sample::Battery { t, .. } => t,
         }
     }

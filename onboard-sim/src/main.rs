@@ -61,6 +61,11 @@ struct Common {
     /// `dcm` (docs/IMU.md compares them).
     #[arg(long, global = true, value_enum, default_value = "inertial")]
     estimator: hexa_sim::params::AttitudeEstimator,
+    /// What the camera gives the onboard computer: `rendered` 640×480 RGB-D frames that
+    /// the vision pipeline reads (the default), or the detection `model`'s pixel centre
+    /// and distance (no pixels; for long headless runs, thousands × real time).
+    #[arg(long, global = true, value_enum, default_value = "rendered")]
+    camera: hexa_sim::params::CameraMode,
     /// Link baud rate (8N1); the telemetry schedule is sized to it.
     #[arg(long, global = true, default_value_t = 115_200, value_parser = clap::value_parser!(u32).range(1200..=4_000_000))]
     baud: u32,
@@ -153,6 +158,7 @@ fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
         ..VehicleConfig::default()
     };
     config.firmware.attitude_estimator = common.estimator;
+    config.sensors.camera = common.camera;
     let mut v = Vehicle::new(&config).context("vehicle parameters")?;
     for f in &common.faults {
         log::info!("fault {f}");

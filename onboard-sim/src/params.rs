@@ -152,6 +152,23 @@ pub struct SensorParams {
     pub camera_latency_s: f64,
     /// Cell voltage measurement noise, V (1σ).
     pub battery_noise_v: f64,
+    /// Pixels through the vision pipeline, or the detection model's shortcut.
+    pub camera: CameraMode,
+    /// The room, target, clutter, light and Kinect noise the rendered camera draws.
+    pub camera_scene: crate::plant::camera::CameraSceneParams,
+}
+
+/// What the camera hands the onboard computer (`--camera`, docs/VEHICLE.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum CameraMode {
+    /// The plant renders 640×480 RGB-D frames and the firmware's vision pipeline finds
+    /// the target in them (SPEC §8): the default everywhere.
+    #[default]
+    Rendered,
+    /// The plant hands over the target's pixel centre and distance with noise, as the
+    /// pipeline would report them: thousands of times faster than real time, for long
+    /// headless runs and benchmarks.
+    Model,
 }
 
 impl Default for SensorParams {
@@ -178,6 +195,8 @@ impl Default for SensorParams {
             camera_pixel_noise_px: 1.0,
             camera_latency_s: 0.060,
             battery_noise_v: 0.005,
+            camera: CameraMode::Rendered,
+            camera_scene: crate::plant::camera::CameraSceneParams::default(),
         }
     }
 }
@@ -195,6 +214,7 @@ impl SensorParams {
             camera_depth_noise_frac: 0.0,
             camera_pixel_noise_px: 0.0,
             battery_noise_v: 0.0,
+            camera_scene: crate::plant::camera::CameraSceneParams::clean(),
             ..SensorParams::default()
         }
     }
@@ -519,6 +539,14 @@ impl VehicleConfig {
             100.0,
         );
         c.positive("sensors.camera_max_depth_m", s.camera_max_depth_m);
+        if let Err(crate::plant::camera::SceneParamError::Invalid(why)) = s.camera_scene.validate()
+        {
+            c.0.push(ParamError {
+                name: "sensors.camera_scene",
+                value: f64::NAN,
+                why,
+            });
+        }
         let f = &self.firmware;
         c.positive("firmware.attitude_hz", f.attitude_hz);
         c.positive("firmware.position_hz", f.position_hz);

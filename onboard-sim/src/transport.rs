@@ -218,6 +218,19 @@ pub fn run_scaled(
     stop: &AtomicBool,
     speed: f64,
 ) -> io::Result<()> {
+    run_observed(vehicle, port, stop, speed, |_| {})
+}
+
+/// As [`run_scaled`], calling `observe` once a loop (about every millisecond of wall
+/// time) between the steps: the embedded simulator hands camera frames to the station
+/// and takes its scene-fault requests there, without a second thread on the vehicle.
+pub fn run_observed(
+    vehicle: &mut Vehicle,
+    port: &mut dyn Port,
+    stop: &AtomicBool,
+    speed: f64,
+    mut observe: impl FnMut(&mut Vehicle),
+) -> io::Result<()> {
     let start = Instant::now();
     let sim_start = vehicle.now();
     let mut buf = [0u8; 4096];
@@ -242,6 +255,7 @@ pub fn run_scaled(
             port.send(&out)?;
             out.clear();
         }
+        observe(vehicle);
         std::thread::sleep(Duration::from_millis(1));
     }
     Ok(())

@@ -64,7 +64,7 @@ pub struct Vehicle {
     radio: Radio,
     /// Bytes the UART put on the wire, after the radio, not yet taken.
     tx: Vec<u8>,
-    /// The camera scene's faults, for the renderer to read (it is not in the loop yet).
+    /// The camera scene's faults injected so far (the rendered camera draws them).
     scene_faults: SceneFaults,
 }
 
@@ -86,9 +86,17 @@ impl Vehicle {
         config.validate()?;
         let plant = Plant::new(&config.plant);
         let hover = config.plant.mass_kg * G;
+        let sensors = SensorSuite::new(&config.sensors, config.seed, hover).map_err(|e| {
+            let crate::plant::camera::SceneParamError::Invalid(why) = e;
+            ParamError {
+                name: "sensors.camera_scene",
+                value: f64::NAN,
+                why,
+            }
+        })?;
         Ok(Vehicle {
             clock: SimClock::new(),
-            sensors: SensorSuite::new(&config.sensors, config.seed, hover),
+            sensors,
             firmware: Firmware::new(&config.firmware, config.link),
             plant,
             pwm: PWM_OFF,
@@ -176,7 +184,22 @@ impl Vehicle {
             | Fault::Distractor(_)
             | Fault::CameraNoise(_)
             | Fault::TargetOccluded(_) => {
-                self.scene_faults.apply(fault, now.as_secs_f64());
+                let now_s = now.as_secs_f64();
+                self.scene_faults.apply(fault, now_s);
+                match self.sensors.scene_faults_mut() {
+                    Some(drawn) => {
+                        drawn.apply(fault, now_s);
+                    }
+                    // The detection model has no pixels: an occluded target is simply
+                    // not seen; light, noise and distractor cannot reach it.
+                    None => {
+                        if let Fault::TargetOccluded(s) = fault {
+                            self.sensors.faults.vision_blind_until = now.saturating_add_secs(s);
+                        } else {
+                            log::debug!("{fault:?} has no effect with the model camera");
+                        }
+                    }
+                }
             }
         }
     }
@@ -215,6 +238,10 @@ impl Vehicle {
 
     pub fn plant_mut(&mut self) -> &mut Plant {
         &mut self.plant
+    }
+
+    pub fn sensors(&self) -> &SensorSuite {
+        &self.sensors
     }
 
     pub fn sensors_mut(&mut self) -> &mut SensorSuite {

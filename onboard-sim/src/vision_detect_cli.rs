@@ -45,13 +45,15 @@ pub fn run(args: &DetectArgs) -> anyhow::Result<()> {
     }
     let mut failed = 0usize;
     for pair in &pairs {
-        let result = frames_io::read(pair).map_err(anyhow::Error::from).and_then(|frame| {
-            let start = Instant::now();
-            let r = pipeline
-                .process(&frame)
-                .with_context(|| format!("frame {}", pair.name))?;
-            Ok((r, start.elapsed().as_secs_f64() * 1e3))
-        });
+        let result = frames_io::read(pair)
+            .map_err(anyhow::Error::from)
+            .and_then(|frame| {
+                let start = Instant::now();
+                let r = pipeline
+                    .process(&frame)
+                    .with_context(|| format!("frame {}", pair.name))?;
+                Ok((r, start.elapsed().as_secs_f64() * 1e3))
+            });
         match result {
             Ok((r, ms)) => {
                 let line = if args.json {

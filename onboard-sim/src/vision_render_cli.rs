@@ -4,7 +4,8 @@
 //! The flight: boot on the floor for 5 s (not rendered; the filter learns its bias), the
 //! command-line faults then, the hold 1.5 m behind the target at 1 m, and the target
 //! walking a fixed slow figure in front of the vehicle (standing for the first
-//! 4 s, while the vehicle climbs). The vehicle flies on its model camera, as ever.
+//! 4 s, while the vehicle climbs). The vehicle flies on the model camera (`--camera
+//! model`): the frames come from this command's own renderer, drawn once.
 
 use std::path::PathBuf;
 
@@ -13,6 +14,7 @@ use hexa_sim::clock::Micros;
 use hexa_sim::faults::Fault;
 use hexa_sim::frames_io;
 use hexa_sim::hal::RgbdFrame;
+use hexa_sim::params::CameraMode;
 use hexa_sim::plant::camera::{CameraPose, CameraRenderer, CameraSceneParams, RenderTruth};
 use hexa_sim::{Vehicle, VehicleConfig};
 use nalgebra::Vector3;
@@ -58,10 +60,13 @@ fn target_at(tau: f64) -> (Vector3<f64>, Vector3<f64>) {
 pub fn run(args: &RenderArgs, seed: u64, faults: &[Fault]) -> anyhow::Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let config = VehicleConfig {
+    let mut config = VehicleConfig {
         seed,
         ..VehicleConfig::default()
     };
+    // The frames written are this renderer's; the vehicle steering the flight need not
+    // render them a second time.
+    config.sensors.camera = CameraMode::Model;
     let mut v = Vehicle::new(&config).context("vehicle parameters")?;
     let mut camera = CameraRenderer::new(&CameraSceneParams::default(), seed)
         .context("camera scene parameters")?;

@@ -190,6 +190,18 @@ fn run_twice_with_the_same_seed_gives_identical_csv() {
     );
     assert_eq!(a, b, "same seed, same bytes");
     assert_ne!(a, c, "another seed, other noise");
+    // The model camera is another sensor: same seed, other bytes, and repeatable too.
+    let (m1, m2) = (dir.join("m1.csv"), dir.join("m2.csv"));
+    for out in [&m1, &m2] {
+        let o = run_script(script, out, &["--seed", "7", "--camera", "model"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let (m1, m2) = (
+        std::fs::read(m1).expect("m1"),
+        std::fs::read(m2).expect("m2"),
+    );
+    assert_eq!(m1, m2, "model camera: same seed, same bytes");
+    assert_ne!(m1, a, "the camera changes the flight");
     let header = String::from_utf8_lossy(&a)
         .lines()
         .next()
@@ -236,6 +248,11 @@ fn wrong_input_gives_a_clear_error_and_exit_code_2() {
     let o = run_script("1 end\n", &out, &["--baud", "12"]);
     assert_eq!(o.status.code(), Some(2));
 
+    let o = run_script("1 end\n", &out, &["--camera", "pinhole"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("rendered") && err.contains("model"), "{err}");
+
     let o = Command::new(BIN)
         .args(["serve", "--port", "/dev/does-not-exist"])
         .output()
@@ -257,7 +274,11 @@ fn wrong_input_gives_a_clear_error_and_exit_code_2() {
             .output()
             .expect("help");
         assert!(o.status.success());
-        assert!(String::from_utf8_lossy(&o.stdout).contains("--seed"));
+        let help = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            help.contains("--seed") && help.contains("--camera"),
+            "{help}"
+        );
     }
 }
 

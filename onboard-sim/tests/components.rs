@@ -182,7 +182,11 @@ fn filter_tracks_a_constant_rate_rotation() {
 
 #[test]
 fn dcm_stays_orthonormal_through_an_hour_of_flight() {
-    let mut v = Vehicle::new(&VehicleConfig::default()).expect("valid");
+    // The model camera: an hour of rendered frames would cost many minutes of test
+    // time, and the rotation's numerics do not depend on where detections come from.
+    let mut config = VehicleConfig::default();
+    config.sensors.camera = hexa_sim::params::CameraMode::Model;
+    let mut v = Vehicle::new(&config).expect("valid");
     v.run_for(5.0);
     v.hold_behind_target(1.5, 1.0);
     let mut worst = 0.0f64;

@@ -65,10 +65,17 @@ fn position_hold_with_all_noise_beats_the_thesis() {
 
 #[test]
 fn follows_a_walking_target() {
-    let mut v = hovering(&VehicleConfig {
+    let mut config = VehicleConfig {
         seed: 11,
         ..VehicleConfig::default()
-    });
+    };
+    // 30 s at 0.5 m/s is 15 m: the rendered camera's room becomes a hall 23 m long.
+    // Its clutter stays where it is and the target walks past it; the posters hung on
+    // the old north wall (x = 5 m) go with the wall.
+    let scene = &mut config.sensors.camera_scene;
+    scene.room_max[0] = 20.0;
+    scene.boxes.retain(|b| b.min[0] < 4.9);
+    let mut v = hovering(&config);
     let start = v.truth().target;
     v.set_target(start, Vector3::new(0.5, 0.0, 0.0));
     let mut max = 0.0f64;

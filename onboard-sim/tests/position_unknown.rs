@@ -2,6 +2,7 @@
 //! from the accelerometer; with the target in view again it is valid within a second.
 
 use hexa_protocol::{Decoder, TokenId};
+use hexa_sim::params::CameraMode;
 use hexa_sim::{Vehicle, VehicleConfig};
 use nalgebra::Vector3;
 
@@ -14,11 +15,12 @@ struct Listener {
 }
 
 impl Listener {
-    fn new(seed: u64) -> Listener {
-        let config = VehicleConfig {
+    fn new(seed: u64, camera: CameraMode) -> Listener {
+        let mut config = VehicleConfig {
             seed,
             ..VehicleConfig::default()
         };
+        config.sensors.camera = camera;
         Listener {
             v: Vehicle::new(&config).expect("valid"),
             dec: Decoder::downlink(),
@@ -55,8 +57,11 @@ impl Listener {
 fn on_the_ground_without_the_target_for_30_minutes_the_position_stays_unknown_and_still() {
     // The default target stands 1 m above the floor, 1.5 m ahead: 34° up, outside the
     // camera's ±24.5° on the ground. Before the fix px had drifted 2.3 m and pz 6.8 m
-    // after 6 minutes, and reached the ±10 m clamp within half an hour.
-    let mut l = Listener::new(7);
+    // after 6 minutes, and reached the ±10 m clamp within half an hour. The model
+    // camera: half an hour of rendered frames would cost minutes of test time, and what
+    // is tested is the estimator without a measurement (the rendered camera's view from
+    // the floor is `with_the_target_back_in_view…` below, and `tests/camera_render.rs`).
+    let mut l = Listener::new(7, CameraMode::Model);
     l.run(30.0 * 60.0);
     assert!(
         l.values(TokenId::VisionDetected).iter().all(|v| *v == 0),
@@ -86,8 +91,12 @@ fn on_the_ground_without_the_target_for_30_minutes_the_position_stays_unknown_an
 
 #[test]
 fn with_the_target_back_in_view_the_position_is_valid_again_within_a_second() {
-    let mut l = Listener::new(8);
+    let mut l = Listener::new(8, CameraMode::Rendered);
     l.run(60.0);
+    assert!(
+        l.values(TokenId::VisionDetected).iter().all(|v| *v == 0),
+        "the clutter in view from the floor is no target"
+    );
     assert!(!l.v.firmware().status().vision_valid);
     // Into view: 1.5 m ahead, 0.1 m above the floor.
     l.v.set_target(Vector3::new(1.5, 0.0, -0.1), Vector3::zeros());

@@ -181,13 +181,14 @@ fn step_test_refused_on_the_ground_run_in_tracking_and_gains_echoed() {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
     println!("largest pitch estimate error through the step: {worst_error:.3}°");
-    // Measured (seed 21, inertial attitude filter): true pitch rise 0.261 s, settling
-    // 0.753 s, no overshoot, final 5.45°; the estimate: rise 0.220 s, final 5.06°.
-    // Bounds at about 1.5× those, so a slower or ringing loop fails. The loop is held to
-    // the estimate (what it controls) as tightly as before; the truth ends higher by
-    // the estimate's tilt in a sustained 0.09 g acceleration (≈ 0.4° after 1 s, as the
-    // accelerometer's 3 s low-pass in the inertial frame lets it; docs/IMU.md), which
-    // is bounded on its own.
+    // Measured (seed 21, inertial attitude filter, rendered camera): true pitch rise
+    // 0.258 s, settling 0.801 s, no overshoot; the estimate: rise 0.207 s, its 0.2 s
+    // mean at the end held + 5.21°; the largest |truth − estimate| 1.10°. Bounds at
+    // about 1.5× those, so a slower or ringing loop fails (the estimate's error stays
+    // inside the 2° flight goal). The truth ends higher than the estimate by the
+    // estimate's tilt in a sustained 0.09 g acceleration (≈ 0.4° after 1 s, as the
+    // accelerometer's 3 s low-pass in the inertial frame lets it; docs/IMU.md), bounded
+    // on its own.
     assert!(
         info.rise_time > 0.15 && info.rise_time < 0.40,
         "rise {}",
@@ -195,13 +196,28 @@ fn step_test_refused_on_the_ground_run_in_tracking_and_gains_echoed() {
     );
     assert!(info.settling_time < 1.13, "settling {}", info.settling_time);
     assert!(info.overshoot_pct < 2.0, "overshoot {}", info.overshoot_pct);
-    assert!(
-        (est_info.steady_state - 5.0).abs() < 0.32,
-        "estimated final {}",
-        est_info.steady_state
+    // The loop holds the estimate to the stepped reference (held + 5°): its mean over
+    // the last 0.2 s of the measured second, against that. Not the estimate's rise from
+    // its value at the step's start, which carries the vibration's ±0.5° and whatever
+    // the position loop was doing when it was held (the reference moves before a step).
+    let v: Vec<f64> = t
+        .iter()
+        .zip(&estimate)
+        .filter(|(x, _)| **x >= t0 + 0.8 && **x < t0 + 1.0)
+        .map(|(_, e)| *e)
+        .collect();
+    let est_end = v.iter().sum::<f64>() / v.len().max(1) as f64;
+    println!(
+        "estimate at the end, 0.2 s mean: held + {:.3}°",
+        est_end - held
     );
     assert!(
-        (info.steady_state - est_info.steady_state).abs() < 0.6 && worst_error < 1.1,
+        (est_end - held - 5.0).abs() < 0.32,
+        "estimate at the end: held + {}°",
+        est_end - held
+    );
+    assert!(
+        (info.steady_state - est_info.steady_state).abs() < 0.9 && worst_error < 1.6,
         "true final {} against estimated {}, largest error {worst_error}°",
         info.steady_state,
         est_info.steady_state

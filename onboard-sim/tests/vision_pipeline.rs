@@ -120,7 +120,10 @@ fn the_target_wins_over_a_smaller_red_distractor() {
     let d = r.detection.expect("target");
     let (u, v) = ball.pixel();
     // Measured: 0.29 px and 1.2 mm off.
-    assert!((d.px - u).abs() < 0.45 && (d.py - v).abs() < 0.45, "{d:?} vs {u} {v}");
+    assert!(
+        (d.px - u).abs() < 0.45 && (d.py - v).abs() < 0.45,
+        "{d:?} vs {u} {v}"
+    );
     assert!((d.depth_m - ball.range()).abs() < 0.002, "{d:?}");
 }
 
@@ -130,7 +133,12 @@ fn holes_and_garbage_in_the_depth_are_ignored_and_no_depth_is_no_detection() {
     let mut f = scene(&ball, 6);
     let clean = pipeline().process(&f).expect("640×480");
     let bbox = clean.blob_bbox.expect("blob");
-    let (x0, y0, x1, y1) = (bbox.0 as usize, bbox.1 as usize, bbox.2 as usize, bbox.3 as usize);
+    let (x0, y0, x1, y1) = (
+        bbox.0 as usize,
+        bbox.1 as usize,
+        bbox.2 as usize,
+        bbox.3 as usize,
+    );
     let mut holed = 0;
     for row in y0..=y1 {
         for col in x0..=x1 {
@@ -178,9 +186,15 @@ fn wrong_sizes_are_errors() {
     );
     let mut f = RgbdFrame::kinect();
     f.depth_mm.pop();
-    assert!(matches!(p.process(&f), Err(VisionError::BufferMismatch { .. })));
+    assert!(matches!(
+        p.process(&f),
+        Err(VisionError::BufferMismatch { .. })
+    ));
     f.rgb.clear();
-    assert!(matches!(p.process(&f), Err(VisionError::BufferMismatch { .. })));
+    assert!(matches!(
+        p.process(&f),
+        Err(VisionError::BufferMismatch { .. })
+    ));
 }
 
 #[test]
@@ -317,7 +331,11 @@ fn detect_reports_each_frame_as_json() {
         .arg(&dir)
         .output()
         .expect("runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).expect("utf-8");
     let lines: Vec<serde_json::Value> = text
         .lines()
@@ -330,7 +348,10 @@ fn detect_reports_each_frame_as_json() {
     let num = |k: &str| hit[k].as_f64().unwrap_or(f64::NAN);
     let (u, v) = ball.pixel();
     // Measured: 0.19 px; x 2.1 mm, y 0.4 mm, z 0.1 mm off.
-    assert!((num("px") - u).abs() < 0.3 && (num("py") - v).abs() < 0.3, "{hit}");
+    assert!(
+        (num("px") - u).abs() < 0.3 && (num("py") - v).abs() < 0.3,
+        "{hit}"
+    );
     for (k, truth) in [("x_m", 2.0), ("y_m", 0.3), ("z_m", -0.1)] {
         assert!((num(k) - truth).abs() < 0.0031, "{k}: {hit}");
     }
@@ -345,7 +366,10 @@ fn detect_reports_each_frame_as_json() {
         .expect("runs");
     assert!(table.status.success());
     let table = String::from_utf8(table.stdout).expect("utf-8");
-    assert!(table.lines().next().is_some_and(|h| h.starts_with("frame")), "{table}");
+    assert!(
+        table.lines().next().is_some_and(|h| h.starts_with("frame")),
+        "{table}"
+    );
     assert_eq!(table.lines().count(), 3, "{table}");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -367,12 +391,22 @@ fn detect_names_bad_and_half_frames_skips_them_and_exits_2() {
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("001_rgb.png"), "{stderr}");
-    assert!(stderr.contains("002: the depth image is missing"), "{stderr}");
-    assert!(stderr.contains("frame 003") && stderr.contains("320×240"), "{stderr}");
+    assert!(
+        stderr.contains("002: the depth image is missing"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("frame 003") && stderr.contains("320×240"),
+        "{stderr}"
+    );
     assert!(stderr.contains("3 of 4 frames"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(stdout.lines().count(), 1, "the good frame still runs: {stdout}");
+    assert_eq!(
+        stdout.lines().count(),
+        1,
+        "the good frame still runs: {stdout}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -50,10 +50,19 @@ impl Drop for Proc {
     }
 }
 
+/// What every vehicle in these tests runs with: the detection-model camera. These tests
+/// measure the link, the station and the state machine in wall-clock time, several at
+/// once; the rendered camera's 30 frames a second cost a dev-profile build (overflow
+/// checks on, no vectorised loops) about a third of a core per vehicle, and seven
+/// vehicles on a two-core CI machine then fall behind real time. The rendered camera
+/// is tested in `onboard-sim/tests` (vision_flight, flight, mission), in simulated time.
+pub const SIM_CAMERA: [&str; 2] = ["--camera", "model"];
+
 /// `hexa-sim pty` with `args`: the process and the pty path it printed.
 pub fn sim_pty(args: &[&str]) -> (Proc, String) {
     let mut child = Command::new(bin("hexa-sim"))
         .arg("pty")
+        .args(SIM_CAMERA)
         .args(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::null())

@@ -2,6 +2,8 @@
 //! command sender queued, records both directions, and reconnects when the port comes
 //! back. It talks to the station only through two crossbeam channels.
 
+#[cfg(feature = "simulator")]
+pub mod camera_bridge;
 pub mod port;
 pub mod quality;
 #[cfg(feature = "simulator")]

@@ -9,6 +9,7 @@ use std::time::Duration;
 use hexa_sim::transport::{self, PipeEnd, Port as _};
 use hexa_sim::{Vehicle, VehicleConfig};
 
+use super::camera_bridge::CameraBridge;
 use super::port::{Connector, StationPort};
 use crate::camera::CameraFeed;
 
@@ -74,10 +75,15 @@ impl Connector for SimulatorConnector {
         let (mut vehicle_end, station_end) = transport::pipe();
         let stop = Arc::new(AtomicBool::new(false));
         let s = stop.clone();
+        let camera = self.camera.clone();
         let thread = std::thread::Builder::new()
             .name("hexa-sim".into())
             .spawn(move || {
-                if let Err(e) = transport::run_realtime(&mut vehicle, &mut vehicle_end, &s) {
+                let mut bridge = CameraBridge::new(camera);
+                let observe = |v: &mut Vehicle| bridge.exchange(v);
+                if let Err(e) =
+                    transport::run_observed(&mut vehicle, &mut vehicle_end, &s, 1.0, observe)
+                {
                     log::info!("simulator stopped: {e}");
                 }
             })?;

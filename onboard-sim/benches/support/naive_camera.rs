@@ -97,21 +97,21 @@ pub fn render(
             let (mut t, face) = hit_box_inside(&p, &d, &scene.room);
             let mut colour = scene.room.face_rgb[face].map(f64::from);
             for b in &scene.boxes {
-                if let Some((tb, f)) = hit_box_outside(&p, &d, b) {
-                    if tb < t {
-                        t = tb;
-                        colour = b.face_rgb[f].map(f64::from);
-                    }
+                if let Some((tb, f)) = hit_box_outside(&p, &d, b)
+                    && tb < t
+                {
+                    t = tb;
+                    colour = b.face_rgb[f].map(f64::from);
                 }
             }
             for s in &balls {
-                if let Some(ts) = hit_sphere(&p, &d, s) {
-                    if ts < t {
-                        t = ts;
-                        let n = (p + d * ts - Vector3::from(s.centre)) / s.radius_m;
-                        let shade = 0.6 + 0.4 * n.dot(&light).max(0.0);
-                        colour = s.rgb.map(|c| f64::from(c) * shade);
-                    }
+                if let Some(ts) = hit_sphere(&p, &d, s)
+                    && ts < t
+                {
+                    t = ts;
+                    let n = (p + d * ts - Vector3::from(s.centre)) / s.radius_m;
+                    let shade = 0.6 + 0.4 * n.dot(&light).max(0.0);
+                    colour = s.rgb.map(|c| f64::from(c) * shade);
                 }
             }
             let i = row * FRAME_WIDTH + col;

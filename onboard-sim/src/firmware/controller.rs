@@ -252,6 +252,9 @@ impl Controller {
                 }
             }
             Sample::Battery { cells, .. } => self.status.cells_v = cells,
+            // Pixels are the onboard computer's (`Firmware::on_sample` runs the
+            // pipeline and hands the controller its detection as a `Camera` sample).
+            Sample::Frame { .. } => {}
         }
     }
 

@@ -26,6 +26,7 @@ pub mod inertial_filter;
 pub mod lowpass2;
 pub mod mag_reference;
 pub mod mixer;
+pub mod onboard_vision;
 pub mod pid;
 pub mod position_estimator;
 pub mod position_pid;
@@ -105,6 +106,8 @@ pub struct Firmware {
     vision_seen: bool,
     pub(crate) step_test: StepTest,
     downlink: Downlink,
+    /// The onboard computer's vision pipeline (frames from the rendered camera).
+    vision: onboard_vision::OnboardVision,
     now: Micros,
 }
 
@@ -135,6 +138,8 @@ impl Firmware {
             vision_seen: false,
             step_test: StepTest::default(),
             downlink: Downlink::new(link),
+            // SPEC §8's thresholds and least area; the thesis's 0.20 m target.
+            vision: onboard_vision::OnboardVision::new(Default::default()),
             now: Micros::ZERO,
             link,
             params: params.clone(),
@@ -215,9 +220,24 @@ impl Firmware {
             Sample::Gyro { t, .. } | Sample::Accel { t, .. } => self.last_imu = Some(*t),
             Sample::Ultrasonic { range_m, .. } => self.touchdown.observe(*range_m),
             Sample::Battery { t, cells } => self.battery.on_reading(*t, cells),
+            Sample::Frame { t, exposed, frame } => {
+                let (detection, area_px) = self.vision.on_frame(*exposed, frame);
+                self.controller.on_sample(&Sample::Camera {
+                    t: *t,
+                    exposed: *exposed,
+                    detection,
+                    area_px,
+                });
+                return;
+            }
             _ => {}
         }
         self.controller.on_sample(s);
+    }
+
+    /// The onboard computer's vision: the newest frame and what it found.
+    pub fn vision(&self) -> &onboard_vision::OnboardVision {
+        &self.vision
     }
 
     /// Bytes received from the station.

@@ -4,18 +4,21 @@
 //! fixes every sample bit for bit.
 
 use std::collections::VecDeque;
+use std::sync::Arc;
 
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
+use super::camera::{CameraPose, CameraRenderer, RenderTruth, SceneFaults, SceneParamError};
 use super::{G, Plant};
 use crate::clock::{Micros, Rate};
 use crate::hal::{
-    Detection, FOV_H_DEG, FOV_V_DEG, IMAGE_HEIGHT, IMAGE_WIDTH, IMU_RANGE, MAG_UT_PER_COUNT, Sample,
+    Detection, FOV_H_DEG, FOV_V_DEG, IMAGE_HEIGHT, IMAGE_WIDTH, IMU_RANGE, MAG_UT_PER_COUNT,
+    RgbdFrame, Sample,
 };
-use crate::params::SensorParams;
+use crate::params::{CameraMode, SensorParams};
 
 /// Sensor faults (the CLI's `--fault`).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -44,12 +47,82 @@ pub struct SensorSuite {
     accel_sigma: f64,
     /// Frames taken but not yet delivered (latency).
     camera_queue: VecDeque<Sample>,
+    /// `None`: the detection model (`--camera model`).
+    kinect: Option<Box<RenderedKinect>>,
     pub faults: SensorFaults,
     hover_thrust_n: f64,
 }
 
+/// Frames in flight at once: one in the latency queue per 33 ms of latency, the one the
+/// onboard computer holds, one being drawn. More are allocated if a user holds on to
+/// frames (the station's Camera panel), but not kept.
+const FRAME_POOL: usize = 6;
+/// Truths kept for tests that compare the pipeline's result with what was drawn.
+const TRUTHS_KEPT: usize = 8;
+
+/// The rendered Kinect: the renderer and the frames it draws into, reused once nobody
+/// holds them (a frame is 1.2 MB; 30 allocations a second would be the simulator's
+/// largest cost after the drawing itself).
+#[derive(Debug, Clone)]
+struct RenderedKinect {
+    renderer: CameraRenderer,
+    pool: Vec<Arc<RgbdFrame>>,
+    truths: VecDeque<(Micros, RenderTruth)>,
+}
+
+impl RenderedKinect {
+    /// A frame nobody else holds, to draw into.
+    fn free_frame(&mut self) -> Arc<RgbdFrame> {
+        if let Some(i) = self.pool.iter().position(|f| Arc::strong_count(f) == 1) {
+            let mut f = self.pool.swap_remove(i);
+            if Arc::get_mut(&mut f).is_some() {
+                return f;
+            }
+        }
+        Arc::new(RgbdFrame::kinect())
+    }
+
+    /// Expose one frame at `now` from the body's true pose; a covered lens (the
+    /// `vision-drop` fault) gives a black frame without depth.
+    fn expose(&mut self, now: Micros, plant: &Plant, covered: bool) -> Arc<RgbdFrame> {
+        let mut arc = self.free_frame();
+        if let Some(frame) = Arc::get_mut(&mut arc) {
+            if covered {
+                frame.rgb.fill(0);
+                frame.depth_mm.fill(0);
+            } else {
+                let pose = CameraPose::of_body(&plant.body);
+                let truth =
+                    self.renderer
+                        .render(&pose, plant.target.position, now.as_secs_f64(), frame);
+                if self.truths.len() == TRUTHS_KEPT {
+                    self.truths.pop_front();
+                }
+                self.truths.push_back((now, truth));
+            }
+        }
+        if self.pool.len() < FRAME_POOL {
+            self.pool.push(arc.clone());
+        }
+        arc
+    }
+}
+
 impl SensorSuite {
-    pub fn new(p: &SensorParams, seed: u64, hover_thrust_n: f64) -> SensorSuite {
+    /// The sensors of a vehicle seeded with `seed`; an invalid camera scene is refused.
+    pub fn new(
+        p: &SensorParams,
+        seed: u64,
+        hover_thrust_n: f64,
+    ) -> Result<SensorSuite, SceneParamError> {
+        let kinect = match p.camera {
+            CameraMode::Model => None,
+            CameraMode::Rendered => Some(Box::new(RenderedKinect {
+                renderer: CameraRenderer::new(&p.camera_scene, seed)?,
+                pool: Vec::with_capacity(FRAME_POOL),
+                truths: VecDeque::with_capacity(TRUTHS_KEPT),
+            })),
+        };
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut gyro_bias = [[0.0; 3]; 2];
         for b in gyro_bias.iter_mut().flatten() {
@@ -61,7 +134,7 @@ impl SensorSuite {
         }
         // The boards are read out of phase, as two separate I2C buses would be.
         let half = |hz: f64| Micros((0.5e6 / hz) as u64);
-        SensorSuite {
+        Ok(SensorSuite {
             gyro_rate: [
                 Rate::new(p.gyro_hz),
                 Rate::with_offset(p.gyro_hz, half(p.gyro_hz)),
@@ -78,6 +151,7 @@ impl SensorSuite {
             accel_sigma: p.accel_noise_g_rthz * (p.accel_hz / 2.0).sqrt(),
             gyro_bias,
             camera_queue: VecDeque::new(),
+            kinect,
             faults: SensorFaults {
                 accel_noise_scale: 1.0,
                 ..SensorFaults::default()
@@ -85,7 +159,31 @@ impl SensorSuite {
             hover_thrust_n,
             rng,
             p: p.clone(),
+        })
+    }
+
+    /// Which camera these sensors simulate.
+    pub fn camera_mode(&self) -> CameraMode {
+        if self.kinect.is_some() {
+            CameraMode::Rendered
+        } else {
+            CameraMode::Model
         }
+    }
+
+    /// The rendered camera's scene faults (`None` with the detection model).
+    pub fn scene_faults_mut(&mut self) -> Option<&mut SceneFaults> {
+        self.kinect.as_mut().map(|k| &mut k.renderer.faults)
+    }
+
+    /// What the rendered camera drew in the frame exposed at `exposed`, if it is one of
+    /// the last few (tests compare the pipeline's result with it; never the firmware).
+    pub fn render_truth(&self, exposed: Micros) -> Option<RenderTruth> {
+        let k = self.kinect.as_ref()?;
+        k.truths
+            .iter()
+            .find(|(t, _)| *t == exposed)
+            .map(|(_, r)| *r)
     }
 
     /// The biases drawn for this seed, °/s, per board.
@@ -158,15 +256,31 @@ impl SensorSuite {
             out.push(Sample::Ultrasonic { t: now, range_m });
         }
         if self.camera_rate.due(now) {
-            let detection = self.detect(now, plant);
             let t = now.saturating_add_secs(self.p.camera_latency_s);
-            let area_px = detection.map_or(0, |d| model_blob_area_px(d.depth_m));
-            self.camera_queue.push_back(Sample::Camera {
-                t,
-                exposed: now,
-                detection,
-                area_px,
-            });
+            let covered = now < self.faults.vision_blind_until;
+            if self.kinect.is_some() {
+                // The model's three draws are made here too, so that the other sensors'
+                // noise is the same sequence whichever camera is chosen.
+                let _ = (self.normal(1.0), self.normal(1.0), self.normal(1.0));
+            }
+            let sample = match self.kinect.as_mut() {
+                Some(kinect) => Sample::Frame {
+                    t,
+                    exposed: now,
+                    frame: kinect.expose(now, plant, covered),
+                },
+                None => {
+                    let detection = self.detect(now, plant);
+                    let area_px = detection.map_or(0, |d| model_blob_area_px(d.depth_m));
+                    Sample::Camera {
+                        t,
+                        exposed: now,
+                        detection,
+                        area_px,
+                    }
+                }
+            };
+            self.camera_queue.push_back(sample);
         }
         while let Some(s) = self.camera_queue.front() {
             if s.time() > now {

@@ -4,7 +4,9 @@
 
 #![allow(dead_code)]
 
-use hexa_sim::hal::{CAMERA_CX, CAMERA_CY, FRAME_HEIGHT, FRAME_WIDTH, RgbdFrame, camera_fx, camera_fy};
+use hexa_sim::hal::{
+    CAMERA_CX, CAMERA_CY, FRAME_HEIGHT, FRAME_WIDTH, RgbdFrame, camera_fx, camera_fy,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -29,7 +31,10 @@ impl Ball {
     /// Where the centre projects, px.
     pub fn pixel(&self) -> (f64, f64) {
         let [x, y, z] = self.centre;
-        (CAMERA_CX + camera_fx() * y / x, CAMERA_CY + camera_fy() * z / x)
+        (
+            CAMERA_CX + camera_fx() * y / x,
+            CAMERA_CY + camera_fy() * z / x,
+        )
     }
 
     pub fn range(&self) -> f64 {
@@ -92,8 +97,8 @@ pub fn paint_rect(
     for row in r0..(r0 + h).min(FRAME_HEIGHT) {
         for col in c0..(c0 + w).min(FRAME_WIDTH) {
             let i = row * FRAME_WIDTH + col;
-            for k in 0..3 {
-                f.rgb[3 * i + k] = (i32::from(rgb[k]) + rng.random_range(-10..=10)).clamp(0, 255) as u8;
+            for (out, &c) in f.rgb[3 * i..3 * i + 3].iter_mut().zip(&rgb) {
+                *out = (i32::from(c) + rng.random_range(-10..=10)).clamp(0, 255) as u8;
             }
         }
     }
@@ -116,7 +121,11 @@ pub fn paint_ball(f: &mut RgbdFrame, ball: &Ball, depth_noise_frac: f64, seed: u
             }
             let noise = 1.0 + depth_noise_frac * 1.732 * rng.random_range(-1.0..=1.0);
             let mm = (planar * noise * 1000.0).round();
-            f.depth_mm[i] = if (800.0..=4000.0).contains(&mm) { mm as u16 } else { 0 };
+            f.depth_mm[i] = if (800.0..=4000.0).contains(&mm) {
+                mm as u16
+            } else {
+                0
+            };
         }
     }
 }

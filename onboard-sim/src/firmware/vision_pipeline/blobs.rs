@@ -98,7 +98,9 @@ impl Labeller {
         while i < above.end && j < below.end {
             let (a, b) = (self.runs[i], self.runs[j]);
             // 8-connected: overlap once each is widened by one column.
-            if u32::from(a.start) <= u32::from(b.end) + 1 && u32::from(b.start) <= u32::from(a.end) + 1 {
+            if u32::from(a.start) <= u32::from(b.end) + 1
+                && u32::from(b.start) <= u32::from(a.end) + 1
+            {
                 self.union(i as u32, j as u32);
             }
             if a.end < b.end {

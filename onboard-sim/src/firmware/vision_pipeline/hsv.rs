@@ -171,7 +171,9 @@ fn threshold_with<const WRAPS: bool>(limits: &Limits, rgb: &[u8], mask: &mut [u8
     const LANES: usize = 16;
     let n = (rgb.len() / 3).min(mask.len());
     let (rgb, mask) = (&rgb[..3 * n], &mut mask[..n]);
-    let mut blocks = rgb.chunks_exact(3 * LANES).zip(mask.chunks_exact_mut(LANES));
+    let mut blocks = rgb
+        .chunks_exact(3 * LANES)
+        .zip(mask.chunks_exact_mut(LANES));
     for (px, m) in &mut blocks {
         let (mut r, mut g, mut b) = ([0i32; LANES], [0i32; LANES], [0i32; LANES]);
         for i in 0..LANES {
@@ -189,7 +191,6 @@ fn threshold_with<const WRAPS: bool>(limits: &Limits, rgb: &[u8], mask: &mut [u8
         *m = 0u8.wrapping_sub(u8::from(ok));
     }
 }
-
 
 /// The straightforward floating-point version of the same formula: the test oracle and
 /// the threshold benchmark's baseline.
@@ -251,11 +252,7 @@ mod tests {
         for r in (0..=255u8).step_by(3) {
             for g in (0..=255u8).step_by(3) {
                 for b in 0..=255u8 {
-                    assert_eq!(
-                        hsv(r, g, b),
-                        reference::hsv_f64(r, g, b),
-                        "rgb {r} {g} {b}"
-                    );
+                    assert_eq!(hsv(r, g, b), reference::hsv_f64(r, g, b), "rgb {r} {g} {b}");
                 }
             }
         }

@@ -192,6 +192,9 @@ impl Pipeline {
 /// `x·√(1 + ((px − cx)/fx)² + ((py − cy)/fy)²)`.
 pub fn planar_to_range(px: f64, py: f64, planar_m: f64, radius_m: f64) -> f64 {
     let x = planar_m + 2.0 * radius_m / 3.0;
-    let (a, b) = ((px - CAMERA_CX) / camera_fx(), (py - CAMERA_CY) / camera_fy());
+    let (a, b) = (
+        (px - CAMERA_CX) / camera_fx(),
+        (py - CAMERA_CY) / camera_fy(),
+    );
     x * (1.0 + a * a + b * b).sqrt()
 }

@@ -190,7 +190,11 @@ impl Morphology {
             for (i, out) in dst.iter_mut().enumerate() {
                 let x = word(src, i);
                 let before = if i == 0 { outside } else { word(src, i - 1) };
-                let after = if i + 1 == w { outside } else { word(src, i + 1) };
+                let after = if i + 1 == w {
+                    outside
+                } else {
+                    word(src, i + 1)
+                };
                 // Bit c of `left` is column c − 1, of `right` column c + 1.
                 let left = (x << 1) | (before >> 63);
                 let right = (x >> 1) | (after << 63);
@@ -206,8 +210,16 @@ impl Morphology {
         for r in 0..h {
             for i in 0..w {
                 let mid = rows[r * w + i];
-                let up = if r == 0 { outside } else { rows[(r - 1) * w + i] };
-                let down = if r + 1 == h { outside } else { rows[(r + 1) * w + i] };
+                let up = if r == 0 {
+                    outside
+                } else {
+                    rows[(r - 1) * w + i]
+                };
+                let down = if r + 1 == h {
+                    outside
+                } else {
+                    rows[(r + 1) * w + i]
+                };
                 let v = match op {
                     Op::Erode => up & mid & down,
                     Op::Dilate => up | mid | down,
@@ -250,7 +262,9 @@ mod tests {
         for &(w, h) in &[(1, 1), (63, 5), (64, 3), (65, 7), (130, 9), (640, 4)] {
             let bytes: Vec<u8> = (0..w * h)
                 .map(|_| {
-                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
                     if state >> 61 < 5 { 255 } else { 0 }
                 })
                 .collect();

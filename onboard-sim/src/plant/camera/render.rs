@@ -325,12 +325,13 @@ fn positive_run(lines: &[Line], c0: usize, c1: usize) -> Option<(usize, usize)> 
 
 /// Columns whose centres lie in [lo, hi] (u coordinates), within `c0..c1`.
 fn column_run(lo: f64, hi: f64, c0: usize, c1: usize) -> Option<(usize, usize)> {
-    if !(lo <= hi) {
+    // NaN bounds (a degenerate ray) give no run.
+    if lo.is_nan() || hi.is_nan() || lo > hi {
         return None;
     }
     let first = (lo - 0.5).ceil().max(c0 as f64);
     let last = ((hi - 0.5).floor() + 1.0).min(c1 as f64);
-    (first < last).then(|| (first as usize, last as usize))
+    (first < last).then_some((first as usize, last as usize))
 }
 
 /// Shading levels of a ball, from the ambient floor to fully lit.

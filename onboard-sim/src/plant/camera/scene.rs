@@ -155,6 +155,11 @@ pub enum SceneParamError {
     Invalid(&'static str),
 }
 
+/// `lo < hi`, and neither is NaN.
+fn ordered(lo: f64, hi: f64) -> bool {
+    lo.partial_cmp(&hi) == Some(std::cmp::Ordering::Less)
+}
+
 impl CameraSceneParams {
     /// A scene without noise, holes, blur or light swing: for tests that measure
     /// geometry.
@@ -172,7 +177,7 @@ impl CameraSceneParams {
 
     pub fn validate(&self) -> Result<(), SceneParamError> {
         let bad = |m| Err(SceneParamError::Invalid(m));
-        if (0..3).any(|k| !(self.room_min[k] < self.room_max[k])) {
+        if (0..3).any(|k| !ordered(self.room_min[k], self.room_max[k])) {
             return bad("room_min must be below room_max on every axis");
         }
         let finite_pos = |v: f64| v.is_finite() && v >= 0.0;
@@ -189,7 +194,7 @@ impl CameraSceneParams {
         if self
             .boxes
             .iter()
-            .any(|b| (0..3).any(|k| !(b.min[k] < b.max[k])))
+            .any(|b| (0..3).any(|k| !ordered(b.min[k], b.max[k])))
         {
             return bad("box min must be below max on every axis");
         }
@@ -273,7 +278,7 @@ fn shaded(c: [f32; 3], shade: f32) -> [f32; 3] {
 
 impl Scene {
     pub fn resolve(p: &CameraSceneParams, seed: u64) -> Scene {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5CE1_E0F0_0D);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005C_E1E0_F00D);
         let mut jitter = |c: [u8; 3]| {
             let k = if p.tint_jitter > 0.0 {
                 1.0 + rng.random_range(-p.tint_jitter..=p.tint_jitter)

@@ -9,7 +9,9 @@
 //! - `blobs/runs` vs `blobs/imageproc`: 8-connected components and the largest one's
 //!   area (imageproc labels per pixel; its areas take one more pass);
 //! - `pipeline/ours` vs `pipeline/baseline`: the whole frame (threshold, morphology,
-//!   blobs, depth mean), ours vs float threshold + imageproc morphology and labelling.
+//!   blobs, depth mean), ours vs float threshold + imageproc morphology and labelling;
+//!   `pipeline/*_rendered_frame`: the same on the plant renderer's frame at the hold
+//!   (clutter, noise, holes), what the vehicle runs 30 times a second.
 
 use std::hint::black_box;
 
@@ -19,9 +21,11 @@ use hexa_sim::firmware::vision_pipeline::{
     morphology::Morphology,
 };
 use hexa_sim::hal::{DEPTH_MAX_MM, DEPTH_MIN_MM, FRAME_HEIGHT, FRAME_WIDTH, RgbdFrame};
+use hexa_sim::plant::camera::{CameraPose, CameraRenderer, CameraSceneParams};
 use image::{GrayImage, Luma};
 use imageproc::distance_transform::Norm;
 use imageproc::region_labelling::{Connectivity, connected_components};
+use nalgebra::{UnitQuaternion, Vector3};
 
 #[path = "../tests/support/scene.rs"]
 mod scene;
@@ -139,6 +143,22 @@ fn bench(c: &mut Criterion) {
     g.bench_function("ours", |b| b.iter(|| pipeline.process(black_box(&frame))));
     g.bench_function("baseline", |b| {
         b.iter(|| baseline(black_box(&frame), &t, &mut mask))
+    });
+    // The frame the vehicle sees at its hold, from the plant's renderer: the flight
+    // scene with its clutter, noise, holes and the target 1.5 m ahead.
+    let mut camera = CameraRenderer::new(&CameraSceneParams::default(), 1).expect("valid scene");
+    let mut rendered = RgbdFrame::kinect();
+    let pose = CameraPose {
+        position: Vector3::new(0.0, 0.0, -1.0),
+        attitude: UnitQuaternion::from_euler_angles(0.01, -0.02, 0.05),
+        body_rate: Vector3::zeros(),
+    };
+    camera.render(&pose, Vector3::new(1.5, 0.0, -1.0), 0.0, &mut rendered);
+    g.bench_function("ours_rendered_frame", |b| {
+        b.iter(|| pipeline.process(black_box(&rendered)))
+    });
+    g.bench_function("baseline_rendered_frame", |b| {
+        b.iter(|| baseline(black_box(&rendered), &t, &mut mask))
     });
     g.finish();
 }

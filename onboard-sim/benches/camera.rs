@@ -14,7 +14,6 @@
 //! processes on a shared machine do not count.
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hexa_sim::hal::RgbdFrame;
@@ -23,8 +22,11 @@ use nalgebra::{UnitQuaternion, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+#[path = "support/cpu_clock.rs"]
+mod cpu_clock;
 #[path = "support/naive_camera.rs"]
 mod naive_camera;
+use cpu_clock::cpu_timed;
 
 fn hold_pose(yaw_rate: f64) -> CameraPose {
     CameraPose {
@@ -83,21 +85,6 @@ fn bench(c: &mut Criterion) {
             })
         })
     });
-}
-
-/// `iters` runs of `f`, timed by this thread's CPU clock.
-fn cpu_timed(iters: u64, mut f: impl FnMut()) -> Duration {
-    let start = thread_cpu_time();
-    for _ in 0..iters {
-        f();
-    }
-    thread_cpu_time().saturating_sub(start)
-}
-
-fn thread_cpu_time() -> Duration {
-    nix::time::clock_gettime(nix::time::ClockId::CLOCK_THREAD_CPUTIME_ID)
-        .map(Duration::from)
-        .expect("a thread CPU clock")
 }
 
 criterion_group!(benches, bench);

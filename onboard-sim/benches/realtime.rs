@@ -103,12 +103,9 @@ fn bench(c: &mut Criterion) {
     let _ = std::fs::remove_file(&out);
 }
 
-/// CPU time this thread has used.
-fn thread_cpu_time() -> Duration {
-    nix::time::clock_gettime(nix::time::ClockId::CLOCK_THREAD_CPUTIME_ID)
-        .map(Duration::from)
-        .expect("a thread CPU clock")
-}
+#[path = "support/cpu_clock.rs"]
+mod cpu_clock;
+use cpu_clock::thread_cpu_time;
 
 criterion_group!(benches, bench);
 criterion_main!(benches);

@@ -35,6 +35,8 @@ pub enum Sample {
     },
     /// Battery cell voltages through the divider, volts.
     Battery { t: Micros, cells: [f64; 6] },
+    /// One skeleton frame from the Kinect SDK's body tracker (30 Hz).
+    Skeleton { t: Micros, frame: SkeletonFrame },
 }
 
 impl Sample {
@@ -45,7 +47,8 @@ impl Sample {
             | Sample::Mag { t, .. }
             | Sample::Ultrasonic { t, .. }
             | Sample::Camera { t, .. }
-            | Sample::Battery { t, .. } => t,
+            | Sample::Battery { t, .. }
+            | Sample::Skeleton { t, .. } => t,
         }
     }
 }
@@ -59,6 +62,74 @@ pub struct Detection {
     pub py: f64,
     /// Mean depth over the blob: distance to the target, metres.
     pub depth_m: f64,
+}
+
+/// Joints of a Kinect SDK v1 skeleton, in the SDK's order (SPEC §9).
+pub const JOINT_NAMES: [&str; JOINTS] = [
+    "hip_center",
+    "spine",
+    "shoulder_center",
+    "head",
+    "shoulder_left",
+    "elbow_left",
+    "wrist_left",
+    "hand_left",
+    "shoulder_right",
+    "elbow_right",
+    "wrist_right",
+    "hand_right",
+    "hip_left",
+    "knee_left",
+    "ankle_left",
+    "foot_left",
+    "hip_right",
+    "knee_right",
+    "ankle_right",
+    "foot_right",
+];
+pub const JOINTS: usize = 20;
+
+/// Index of each joint in [`SkeletonFrame::joints`].
+pub mod joint {
+    pub const HIP_CENTER: usize = 0;
+    pub const SPINE: usize = 1;
+    pub const SHOULDER_CENTER: usize = 2;
+    pub const HEAD: usize = 3;
+    pub const SHOULDER_LEFT: usize = 4;
+    pub const ELBOW_LEFT: usize = 5;
+    pub const WRIST_LEFT: usize = 6;
+    pub const HAND_LEFT: usize = 7;
+    pub const SHOULDER_RIGHT: usize = 8;
+    pub const ELBOW_RIGHT: usize = 9;
+    pub const WRIST_RIGHT: usize = 10;
+    pub const HAND_RIGHT: usize = 11;
+    pub const HIP_LEFT: usize = 12;
+    pub const KNEE_LEFT: usize = 13;
+    pub const ANKLE_LEFT: usize = 14;
+    pub const FOOT_LEFT: usize = 15;
+    pub const HIP_RIGHT: usize = 16;
+    pub const KNEE_RIGHT: usize = 17;
+    pub const ANKLE_RIGHT: usize = 18;
+    pub const FOOT_RIGHT: usize = 19;
+}
+
+/// Skeleton frames arrive at this rate, Hz.
+pub const SKELETON_RATE_HZ: f64 = 30.0;
+
+/// One skeleton as the SDK reports it: joint positions in Kinect skeleton space,
+/// metres (y up, z away from the sensor, x to the sensor's left). A joint the
+/// tracker lost reads (0, 0, 0), as the SDK reports `NotTracked`. `f32` as the SDK
+/// delivers them (and it keeps [`Sample`] small).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SkeletonFrame {
+    pub joints: [[f32; 3]; JOINTS],
+}
+
+impl SkeletonFrame {
+    /// Whether joint `j` was tracked (a lost joint reads exactly zero).
+    pub fn tracked(&self, j: usize) -> bool {
+        self.joints.get(j).is_some_and(|p| p.iter().any(|&c| c != 0.0))
+    }
 }
 
 /// Kinect image geometry (SPEC §5, §8).

@@ -239,6 +239,8 @@ impl Controller {
                 }
             }
             Sample::Battery { cells, .. } => self.status.cells_v = cells,
+            // The operator's skeleton is the gesture recogniser's, not the loops'.
+            Sample::Skeleton { .. } => {}
         }
     }
 

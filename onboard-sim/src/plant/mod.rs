@@ -3,6 +3,7 @@
 
 pub mod battery;
 pub mod motors;
+pub mod operator;
 pub mod rigid_body;
 pub mod sensors;
 pub mod target;

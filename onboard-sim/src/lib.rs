@@ -21,6 +21,7 @@ pub mod link_config;
 pub mod params;
 pub mod plant;
 pub mod script;
+pub mod skeleton_csv;
 pub mod transport;
 pub mod uart;
 pub mod vehicle;

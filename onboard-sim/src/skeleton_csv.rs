@@ -1,0 +1,314 @@
+//! Skeleton-window CSV (SPEC §9): `window,person,label,t_s,` then x, y, z of the 20
+//! joints in the SDK's order; a window is 30 consecutive rows with one window id and
+//! one label (`noise` for noise skeletons, empty if unknown).
+
+use std::io::{Read, Write};
+
+use thiserror::Error;
+
+use crate::hal::{SkeletonFrame, JOINTS, JOINT_NAMES};
+
+/// Rows in a window.
+pub const WINDOW_ROWS: usize = 30;
+/// The label of noise skeletons.
+pub const NOISE_LABEL: &str = "noise";
+
+/// One window of skeleton frames.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkeletonWindow {
+    pub window: u64,
+    pub person: String,
+    /// `None`: unknown (empty in the file).
+    pub label: Option<String>,
+    /// Frame times, s, and frames; [`WINDOW_ROWS`] of them.
+    pub times_s: Vec<f64>,
+    pub frames: Vec<SkeletonFrame>,
+}
+
+#[derive(Debug, Error)]
+pub enum CsvError {
+    #[error("reading the CSV: {0}")]
+    Csv(#[from] csv::Error),
+    #[error("writing the CSV: {0}")]
+    Io(#[from] std::io::Error),
+    #[error("wrong header: expected `{expected}…`, found `{found}`")]
+    Header { expected: String, found: String },
+    #[error("line {line}: {found} fields, expected {expected}")]
+    FieldCount {
+        line: u64,
+        found: usize,
+        expected: usize,
+    },
+    #[error("line {line}, column `{column}`: `{value}` is not a number")]
+    NotANumber {
+        line: u64,
+        column: String,
+        value: String,
+    },
+    #[error("window {window}: {rows} rows, a window has {WINDOW_ROWS}")]
+    Truncated { window: u64, rows: usize },
+    #[error("line {line}: window {window} mixes labels `{first}` and `{found}`")]
+    MixedLabels {
+        line: u64,
+        window: u64,
+        first: String,
+        found: String,
+    },
+    #[error("line {line}: window {window} appears again after other rows")]
+    Split { line: u64, window: u64 },
+    #[error("a window must have {WINDOW_ROWS} frames, this one has {0}")]
+    WindowSize(usize),
+}
+
+/// The header, exactly.
+pub fn header() -> Vec<String> {
+    let mut h: Vec<String> = ["window", "person", "label", "t_s"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    for name in JOINT_NAMES {
+        for axis in ["x", "y", "z"] {
+            h.push(format!("{name}_{axis}"));
+        }
+    }
+    h
+}
+
+const COLUMNS: usize = 4 + 3 * JOINTS;
+
+/// Write windows (each must hold [`WINDOW_ROWS`] frames).
+pub fn write_windows(out: impl Write, windows: &[SkeletonWindow]) -> Result<(), CsvError> {
+    let mut w = csv::Writer::from_writer(out);
+    w.write_record(header())?;
+    let mut row: Vec<String> = Vec::with_capacity(COLUMNS);
+    for win in windows {
+        if win.frames.len() != WINDOW_ROWS || win.times_s.len() != WINDOW_ROWS {
+            return Err(CsvError::WindowSize(win.frames.len()));
+        }
+        for (t, f) in win.times_s.iter().zip(&win.frames) {
+            row.clear();
+            row.push(win.window.to_string());
+            row.push(win.person.clone());
+            row.push(win.label.clone().unwrap_or_default());
+            row.push(format!("{t}"));
+            for p in &f.joints {
+                row.extend(p.iter().map(|c| format!("{c}")));
+            }
+            w.write_record(&row)?;
+        }
+    }
+    w.flush()?;
+    Ok(())
+}
+
+fn number<T: std::str::FromStr>(s: &str, line: u64, column: &str) -> Result<T, CsvError> {
+    s.trim().parse().map_err(|_| CsvError::NotANumber {
+        line,
+        column: column.to_string(),
+        value: s.to_string(),
+    })
+}
+
+/// Read windows, checking the header, the numbers and the window structure.
+pub fn read_windows(input: impl Read) -> Result<Vec<SkeletonWindow>, CsvError> {
+    let mut r = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(input);
+    let expected = header();
+    let mut records = r.records();
+    let found = match records.next() {
+        Some(h) => h?,
+        None => csv::StringRecord::new(),
+    };
+    if found.iter().ne(expected.iter().map(String::as_str)) {
+        return Err(CsvError::Header {
+            expected: expected[..5].join(","),
+            found: found.iter().take(5).collect::<Vec<_>>().join(","),
+        });
+    }
+    let mut windows: Vec<SkeletonWindow> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for (i, rec) in records.enumerate() {
+        let rec = rec?;
+        let line = i as u64 + 2;
+        if rec.len() != COLUMNS {
+            return Err(CsvError::FieldCount {
+                line,
+                found: rec.len(),
+                expected: COLUMNS,
+            });
+        }
+        let id: u64 = number(&rec[0], line, "window")?;
+        let label = Some(rec[2].to_string()).filter(|l| !l.is_empty());
+        let t: f64 = number(&rec[3], line, "t_s")?;
+        let mut frame = SkeletonFrame {
+            joints: [[0.0; 3]; JOINTS],
+        };
+        for (k, c) in frame.joints.iter_mut().flatten().enumerate() {
+            let v: f32 = number(&rec[4 + k], line, &expected[4 + k])?;
+            if !v.is_finite() {
+                return Err(CsvError::NotANumber {
+                    line,
+                    column: expected[4 + k].clone(),
+                    value: rec[4 + k].to_string(),
+                });
+            }
+            *c = v;
+        }
+        let same = windows.last().is_some_and(|w| w.window == id);
+        if !same {
+            if let Some(w) = windows.last() {
+                check_full(w)?;
+            }
+            if !seen.insert(id) {
+                return Err(CsvError::Split { line, window: id });
+            }
+            windows.push(SkeletonWindow {
+                window: id,
+                person: rec[1].to_string(),
+                label,
+                times_s: Vec::with_capacity(WINDOW_ROWS),
+                frames: Vec::with_capacity(WINDOW_ROWS),
+            });
+        } else if let Some(w) = windows.last() {
+            if w.label != label || w.frames.len() >= WINDOW_ROWS {
+                if w.frames.len() >= WINDOW_ROWS {
+                    return Err(CsvError::Truncated {
+                        window: id,
+                        rows: WINDOW_ROWS + 1,
+                    });
+                }
+                return Err(CsvError::MixedLabels {
+                    line,
+                    window: id,
+                    first: w.label.clone().unwrap_or_default(),
+                    found: label.unwrap_or_default(),
+                });
+            }
+        }
+        if let Some(w) = windows.last_mut() {
+            w.times_s.push(t);
+            w.frames.push(frame);
+        }
+    }
+    if let Some(w) = windows.last() {
+        check_full(w)?;
+    }
+    Ok(windows)
+}
+
+fn check_full(w: &SkeletonWindow) -> Result<(), CsvError> {
+    if w.frames.len() == WINDOW_ROWS {
+        Ok(())
+    } else {
+        Err(CsvError::Truncated {
+            window: w.window,
+            rows: w.frames.len(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn window(id: u64, label: Option<&str>, base: f32) -> SkeletonWindow {
+        SkeletonWindow {
+            window: id,
+            person: "p1".into(),
+            label: label.map(String::from),
+            times_s: (0..WINDOW_ROWS).map(|k| k as f64 / 30.0).collect(),
+            frames: (0..WINDOW_ROWS)
+                .map(|k| SkeletonFrame {
+                    joints: [[base + k as f32 * 0.01, -0.5, 2.25]; JOINTS],
+                })
+                .collect(),
+        }
+    }
+
+    fn text(ws: &[SkeletonWindow]) -> String {
+        let mut buf = Vec::new();
+        write_windows(&mut buf, ws).unwrap();
+        String::from_utf8(buf).unwrap()
+    }
+
+    #[test]
+    fn header_has_64_columns_in_order() {
+        let h = header();
+        assert_eq!(h.len(), 64);
+        assert_eq!(h[4], "hip_center_x");
+        assert_eq!(h[63], "foot_right_z");
+    }
+
+    #[test]
+    fn errors_say_what_is_wrong() {
+        let good = text(&[window(0, Some("idle"), 0.1), window(1, None, 0.3)]);
+        assert_eq!(read_windows(good.as_bytes()).unwrap().len(), 2);
+
+        let bad_header = good.replacen("window,person", "win,person", 1);
+        assert!(matches!(
+            read_windows(bad_header.as_bytes()),
+            Err(CsvError::Header { .. })
+        ));
+        let lines: Vec<&str> = good.lines().collect();
+        let truncated = lines[..lines.len() - 1].join("\n");
+        assert!(matches!(
+            read_windows(truncated.as_bytes()),
+            Err(CsvError::Truncated { window: 1, rows: 29 })
+        ));
+        let mixed = good.replacen("0,p1,idle", "0,p1,proceed", 2).replacen(
+            "0,p1,proceed",
+            "0,p1,idle",
+            1,
+        );
+        assert!(matches!(
+            read_windows(mixed.as_bytes()),
+            Err(CsvError::MixedLabels { line: 3, .. })
+        ));
+        let nan = good.replacen(",-0.5,", ",abc,", 1);
+        assert!(matches!(
+            read_windows(nan.as_bytes()),
+            Err(CsvError::NotANumber { line: 2, .. })
+        ));
+        let short = good.replacen(",-0.5,", ",", 1);
+        assert!(matches!(
+            read_windows(short.as_bytes()),
+            Err(CsvError::FieldCount { line: 2, .. })
+        ));
+        assert!(matches!(
+            read_windows("".as_bytes()),
+            Err(CsvError::Header { .. })
+        ));
+        let mut split = lines[..31].to_vec();
+        split.extend(&lines[31..61]);
+        split.extend(&lines[1..31]);
+        assert!(matches!(
+            read_windows(split.join("\n").as_bytes()),
+            Err(CsvError::Split { window: 0, .. })
+        ));
+    }
+
+    proptest! {
+        /// Whatever is written reads back the same (f32 and f64 print exactly).
+        #[test]
+        fn round_trip(
+            coords in proptest::collection::vec(-5.0f32..5.0, 60),
+            t0 in -1e6f64..1e6,
+            id in any::<u64>(),
+            label in proptest::option::of("[a-z_]{1,12}"),
+        ) {
+            let mut w = window(id, None, 0.0);
+            w.label = label;
+            w.times_s = (0..WINDOW_ROWS).map(|k| t0 + k as f64 / 30.0).collect();
+            for (k, f) in w.frames.iter_mut().enumerate() {
+                for (c, v) in f.joints.iter_mut().flatten().zip(&coords) {
+                    *c = *v + k as f32;
+                }
+            }
+            let back = read_windows(text(std::slice::from_ref(&w)).as_bytes()).unwrap();
+            prop_assert_eq!(back, vec![w]);
+        }
+    }
+}

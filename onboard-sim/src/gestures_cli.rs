@@ -1,11 +1,183 @@
-//! `hexa-sim gestures …` (SPEC §9) — owned by the gesture work (issue 16).
+//! `hexa-sim gestures …` (SPEC §9): synthetic operators to a CSV, training the model,
+//! classifying windows. `--seed` is the global one.
+
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use hexa_sim::firmware::gestures::{GestureModel, Labelled};
+use hexa_sim::hal::{SkeletonFrame, SKELETON_RATE_HZ};
+use hexa_sim::plant::operator::{self, Gesture, NoiseKind, Person};
+use hexa_sim::skeleton_csv::{self, SkeletonWindow, NOISE_LABEL, WINDOW_ROWS};
 
 #[derive(Debug, clap::Subcommand)]
 pub enum GesturesCommand {
-    /// Synthetic operators' skeleton windows to a CSV.
-    Synth,
+    /// Synthetic operators' skeleton windows to a CSV (every gesture, and noise).
+    Synth {
+        #[arg(long, value_name = "FILE.csv")]
+        out: PathBuf,
+        /// People; each makes every gesture WINDOWS_PER_CLASS times, plus as many
+        /// noise windows.
+        #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+        persons: u32,
+    },
+    /// Train the human/noise classifier and the gesture network into one model file.
+    Train {
+        /// Skeleton-window CSVs; windows labelled `noise` train the human/noise
+        /// classifier, other labelled windows both; unlabelled windows are skipped.
+        #[arg(long, required = true, num_args = 1.., value_name = "FILE.csv")]
+        data: Vec<PathBuf>,
+        #[arg(long, value_name = "MODEL.json")]
+        out: PathBuf,
+    },
+    /// One row per window: window,predicted,confidence,human.
+    Classify {
+        #[arg(long, value_name = "MODEL.json")]
+        model: PathBuf,
+        #[arg(long, value_name = "FILE.csv")]
+        data: PathBuf,
+        #[arg(long, value_name = "PRED.csv")]
+        out: PathBuf,
+    },
 }
 
-pub fn run(_command: GesturesCommand) -> anyhow::Result<()> {
-    anyhow::bail!("gestures is not built yet")
+/// Windows per gesture class per synthetic person.
+pub const WINDOWS_PER_CLASS: usize = 25;
+/// Noise windows `train` makes when the data hold none.
+pub const OWN_NOISE_WINDOWS: usize = 400;
+
+pub fn run(command: GesturesCommand, seed: u64) -> anyhow::Result<()> {
+    match command {
+        GesturesCommand::Synth { out, persons } => synth(&out, persons, seed),
+        GesturesCommand::Train { data, out } => train(&data, &out, seed),
+        GesturesCommand::Classify { model, data, out } => classify(&model, &data, &out),
+    }
+}
+
+fn window(id: usize, person: String, label: &str, frames: Vec<SkeletonFrame>) -> SkeletonWindow {
+    SkeletonWindow {
+        window: id as u64,
+        person,
+        label: Some(label.to_string()),
+        times_s: (0..WINDOW_ROWS)
+            .map(|k| id as f64 + k as f64 / SKELETON_RATE_HZ)
+            .collect(),
+        frames,
+    }
+}
+
+/// `persons` synthetic people, every gesture and noise, in a seeded order.
+pub fn synth_windows(persons: u32, seed: u64) -> Vec<SkeletonWindow> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut out = Vec::new();
+    for p in 0..persons {
+        let person = Person::random(&mut rng);
+        let name = format!("s{seed}p{p}");
+        for k in 0..WINDOWS_PER_CLASS {
+            for g in Gesture::ALL {
+                let frames = operator::gesture_window(&mut rng, &person, g);
+                out.push(window(out.len(), name.clone(), g.label(), frames));
+            }
+            let kind = NoiseKind::ALL[k % NoiseKind::ALL.len()];
+            let frames = operator::noise_window(&mut rng, kind);
+            out.push(window(out.len(), "clutter".into(), NOISE_LABEL, frames));
+        }
+    }
+    out
+}
+
+fn synth(out: &Path, persons: u32, seed: u64) -> anyhow::Result<()> {
+    let windows = synth_windows(persons, seed);
+    let file =
+        std::fs::File::create(out).with_context(|| format!("cannot create {}", out.display()))?;
+    skeleton_csv::write_windows(BufWriter::new(file), &windows)
+        .with_context(|| format!("writing {}", out.display()))?;
+    eprintln!(
+        "hexa-sim: {} windows of {persons} persons to {}",
+        windows.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+fn read(path: &Path) -> anyhow::Result<Vec<SkeletonWindow>> {
+    let file =
+        std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+    skeleton_csv::read_windows(std::io::BufReader::new(file))
+        .with_context(|| format!("{}", path.display()))
+}
+
+fn train(data: &[PathBuf], out: &Path, seed: u64) -> anyhow::Result<()> {
+    let mut windows = Vec::new();
+    for path in data {
+        windows.extend(read(path)?);
+    }
+    let mut own_noise = Vec::new();
+    if !windows.iter().any(|w| w.label.as_deref() == Some(NOISE_LABEL)) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0015_E5EE_D000);
+        for k in 0..OWN_NOISE_WINDOWS {
+            let kind = NoiseKind::ALL[k % NoiseKind::ALL.len()];
+            own_noise.push(operator::noise_window(&mut rng, kind));
+        }
+        eprintln!("hexa-sim: no noise windows in the data; made {OWN_NOISE_WINDOWS}");
+    }
+    let gestures: Vec<Labelled> = windows
+        .iter()
+        .filter_map(|w| match w.label.as_deref() {
+            Some(l) if l != NOISE_LABEL => Some(Labelled {
+                frames: &w.frames,
+                label: l,
+                person: &w.person,
+            }),
+            _ => None,
+        })
+        .collect();
+    let noise: Vec<&[SkeletonFrame]> = windows
+        .iter()
+        .filter(|w| w.label.as_deref() == Some(NOISE_LABEL))
+        .map(|w| w.frames.as_slice())
+        .chain(own_noise.iter().map(Vec::as_slice))
+        .collect();
+    let started = std::time::Instant::now();
+    let model = GestureModel::train(&gestures, &noise, seed)?;
+    println!("{}", model.cross_validation.render());
+    println!(
+        "σ = {} m, λ = {:e}, human band [{:.4}, {:.4}]; classes {}; {} gesture and {} noise windows; {:.1} s",
+        model.kernel.sigma,
+        model.kernel.lambda,
+        model.kernel.band[0],
+        model.kernel.band[1],
+        model.network.classes.join(" "),
+        gestures.len(),
+        noise.len(),
+        started.elapsed().as_secs_f64()
+    );
+    std::fs::write(out, model.to_json()?).with_context(|| format!("cannot write {}", out.display()))?;
+    Ok(())
+}
+
+fn classify(model: &Path, data: &Path, out: &Path) -> anyhow::Result<()> {
+    let model = GestureModel::load(model).with_context(|| format!("{}", model.display()))?;
+    let windows = read(data)?;
+    let file =
+        std::fs::File::create(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let mut w = csv::Writer::from_writer(BufWriter::new(file));
+    w.write_record(["window", "predicted", "confidence", "human"])?;
+    for win in &windows {
+        // The reader guarantees 30 frames a window; `None` cannot happen here.
+        let Some(v) = model.classify(&win.frames) else {
+            anyhow::bail!("window {}: not {WINDOW_ROWS} frames", win.window);
+        };
+        w.write_record([
+            win.window.to_string(),
+            model.label(v.class).to_string(),
+            format!("{:.4}", v.confidence),
+            u8::from(v.human).to_string(),
+        ])?;
+    }
+    w.flush()?;
+    Ok(())
 }

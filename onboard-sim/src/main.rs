@@ -208,7 +208,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             args.join(" ")
         ),
         Command::Vision { command } => vision_cli::run(command),
-        Command::Gestures { command } => gestures_cli::run(command),
+        Command::Gestures { command } => gestures_cli::run(command, common.seed),
         Command::ImuEval {
             estimator,
             fault_table,

@@ -20,6 +20,7 @@ pub mod dcm_filter;
 pub mod downlink;
 pub mod failsafe;
 pub mod fsm;
+pub mod gestures;
 pub mod gyro_bias;
 pub mod imu;
 pub mod inertial_filter;

@@ -1,0 +1,117 @@
+//! Features of skeleton frames: what the two classifiers see.
+//!
+//! - Human/noise (thesis §4.3.1): head, spine, hips and shoulders relative to the
+//!   centre shoulder, metres, in the sensor's axes: 7 joints, 21 numbers per frame.
+//! - Gesture (§4.3.2): both hands minus the spine over the window's 30 frames, 180
+//!   numbers — here in the operator's own torso axes, divided by their torso length,
+//!   the more active hand first (mirrored if it is the left): the same gesture gives
+//!   the same numbers whoever makes it, with either hand, wherever they stand and
+//!   however the camera is tilted (docs/GESTURES.md, "Preprocessing").
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::hal::{joint, SkeletonFrame, JOINTS};
+
+/// Frames in a window.
+pub const WINDOW: usize = 30;
+/// Numbers per frame for the human/noise classifier.
+pub const HUMAN_FEATURES: usize = 21;
+/// Inputs of the gesture network.
+pub const GESTURE_FEATURES: usize = 6 * WINDOW;
+
+/// The joints the human/noise classifier reads, relative to the centre shoulder.
+const BODY: [usize; 7] = [
+    joint::HIP_CENTER,
+    joint::SPINE,
+    joint::HEAD,
+    joint::SHOULDER_LEFT,
+    joint::SHOULDER_RIGHT,
+    joint::HIP_LEFT,
+    joint::HIP_RIGHT,
+];
+
+pub type Joints = [Vector3<f64>; JOINTS];
+
+/// The frames with each lost joint (reads 0, 0, 0) replaced by its nearest earlier
+/// tracked position in the window (or the first later one): the tracker's "inferred"
+/// position. A joint lost in every frame stays at zero.
+pub fn fill_lost(frames: &[SkeletonFrame]) -> Vec<Joints> {
+    let mut out: Vec<Joints> = frames
+        .iter()
+        .map(|f| f.joints.map(|p| Vector3::new(p[0].into(), p[1].into(), p[2].into())))
+        .collect();
+    for j in 0..JOINTS {
+        let first = frames.iter().position(|f| f.tracked(j));
+        let Some(first) = first else { continue };
+        let mut last = out[first][j];
+        for (k, f) in frames.iter().enumerate() {
+            if f.tracked(j) {
+                last = out[k][j];
+            } else {
+                out[k][j] = last;
+            }
+        }
+    }
+    out
+}
+
+/// One frame's human/noise features.
+pub fn human_features(j: &Joints) -> [f64; HUMAN_FEATURES] {
+    let origin = j[joint::SHOULDER_CENTER];
+    let mut x = [0.0; HUMAN_FEATURES];
+    for (k, &b) in BODY.iter().enumerate() {
+        let d = j[b] - origin;
+        x[3 * k..3 * k + 3].copy_from_slice(d.as_slice());
+    }
+    x
+}
+
+/// The operator's torso axes over the window (rows: right, up, back) and torso
+/// length (centre shoulder to centre hip), m. Falls back to the sensor's axes and
+/// 0.5 m for a degenerate body (only noise is that small).
+fn torso(frames: &[Joints]) -> (Matrix3<f64>, f64) {
+    let n = frames.len().max(1) as f64;
+    let mean = |a: usize, b: usize| {
+        frames.iter().map(|j| j[a] - j[b]).sum::<Vector3<f64>>() / n
+    };
+    let across = mean(joint::SHOULDER_RIGHT, joint::SHOULDER_LEFT);
+    let up = mean(joint::SHOULDER_CENTER, joint::HIP_CENTER);
+    let length = up.norm();
+    let right = across.try_normalize(1e-3);
+    let up_axis = right.and_then(|r| (up - r * r.dot(&up)).try_normalize(1e-3));
+    match (right, up_axis) {
+        (Some(r), Some(u)) if length > 0.05 => {
+            let back = r.cross(&u);
+            (Matrix3::from_rows(&[r.transpose(), u.transpose(), back.transpose()]), length)
+        }
+        _ => (Matrix3::identity(), 0.5),
+    }
+}
+
+/// The gesture network's 180 inputs for one window ([`WINDOW`] filled frames).
+pub fn gesture_features(frames: &[Joints]) -> [f64; GESTURE_FEATURES] {
+    let (axes, length) = torso(frames);
+    let rel = |j: &Joints, hand: usize| axes * (j[hand] - j[joint::SPINE]) / length;
+    let energy = |hand: usize| {
+        frames
+            .windows(2)
+            .map(|w| (w[1][hand] - w[0][hand]).norm_squared())
+            .sum::<f64>()
+    };
+    let left_leads = energy(joint::HAND_LEFT) > energy(joint::HAND_RIGHT);
+    let (first, second) = if left_leads {
+        (joint::HAND_LEFT, joint::HAND_RIGHT)
+    } else {
+        (joint::HAND_RIGHT, joint::HAND_LEFT)
+    };
+    // Mirrored (x negated) when the left hand leads: a left-handed beckon reads as a
+    // right-handed one.
+    let sign = if left_leads { -1.0 } else { 1.0 };
+    let mut x = [0.0; GESTURE_FEATURES];
+    for (k, j) in frames.iter().take(WINDOW).enumerate() {
+        let a = rel(j, first);
+        let b = rel(j, second);
+        x[6 * k..6 * k + 6].copy_from_slice(&[sign * a.x, a.y, a.z, sign * b.x, b.y, b.z]);
+    }
+    x
+}

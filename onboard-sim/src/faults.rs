@@ -20,10 +20,13 @@ pub enum Fault {
     Battery(f64),
     /// The camera sees nothing for this many seconds.
     VisionDrop(f64),
+    /// The body tracker reports noise skeletons (clutter) instead of the operator for
+    /// this many seconds.
+    SkeletonNoise(f64),
 }
 
 /// Fault names as the command line and scripts spell them.
-pub const FAULT_NAMES: [&str; 7] = [
+pub const FAULT_NAMES: [&str; 8] = [
     "link-drop",
     "byte-error",
     "gyro-bias",
@@ -31,6 +34,7 @@ pub const FAULT_NAMES: [&str; 7] = [
     "motor-loss",
     "battery",
     "vision-drop",
+    "skeleton-noise",
 ];
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -103,6 +107,13 @@ impl Fault {
                 }
                 Fault::VisionDrop(s)
             }
+            "skeleton-noise" => {
+                let s = number("a duration in seconds ≥ 0")?;
+                if s < 0.0 {
+                    return Err(bad("a duration in seconds ≥ 0"));
+                }
+                Fault::SkeletonNoise(s)
+            }
             other => return Err(FaultError::Unknown(other.to_owned())),
         })
     }
@@ -130,6 +141,7 @@ impl fmt::Display for Fault {
             Fault::MotorLoss(n) => write!(f, "motor-loss={n}"),
             Fault::Battery(v) => write!(f, "battery={v}"),
             Fault::VisionDrop(s) => write!(f, "vision-drop={s}"),
+            Fault::SkeletonNoise(s) => write!(f, "skeleton-noise={s}"),
         }
     }
 }

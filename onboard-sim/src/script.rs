@@ -14,6 +14,8 @@ use std::path::Path;
 use nalgebra::Vector3;
 
 use crate::faults::Fault;
+use crate::firmware::gestures::GestureModel;
+use crate::plant::operator::Gesture;
 use crate::fixed::Row;
 use crate::vehicle::Vehicle;
 
@@ -26,6 +28,9 @@ pub enum Action {
         velocity: Vector3<f64>,
     },
     Fault(Fault),
+    /// The operator makes this gesture (gestures go on, with the shipped model, at
+    /// the first such line).
+    Gesture(Gesture),
     End,
 }
 
@@ -108,11 +113,17 @@ pub fn parse(file: &str, text: &str) -> Result<Vec<Line>, ScriptError> {
                 let (name, value) = args.split_once(char::is_whitespace).unwrap_or((args, ""));
                 Action::Fault(Fault::parse(name, value.trim()).map_err(|e| err(e.to_string()))?)
             }
+            "gesture" => Action::Gesture(Gesture::from_label(args).ok_or_else(|| {
+                err(format!(
+                    "gesture needs one of: {}",
+                    Gesture::ALL.map(Gesture::label).join(", ")
+                ))
+            })?),
             "end" => Action::End,
             "" => return Err(err("missing action after the time".into())),
             other => {
                 return Err(err(format!(
-                    "unknown action '{other}' (send, target, fault, end)"
+                    "unknown action '{other}' (send, target, fault, gesture, end)"
                 )));
             }
         };
@@ -196,6 +207,12 @@ pub fn run<W: Write>(
                 Action::Send(text) => vehicle.receive(text.as_bytes()),
                 Action::Target { position, velocity } => vehicle.set_target(*position, *velocity),
                 Action::Fault(f) => vehicle.apply_fault(*f),
+                Action::Gesture(g) => {
+                    if !vehicle.perform_gesture(*g) {
+                        vehicle.enable_gestures(GestureModel::shipped()?);
+                        vehicle.perform_gesture(*g);
+                    }
+                }
                 Action::End => {}
             }
             next += 1;

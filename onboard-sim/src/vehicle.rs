@@ -14,6 +14,7 @@ use crate::firmware::{ControlMode, Firmware, HoldSetpoint};
 use crate::hal::{PWM_OFF, Pwm, Sample};
 use crate::params::{ParamError, VehicleConfig};
 use crate::plant::sensors::SensorSuite;
+use crate::plant::operator::{CameraMotion, Gesture, Operator};
 use crate::plant::{G, Plant};
 use crate::uart::Uart;
 
@@ -63,6 +64,27 @@ pub struct Vehicle {
     radio: Radio,
     /// Bytes the UART put on the wire, after the radio, not yet taken.
     tx: Vec<u8>,
+    /// The operator in front of the Kinect, when gestures are on.
+    operator: Option<Box<OperatorFeed>>,
+    seed: u64,
+}
+
+/// The body tracker's 30 Hz feed of the operator, with its own RNG so that turning
+/// gestures on leaves the other sensors' noise as it was.
+#[derive(Debug, Clone)]
+struct OperatorFeed {
+    operator: Operator,
+    rng: ChaCha8Rng,
+    /// The camera's wobble while the vehicle flies (still on the floor).
+    hover: CameraMotion,
+    next_frame: u64,
+    noise_until: Micros,
+}
+
+impl OperatorFeed {
+    fn frame_time(k: u64) -> Micros {
+        Micros(k * 1_000_000 / 30)
+    }
 }
 
 /// Ground truth of the plant, for logs and tests (the firmware never sees it).
@@ -98,7 +120,59 @@ impl Vehicle {
                 corrupted: 0,
             },
             tx: Vec::new(),
+            operator: None,
+            seed: config.seed,
         })
+    }
+
+    /// Put an operator (drawn from the seed) in front of the Kinect and give the
+    /// firmware `model`. The tracker feeds it at 30 Hz from now on.
+    pub fn enable_gestures(&mut self, model: crate::firmware::gestures::GestureModel) {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ 0x6E57_0BE5);
+        let operator = Operator::new(&mut rng);
+        let hover = CameraMotion::random(&mut rng);
+        let now = self.clock.now().0;
+        self.operator = Some(Box::new(OperatorFeed {
+            operator,
+            rng,
+            hover,
+            next_frame: now * 30 / 1_000_000 + 1,
+            noise_until: Micros::ZERO,
+        }));
+        self.firmware.set_gesture_model(Some(model));
+    }
+
+    /// The operator starts `g` now (gestures must be on: see
+    /// [`Vehicle::enable_gestures`]); false if they are not.
+    pub fn perform_gesture(&mut self, g: Gesture) -> bool {
+        let now = self.clock.now().as_secs_f64();
+        match self.operator.as_mut() {
+            Some(f) => {
+                f.operator.perform(g, now);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The operator, when gestures are on.
+    pub fn operator(&self) -> Option<&Operator> {
+        self.operator.as_deref().map(|f| &f.operator)
+    }
+
+    /// The skeleton frame due now, if one is.
+    fn skeleton_sample(&mut self, now: Micros) -> Option<Sample> {
+        let on_floor = self.plant.on_floor();
+        let f = self.operator.as_mut()?;
+        if now < OperatorFeed::frame_time(f.next_frame) {
+            return None;
+        }
+        f.next_frame += 1;
+        f.operator.noise = now < f.noise_until;
+        let still = CameraMotion::still();
+        let camera = if on_floor { &still } else { &f.hover };
+        let frame = f.operator.frame(&mut f.rng, now.as_secs_f64(), camera);
+        Some(Sample::Skeleton { t: now, frame })
     }
 
     pub fn now(&self) -> Micros {
@@ -111,6 +185,9 @@ impl Vehicle {
         let now = self.clock.now();
         self.plant.step(PLANT_STEP_US as f64 * 1e-6, &self.pwm);
         self.sensors.sample(now, &self.plant, &mut self.samples);
+        if let Some(s) = self.skeleton_sample(now) {
+            self.samples.push(s);
+        }
         for s in self.samples.drain(..) {
             self.firmware.on_sample(&s);
         }
@@ -167,6 +244,11 @@ impl Vehicle {
             Fault::Battery(v) => self.plant.faults.battery_volts = Some(v),
             Fault::VisionDrop(s) => {
                 self.sensors.faults.vision_blind_until = now.saturating_add_secs(s)
+            }
+            Fault::SkeletonNoise(s) => {
+                if let Some(f) = self.operator.as_mut() {
+                    f.noise_until = now.saturating_add_secs(s);
+                }
             }
         }
     }

@@ -158,6 +158,15 @@ fn gain(fw: &mut Firmware, token: Token) -> Result<(), RejectReason> {
     Ok(())
 }
 
+/// A recognised gesture's input: the same path as an uplink flight command, except
+/// that kill is never taken from a gesture (it stays with the station).
+pub(crate) fn gesture_input(fw: &mut Firmware, input: Input, now: Micros) -> Result<(), RejectReason> {
+    if input == Input::Kill {
+        return Err(RejectReason::WrongState);
+    }
+    flight_input(fw, input, now)
+}
+
 fn flight_input(fw: &mut Firmware, input: Input, now: Micros) -> Result<(), RejectReason> {
     if input == Input::Kill {
         fw.kill(now);

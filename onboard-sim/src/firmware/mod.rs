@@ -106,6 +106,8 @@ pub struct Firmware {
     pub(crate) step_test: StepTest,
     downlink: Downlink,
     now: Micros,
+    /// The operator's gestures, when a model is loaded.
+    gestures: Option<Box<gestures::Recogniser>>,
 }
 
 impl Firmware {
@@ -136,6 +138,7 @@ impl Firmware {
             step_test: StepTest::default(),
             downlink: Downlink::new(link),
             now: Micros::ZERO,
+            gestures: None,
             link,
             params: params.clone(),
         }
@@ -215,9 +218,39 @@ impl Firmware {
             Sample::Gyro { t, .. } | Sample::Accel { t, .. } => self.last_imu = Some(*t),
             Sample::Ultrasonic { range_m, .. } => self.touchdown.observe(*range_m),
             Sample::Battery { t, cells } => self.battery.on_reading(*t, cells),
+            Sample::Skeleton { t, frame } => self.on_skeleton(*t, *frame),
             _ => {}
         }
         self.controller.on_sample(s);
+    }
+
+    /// Recognise gestures with `model` from now on (`None`: stop).
+    pub fn set_gesture_model(&mut self, model: Option<gestures::GestureModel>) {
+        self.gestures = model.map(|m| Box::new(gestures::Recogniser::new(m)));
+    }
+
+    pub fn gestures(&self) -> Option<&gestures::Recogniser> {
+        self.gestures.as_deref()
+    }
+
+    /// A skeleton frame: a recognised gesture goes to the state machine like an
+    /// uplink flight command (same table, same preconditions), unacknowledged.
+    fn on_skeleton(&mut self, t: Micros, frame: crate::hal::SkeletonFrame) {
+        let Some(r) = self.gestures.as_mut() else {
+            return;
+        };
+        let Some(label) = r.on_frame(frame).map(str::to_owned) else {
+            return;
+        };
+        let Some(input) = gestures::recogniser::input_for(&label, self.fsm.state()) else {
+            return;
+        };
+        let result = commands::gesture_input(self, input, t);
+        if let Some(r) = self.gestures.as_mut() {
+            r.counters.inputs += 1;
+            r.counters.refused += u32::from(result.is_err());
+        }
+        log::debug!("gesture {label} → {input:?}: {result:?}");
     }
 
     /// Bytes received from the station.

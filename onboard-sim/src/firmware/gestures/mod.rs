@@ -7,5 +7,7 @@ pub mod features;
 pub mod kernel;
 pub mod model;
 pub mod network;
+pub mod recogniser;
 
 pub use model::{GestureModel, Labelled, ModelError, TrainError, Verdict};
+pub use recogniser::{GestureCounters, Recogniser};

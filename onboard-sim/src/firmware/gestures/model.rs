@@ -108,12 +108,18 @@ impl GestureModel {
         Ok(m)
     }
 
+    /// The model shipped with the vehicle (assets/gestures/default_model.json,
+    /// trained on synthetic operators; docs/GESTURES.md has the command).
+    pub fn shipped() -> Result<GestureModel, ModelError> {
+        GestureModel::from_json(include_str!("../../../../assets/gestures/default_model.json"))
+    }
+
     pub fn load(path: &std::path::Path) -> Result<GestureModel, ModelError> {
         GestureModel::from_json(&std::fs::read_to_string(path)?)
     }
 
     pub fn to_json(&self) -> Result<String, ModelError> {
-        Ok(serde_json::to_string_pretty(self)? + "\n")
+        Ok(serde_json::to_string(self)? + "\n")
     }
 
     /// Every shape and number the classifiers will index or multiply.

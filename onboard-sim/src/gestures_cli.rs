@@ -9,8 +9,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use hexa_sim::firmware::gestures::{GestureModel, Labelled};
-use hexa_sim::hal::{SkeletonFrame, SKELETON_RATE_HZ};
-use hexa_sim::plant::operator::{self, Gesture, NoiseKind, Person};
+use hexa_sim::hal::SkeletonFrame;
+use hexa_sim::plant::operator::{self, NoiseKind};
 use hexa_sim::skeleton_csv::{self, SkeletonWindow, NOISE_LABEL, WINDOW_ROWS};
 
 #[derive(Debug, clap::Subcommand)]
@@ -19,8 +19,8 @@ pub enum GesturesCommand {
     Synth {
         #[arg(long, value_name = "FILE.csv")]
         out: PathBuf,
-        /// People; each makes every gesture WINDOWS_PER_CLASS times, plus as many
-        /// noise windows.
+        /// People; each makes every gesture 25 times, and 25 noise windows go with
+        /// each person.
         #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=10_000))]
         persons: u32,
     },
@@ -44,8 +44,6 @@ pub enum GesturesCommand {
     },
 }
 
-/// Windows per gesture class per synthetic person.
-pub const WINDOWS_PER_CLASS: usize = 25;
 /// Noise windows `train` makes when the data hold none.
 pub const OWN_NOISE_WINDOWS: usize = 400;
 
@@ -57,40 +55,8 @@ pub fn run(command: GesturesCommand, seed: u64) -> anyhow::Result<()> {
     }
 }
 
-fn window(id: usize, person: String, label: &str, frames: Vec<SkeletonFrame>) -> SkeletonWindow {
-    SkeletonWindow {
-        window: id as u64,
-        person,
-        label: Some(label.to_string()),
-        times_s: (0..WINDOW_ROWS)
-            .map(|k| id as f64 + k as f64 / SKELETON_RATE_HZ)
-            .collect(),
-        frames,
-    }
-}
-
-/// `persons` synthetic people, every gesture and noise, in a seeded order.
-pub fn synth_windows(persons: u32, seed: u64) -> Vec<SkeletonWindow> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut out = Vec::new();
-    for p in 0..persons {
-        let person = Person::random(&mut rng);
-        let name = format!("s{seed}p{p}");
-        for k in 0..WINDOWS_PER_CLASS {
-            for g in Gesture::ALL {
-                let frames = operator::gesture_window(&mut rng, &person, g);
-                out.push(window(out.len(), name.clone(), g.label(), frames));
-            }
-            let kind = NoiseKind::ALL[k % NoiseKind::ALL.len()];
-            let frames = operator::noise_window(&mut rng, kind);
-            out.push(window(out.len(), "clutter".into(), NOISE_LABEL, frames));
-        }
-    }
-    out
-}
-
 fn synth(out: &Path, persons: u32, seed: u64) -> anyhow::Result<()> {
-    let windows = synth_windows(persons, seed);
+    let windows = operator::synth_windows(persons, seed);
     let file =
         std::fs::File::create(out).with_context(|| format!("cannot create {}", out.display()))?;
     skeleton_csv::write_windows(BufWriter::new(file), &windows)

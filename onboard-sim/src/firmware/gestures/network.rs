@@ -219,7 +219,7 @@ mod tests {
         let right = xs
             .iter()
             .zip(&ys)
-            .filter(|(x, &y)| {
+            .filter(|&(x, &y)| {
                 let p = net.probabilities(x);
                 (p[1] > p[0]) == (y == 1)
             })

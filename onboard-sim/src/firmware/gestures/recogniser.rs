@@ -1,8 +1,9 @@
 //! From skeleton frames to state-machine inputs (thesis §4.3.3): a gesture becomes an
 //! input only when [`CONSECUTIVE`] windows in a row, each [`STRIDE`] frames after the
 //! last, are human and give the same class with at least [`MIN_CONFIDENCE`]; once it
-//! has, the same class cannot fire again until a window says something else (the
-//! operator still waving after take-off must not abort it). The input then goes
+//! has, the same class cannot fire again until another class has held for as many
+//! windows (the operator still waving after take-off must not land it, and one stray
+//! window must not re-arm it). The input then goes
 //! through the same table as the station's commands; kill is never a gesture.
 
 use std::collections::VecDeque;
@@ -48,15 +49,46 @@ pub struct GestureCounters {
     pub refused: u32,
 }
 
+/// The decision rule on a stream of verdicts: a class fires when it has been the
+/// verdict of [`CONSECUTIVE`] confident human windows in a row, unless it is the class
+/// that completed the last such run. So a gesture held on fires once, and only a full
+/// run of another class (idle, usually) re-arms it: one stray window, or two, neither
+/// fires nor re-arms anything.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Debounce {
+    /// Class of the current run of confident human windows, and its length.
+    run: Option<(usize, usize)>,
+    /// The class that completed the last full run.
+    latched: Option<usize>,
+}
+
+impl Debounce {
+    /// The class to act on now, if any.
+    pub fn on_verdict(&mut self, v: &Verdict) -> Option<usize> {
+        if !(v.human && v.confidence >= MIN_CONFIDENCE) {
+            // Doubt breaks the run and leaves the latch as it is.
+            self.run = None;
+            return None;
+        }
+        let n = match self.run {
+            Some((c, n)) if c == v.class => n + 1,
+            _ => 1,
+        };
+        self.run = Some((v.class, n));
+        if n >= CONSECUTIVE && self.latched != Some(v.class) {
+            self.latched = Some(v.class);
+            return Some(v.class);
+        }
+        None
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct Recogniser {
     model: GestureModel,
     frames: VecDeque<SkeletonFrame>,
     since_verdict: usize,
-    /// Class of the current run of confident human windows, and its length.
-    run: Option<(usize, usize)>,
-    /// The class that fired last and has not been released.
-    latched: Option<usize>,
+    debounce: Debounce,
     pub last: Option<Verdict>,
     pub counters: GestureCounters,
 }
@@ -67,8 +99,7 @@ impl Recogniser {
             model,
             frames: VecDeque::with_capacity(WINDOW),
             since_verdict: 0,
-            run: None,
-            latched: None,
+            debounce: Debounce::default(),
             last: None,
             counters: GestureCounters::default(),
         }
@@ -93,27 +124,102 @@ impl Recogniser {
         let verdict = self.model.classify(&window)?;
         self.counters.windows += 1;
         self.counters.not_human += u32::from(!verdict.human);
-        let confident = verdict.human && verdict.confidence >= MIN_CONFIDENCE;
-        let class = verdict.class;
+        let fire = self.debounce.on_verdict(&verdict);
         self.last = Some(verdict);
-        if !confident {
-            // Doubt breaks the run but keeps the latch: only a confident other class
-            // (idle, say) re-arms the one that fired.
-            self.run = None;
-            return None;
+        fire.map(|c| self.model.label(c))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn v(class: usize, confidence: f64, human: bool) -> Verdict {
+        Verdict {
+            class,
+            confidence,
+            human,
+            human_frames: if human { 10 } else { 0 },
         }
-        if self.latched.is_some_and(|c| c != class) {
-            self.latched = None;
+    }
+
+    /// One or two misclassified windows among idle (class 0) never fire; three do,
+    /// once, and the latch holds while the gesture goes on, through stray windows.
+    #[test]
+    fn fires_after_three_agreeing_windows_once() {
+        let mut d = Debounce::default();
+        let idle = v(0, 0.99, true);
+        let take = v(3, 0.99, true);
+        let seq = [idle.clone(), take.clone(), idle.clone(), take.clone(), take.clone(), idle.clone()];
+        // Idle itself fires (class 0) after three: the caller maps idle to no input.
+        let fired: Vec<_> = seq.iter().filter_map(|x| d.on_verdict(x)).collect();
+        assert!(!fired.contains(&3));
+        let mut d = Debounce::default();
+        let fired: Vec<_> = std::iter::repeat_n(take.clone(), 8).filter_map(|x| d.on_verdict(&x)).collect();
+        assert_eq!(fired, vec![3]);
+        // Not human, or unsure: the run starts again, the latch holds.
+        assert_eq!(d.on_verdict(&v(3, 0.99, false)), None);
+        assert_eq!(d.on_verdict(&v(3, 0.5, true)), None);
+        for _ in 0..5 {
+            assert_eq!(d.on_verdict(&take), None);
         }
-        let n = match self.run {
-            Some((c, n)) if c == class => n + 1,
-            _ => 1,
-        };
-        self.run = Some((class, n));
-        if n >= CONSECUTIVE && self.latched.is_none() {
-            self.latched = Some(class);
-            return Some(self.model.label(class));
+        // One or two windows of another class do not re-arm it ...
+        d.on_verdict(&idle);
+        assert_eq!(d.on_verdict(&take), None);
+        d.on_verdict(&idle);
+        d.on_verdict(&idle);
+        for _ in 0..5 {
+            assert_eq!(d.on_verdict(&take), None);
         }
-        None
+        // ... a full run of one does (idle "fires": the caller maps it to no input).
+        for _ in 0..CONSECUTIVE {
+            d.on_verdict(&idle);
+        }
+        assert_eq!(d.on_verdict(&take), None);
+        assert_eq!(d.on_verdict(&take), None);
+        assert_eq!(d.on_verdict(&take), Some(3));
+    }
+
+    proptest! {
+        /// A gesture held on with single stray windows (any class, any confidence,
+        /// human or not) scattered in it fires its own class at most once and
+        /// nothing else.
+        #[test]
+        fn isolated_stray_windows_never_fire(
+            held in 0usize..4,
+            strays in proptest::collection::vec((any::<bool>(), 0usize..4, 0.0f64..1.0, any::<bool>()), 0..200)
+        ) {
+            let mut d = Debounce::default();
+            let mut fired = Vec::new();
+            let mut last_stray = false;
+            for &(stray, c, p, h) in &strays {
+                // Strays stand alone: never two in a row.
+                let stray = stray && !last_stray;
+                last_stray = stray;
+                let x = if stray { v(c, p, h) } else { v(held, 0.99, true) };
+                fired.extend(d.on_verdict(&x));
+            }
+            prop_assert!(fired.len() <= 1);
+            prop_assert!(fired.iter().all(|&c| c == held));
+        }
+
+        /// Whatever the stream, a class fires only at the end of CONSECUTIVE
+        /// confident human verdicts of that class.
+        #[test]
+        fn fires_only_after_a_full_run(
+            stream in proptest::collection::vec((0usize..4, 0.0f64..1.0, any::<bool>()), 0..200)
+        ) {
+            let mut d = Debounce::default();
+            let verdicts: Vec<Verdict> = stream.iter().map(|&(c, p, h)| v(c, p, h)).collect();
+            for (i, x) in verdicts.iter().enumerate() {
+                if let Some(c) = d.on_verdict(x) {
+                    prop_assert!(i + 1 >= CONSECUTIVE);
+                    for y in &verdicts[i + 1 - CONSECUTIVE..=i] {
+                        prop_assert!(y.class == c && y.human && y.confidence >= MIN_CONFIDENCE);
+                    }
+                }
+            }
+        }
     }
 }

@@ -17,7 +17,11 @@ pub use gesture::Gesture;
 pub use noise::NoiseKind;
 pub use person::Person;
 
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
 use crate::hal::{SkeletonFrame, JOINTS, SKELETON_RATE_HZ};
+use crate::skeleton_csv::{SkeletonWindow, NOISE_LABEL, WINDOW_ROWS};
 
 /// Frames in one classification window (1 s at 30 Hz, SPEC §9).
 pub const WINDOW_FRAMES: usize = 30;
@@ -125,6 +129,41 @@ pub fn noise_window(rng: &mut impl Rng, kind: NoiseKind) -> Vec<SkeletonFrame> {
         .enumerate()
         .map(|(k, body)| observe(rng, body, k as f64 / SKELETON_RATE_HZ, &camera))
         .collect()
+}
+
+/// Windows per gesture class per synthetic person (and noise windows with each).
+pub const WINDOWS_PER_CLASS: usize = 25;
+
+fn window(id: usize, person: String, label: &str, frames: Vec<SkeletonFrame>) -> SkeletonWindow {
+    SkeletonWindow {
+        window: id as u64,
+        person,
+        label: Some(label.to_string()),
+        times_s: (0..WINDOW_ROWS)
+            .map(|k| id as f64 + k as f64 / SKELETON_RATE_HZ)
+            .collect(),
+        frames,
+    }
+}
+
+/// `persons` synthetic people, every gesture and noise, in a seeded order.
+pub fn synth_windows(persons: u32, seed: u64) -> Vec<SkeletonWindow> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut out = Vec::new();
+    for p in 0..persons {
+        let person = Person::random(&mut rng);
+        let name = format!("s{seed}p{p}");
+        for k in 0..WINDOWS_PER_CLASS {
+            for g in Gesture::ALL {
+                let frames = gesture_window(&mut rng, &person, g);
+                out.push(window(out.len(), name.clone(), g.label(), frames));
+            }
+            let kind = NoiseKind::ALL[k % NoiseKind::ALL.len()];
+            let frames = noise_window(&mut rng, kind);
+            out.push(window(out.len(), "clutter".into(), NOISE_LABEL, frames));
+        }
+    }
+    out
 }
 
 /// How long a scripted gesture is performed before the operator drops back to

@@ -49,13 +49,18 @@ struct Common {
     no_checksum: bool,
     /// Inject a fault at start, NAME=VALUE; repeatable. Names: link-drop (s), byte-error
     /// (probability), gyro-bias (°/s), accel-noise (×), motor-loss (1–6), battery (V),
-    /// vision-drop (s).
+    /// vision-drop (s); camera scene: lighting (gain), distractor (1/0), camera-noise (×),
+    /// target-occluded (s).
     #[arg(long = "fault", global = true, value_name = "NAME=VALUE")]
     faults: Vec<Fault>,
     /// `serve`/`pty`: run simulated time this many times faster than the wall clock
     /// (for tests that do not measure timing).
     #[arg(long, global = true, default_value_t = 1.0, value_parser = parse_speed)]
     speed: f64,
+    /// The firmware's attitude filter: `inertial` (the flight default) or the thesis's
+    /// `dcm` (docs/IMU.md compares them).
+    #[arg(long, global = true, value_enum, default_value = "inertial")]
+    estimator: hexa_sim::params::AttitudeEstimator,
     /// Link baud rate (8N1); the telemetry schedule is sized to it.
     #[arg(long, global = true, default_value_t = 115_200, value_parser = clap::value_parser!(u32).range(1200..=4_000_000))]
     baud: u32,
@@ -100,9 +105,6 @@ enum Command {
     /// Score the firmware's attitude filter on BROAD recordings (IMU + optical truth),
     /// beside Madgwick (β 0.12), Mahony (Kp 0.74, Ki 0.0012) and VQF (its defaults).
     ImuEval {
-        /// Which of the firmware's estimators to score.
-        #[arg(long, value_enum, default_value = "inertial")]
-        estimator: imu_eval_cli::Estimator,
         /// Also inject each fault (magnet, shock, saturation, gap, bias-step) into every
         /// file and report how far each filter strays and how fast it recovers.
         #[arg(long = "faults")]
@@ -141,7 +143,7 @@ fn main() -> ExitCode {
 }
 
 fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
-    let config = VehicleConfig {
+    let mut config = VehicleConfig {
         seed: common.seed,
         link: LinkConfig {
             baud: common.baud,
@@ -150,6 +152,7 @@ fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
         },
         ..VehicleConfig::default()
     };
+    config.firmware.attitude_estimator = common.estimator;
     let mut v = Vehicle::new(&config).context("vehicle parameters")?;
     for f in &common.faults {
         log::info!("fault {f}");
@@ -207,10 +210,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             "stepinfo moved to the station: run `hexa-gcs stepinfo {}`",
             args.join(" ")
         ),
-        Command::Vision { command } => vision_cli::run(command),
+        Command::Vision { command } => vision_cli::run(command, common.seed, &common.faults),
         Command::Gestures { command } => gestures_cli::run(command, common.seed),
         Command::ImuEval {
-            estimator,
             fault_table,
             leave_one_out,
             ablation,
@@ -223,7 +225,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             json,
             use_mag: !no_mag,
             quat_out: quat_out.as_deref(),
-            estimator,
+            estimator: common.estimator,
             faults: fault_table,
             leave_one_out,
             ablation,

@@ -13,6 +13,7 @@ use crate::faults::Fault;
 use crate::firmware::{ControlMode, Firmware, HoldSetpoint};
 use crate::hal::{PWM_OFF, Pwm, Sample};
 use crate::params::{ParamError, VehicleConfig};
+use crate::plant::camera::SceneFaults;
 use crate::plant::sensors::SensorSuite;
 use crate::plant::operator::{CameraMotion, Gesture, Operator};
 use crate::plant::{G, Plant};
@@ -64,6 +65,8 @@ pub struct Vehicle {
     radio: Radio,
     /// Bytes the UART put on the wire, after the radio, not yet taken.
     tx: Vec<u8>,
+    /// The camera scene's faults, for the renderer to read (it is not in the loop yet).
+    scene_faults: SceneFaults,
     /// The operator in front of the Kinect, when gestures are on.
     operator: Option<Box<OperatorFeed>>,
     seed: u64,
@@ -122,6 +125,7 @@ impl Vehicle {
             tx: Vec::new(),
             operator: None,
             seed: config.seed,
+            scene_faults: SceneFaults::default(),
         })
     }
 
@@ -250,6 +254,12 @@ impl Vehicle {
                     f.noise_until = now.saturating_add_secs(s);
                 }
             }
+            Fault::Lighting(_)
+            | Fault::Distractor(_)
+            | Fault::CameraNoise(_)
+            | Fault::TargetOccluded(_) => {
+                self.scene_faults.apply(fault, now.as_secs_f64());
+            }
         }
     }
 
@@ -291,6 +301,11 @@ impl Vehicle {
 
     pub fn sensors_mut(&mut self) -> &mut SensorSuite {
         &mut self.sensors
+    }
+
+    /// The camera scene's faults injected so far.
+    pub fn scene_faults(&self) -> &SceneFaults {
+        &self.scene_faults
     }
 
     pub fn pwm(&self) -> Pwm {

@@ -11,7 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use hexa_sim::firmware::gestures::{GestureModel, Labelled};
 use hexa_sim::hal::SkeletonFrame;
 use hexa_sim::plant::operator::{self, NoiseKind};
-use hexa_sim::skeleton_csv::{self, SkeletonWindow, NOISE_LABEL, WINDOW_ROWS};
+use hexa_sim::skeleton_csv::{self, NOISE_LABEL, SkeletonWindow, WINDOW_ROWS};
 
 #[derive(Debug, clap::Subcommand)]
 pub enum GesturesCommand {
@@ -82,7 +82,10 @@ fn train(data: &[PathBuf], out: &Path, seed: u64) -> anyhow::Result<()> {
         windows.extend(read(path)?);
     }
     let mut own_noise = Vec::new();
-    if !windows.iter().any(|w| w.label.as_deref() == Some(NOISE_LABEL)) {
+    if !windows
+        .iter()
+        .any(|w| w.label.as_deref() == Some(NOISE_LABEL))
+    {
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0015_E5EE_D000);
         for k in 0..OWN_NOISE_WINDOWS {
             let kind = NoiseKind::ALL[k % NoiseKind::ALL.len()];
@@ -121,7 +124,8 @@ fn train(data: &[PathBuf], out: &Path, seed: u64) -> anyhow::Result<()> {
         noise.len(),
         started.elapsed().as_secs_f64()
     );
-    std::fs::write(out, model.to_json()?).with_context(|| format!("cannot write {}", out.display()))?;
+    std::fs::write(out, model.to_json()?)
+        .with_context(|| format!("cannot write {}", out.display()))?;
     Ok(())
 }
 

@@ -131,7 +131,9 @@ pub struct SkeletonFrame {
 impl SkeletonFrame {
     /// Whether joint `j` was tracked (a lost joint reads exactly zero).
     pub fn tracked(&self, j: usize) -> bool {
-        self.joints.get(j).is_some_and(|p| p.iter().any(|&c| c != 0.0))
+        self.joints
+            .get(j)
+            .is_some_and(|p| p.iter().any(|&c| c != 0.0))
     }
 }
 

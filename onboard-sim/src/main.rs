@@ -15,6 +15,7 @@ use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use hexa_sim::LinkConfig;
 use hexa_sim::faults::Fault;
+use hexa_sim::firmware::gestures::GestureModel;
 use hexa_sim::transport::{self, Port, PtyHost, SerialDevice};
 use hexa_sim::{Vehicle, VehicleConfig, script};
 
@@ -50,7 +51,7 @@ struct Common {
     /// Inject a fault at start, NAME=VALUE; repeatable. Names: link-drop (s), byte-error
     /// (probability), gyro-bias (°/s), accel-noise (×), motor-loss (1–6), battery (V),
     /// vision-drop (s); camera scene: lighting (gain), distractor (1/0), camera-noise (×),
-    /// target-occluded (s).
+    /// target-occluded (s); skeleton-noise (s: the body tracker sees clutter).
     #[arg(long = "fault", global = true, value_name = "NAME=VALUE")]
     faults: Vec<Fault>,
     /// `serve`/`pty`: run simulated time this many times faster than the wall clock
@@ -61,6 +62,15 @@ struct Common {
     /// `dcm` (docs/IMU.md compares them).
     #[arg(long, global = true, value_enum, default_value = "inertial")]
     estimator: hexa_sim::params::AttitudeEstimator,
+    /// The operator's gestures on from the start (`serve`, `pty`, `run`): a synthetic
+    /// operator in front of the Kinect and the recogniser in the firmware, with the
+    /// shipped model unless `--gesture-model` names another. A script's first
+    /// `gesture` line turns them on too.
+    #[arg(long, global = true)]
+    gestures: bool,
+    /// Gesture model file (`hexa-sim gestures train`); implies `--gestures`.
+    #[arg(long, global = true, value_name = "MODEL.json")]
+    gesture_model: Option<PathBuf>,
     /// Link baud rate (8N1); the telemetry schedule is sized to it.
     #[arg(long, global = true, default_value_t = 115_200, value_parser = clap::value_parser!(u32).range(1200..=4_000_000))]
     baud: u32,
@@ -79,7 +89,7 @@ enum Command {
     /// Headless: play a script as fast as the CPU allows and write a CSV row per 10 ms.
     Run {
         /// Script: `<t_s> send <uplink>`, `<t_s> target x y z [vx vy vz]`,
-        /// `<t_s> fault <name> <value>`, `<t_s> end`, `# comment`.
+        /// `<t_s> fault <name> <value>`, `<t_s> gesture <class>`, `<t_s> end`, `# comment`.
         #[arg(long, value_name = "FILE")]
         script: PathBuf,
         /// CSV output.
@@ -154,6 +164,13 @@ fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
     };
     config.firmware.attitude_estimator = common.estimator;
     let mut v = Vehicle::new(&config).context("vehicle parameters")?;
+    if let Some(path) = &common.gesture_model {
+        let model = GestureModel::load(path)
+            .with_context(|| format!("gesture model {}", path.display()))?;
+        v.enable_gestures(model);
+    } else if common.gestures {
+        v.enable_gestures(GestureModel::shipped().context("the shipped gesture model")?);
+    }
     for f in &common.faults {
         log::info!("fault {f}");
         v.apply_fault(*f);

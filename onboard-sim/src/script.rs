@@ -15,8 +15,8 @@ use nalgebra::Vector3;
 
 use crate::faults::Fault;
 use crate::firmware::gestures::GestureModel;
-use crate::plant::operator::Gesture;
 use crate::fixed::Row;
+use crate::plant::operator::Gesture;
 use crate::vehicle::Vehicle;
 
 #[derive(Debug, Clone, PartialEq)]

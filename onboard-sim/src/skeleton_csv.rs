@@ -6,7 +6,7 @@ use std::io::{Read, Write};
 
 use thiserror::Error;
 
-use crate::hal::{SkeletonFrame, JOINTS, JOINT_NAMES};
+use crate::hal::{JOINT_NAMES, JOINTS, SkeletonFrame};
 
 /// Rows in a window.
 pub const WINDOW_ROWS: usize = 30;
@@ -256,13 +256,14 @@ mod tests {
         let truncated = lines[..lines.len() - 1].join("\n");
         assert!(matches!(
             read_windows(truncated.as_bytes()),
-            Err(CsvError::Truncated { window: 1, rows: 29 })
+            Err(CsvError::Truncated {
+                window: 1,
+                rows: 29
+            })
         ));
-        let mixed = good.replacen("0,p1,idle", "0,p1,proceed", 2).replacen(
-            "0,p1,proceed",
-            "0,p1,idle",
-            1,
-        );
+        let mixed =
+            good.replacen("0,p1,idle", "0,p1,proceed", 2)
+                .replacen("0,p1,proceed", "0,p1,idle", 1);
         assert!(matches!(
             read_windows(mixed.as_bytes()),
             Err(CsvError::MixedLabels { line: 3, .. })

@@ -11,11 +11,11 @@ use rand_chacha::ChaCha8Rng;
 use crate::clock::{Micros, SimClock};
 use crate::faults::Fault;
 use crate::firmware::{ControlMode, Firmware, HoldSetpoint};
-use crate::hal::{PWM_OFF, Pwm, Sample};
+use crate::hal::{PWM_OFF, Pwm, Sample, SkeletonFrame};
 use crate::params::{ParamError, VehicleConfig};
 use crate::plant::camera::SceneFaults;
-use crate::plant::sensors::SensorSuite;
 use crate::plant::operator::{CameraMotion, Gesture, Operator};
+use crate::plant::sensors::SensorSuite;
 use crate::plant::{G, Plant};
 use crate::uart::Uart;
 
@@ -69,6 +69,9 @@ pub struct Vehicle {
     scene_faults: SceneFaults,
     /// The operator in front of the Kinect, when gestures are on.
     operator: Option<Box<OperatorFeed>>,
+    /// The skeleton-noise fault: the tracker reports clutter until then (kept here so
+    /// that a fault given before gestures are on still holds).
+    skeleton_noise_until: Micros,
     seed: u64,
 }
 
@@ -81,7 +84,8 @@ struct OperatorFeed {
     /// The camera's wobble while the vehicle flies (still on the floor).
     hover: CameraMotion,
     next_frame: u64,
-    noise_until: Micros,
+    /// The newest frame the tracker reported, and when.
+    last: Option<(Micros, SkeletonFrame)>,
 }
 
 impl OperatorFeed {
@@ -124,6 +128,7 @@ impl Vehicle {
             },
             tx: Vec::new(),
             operator: None,
+            skeleton_noise_until: Micros::ZERO,
             seed: config.seed,
             scene_faults: SceneFaults::default(),
         })
@@ -141,7 +146,7 @@ impl Vehicle {
             rng,
             hover,
             next_frame: now * 30 / 1_000_000 + 1,
-            noise_until: Micros::ZERO,
+            last: None,
         }));
         self.firmware.set_gesture_model(Some(model));
     }
@@ -164,18 +169,32 @@ impl Vehicle {
         self.operator.as_deref().map(|f| &f.operator)
     }
 
+    /// The newest skeleton frame the tracker reported (what the firmware got), and when.
+    pub fn last_skeleton(&self) -> Option<(Micros, &SkeletonFrame)> {
+        self.operator
+            .as_deref()
+            .and_then(|f| f.last.as_ref().map(|(t, fr)| (*t, fr)))
+    }
+
+    /// The skeleton-noise fault holds now.
+    pub fn skeleton_noise(&self) -> bool {
+        self.clock.now() < self.skeleton_noise_until
+    }
+
     /// The skeleton frame due now, if one is.
     fn skeleton_sample(&mut self, now: Micros) -> Option<Sample> {
         let on_floor = self.plant.on_floor();
+        let noise = now < self.skeleton_noise_until;
         let f = self.operator.as_mut()?;
         if now < OperatorFeed::frame_time(f.next_frame) {
             return None;
         }
         f.next_frame += 1;
-        f.operator.noise = now < f.noise_until;
+        f.operator.noise = noise;
         let still = CameraMotion::still();
         let camera = if on_floor { &still } else { &f.hover };
         let frame = f.operator.frame(&mut f.rng, now.as_secs_f64(), camera);
+        f.last = Some((now, frame));
         Some(Sample::Skeleton { t: now, frame })
     }
 
@@ -249,11 +268,7 @@ impl Vehicle {
             Fault::VisionDrop(s) => {
                 self.sensors.faults.vision_blind_until = now.saturating_add_secs(s)
             }
-            Fault::SkeletonNoise(s) => {
-                if let Some(f) = self.operator.as_mut() {
-                    f.noise_until = now.saturating_add_secs(s);
-                }
-            }
+            Fault::SkeletonNoise(s) => self.skeleton_noise_until = now.saturating_add_secs(s),
             Fault::Lighting(_)
             | Fault::Distractor(_)
             | Fault::CameraNoise(_)

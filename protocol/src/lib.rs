@@ -7,6 +7,8 @@
 //! - [`codes`]: the values of the code- and flag-valued tokens.
 //! - [`fsm`]: the command contract — the flight state machine and its preconditions,
 //!   run by the vehicle to decide a command and by the station to offer it.
+//! - [`gesture`]: the operator's gesture classes, the input each asks for, and the
+//!   codes of the gesture tokens.
 //! - [`decimal`]: exact decimal text of wire values (`Entry::decimal`), no floats.
 //! - [`reference`]: the protocol document, generated from the table.
 //!
@@ -28,6 +30,7 @@ pub mod decode;
 pub mod dictionary;
 pub mod encode;
 pub mod fsm;
+pub mod gesture;
 pub mod reference;
 
 pub use codes::{Failsafe, FlightMode, MotorState, Readiness, RejectReason};

@@ -160,7 +160,11 @@ fn gain(fw: &mut Firmware, token: Token) -> Result<(), RejectReason> {
 
 /// A recognised gesture's input: the same path as an uplink flight command, except
 /// that kill is never taken from a gesture (it stays with the station).
-pub(crate) fn gesture_input(fw: &mut Firmware, input: Input, now: Micros) -> Result<(), RejectReason> {
+pub(crate) fn gesture_input(
+    fw: &mut Firmware,
+    input: Input,
+    now: Micros,
+) -> Result<(), RejectReason> {
     if input == Input::Kill {
         return Err(RejectReason::WrongState);
     }
@@ -298,6 +302,11 @@ pub(crate) fn wire_value(fw: &mut Firmware, id: TokenId) -> i32 {
         TokenId::PosValid => i32::from(s.vision_valid),
         TokenId::VisionArea => i32::try_from(s.vision_area_px).unwrap_or(i32::MAX),
         TokenId::VisionDepth => s.vision_depth_m.map_or(0, phys),
+        TokenId::GestureHuman
+        | TokenId::GestureClass
+        | TokenId::GestureConfidence
+        | TokenId::GestureInput
+        | TokenId::GestureCount => fw.gesture_wire(id),
         TokenId::Ultrasonic => s.ultrasonic_m.map_or(0, phys),
         TokenId::Collective => phys(s.collective_us.max(1000.0)),
         TokenId::Motor1

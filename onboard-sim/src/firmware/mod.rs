@@ -42,6 +42,7 @@ pub use controller::{AttitudeCommand, ControlMode, Controller, HoldSetpoint, Sta
 use std::collections::VecDeque;
 
 use hexa_protocol::fsm::Preconditions;
+use hexa_protocol::gesture::{GestureClass, GestureInput};
 use hexa_protocol::{
     ChecksumPolicy, Decoder, Failsafe, FlightMode, MotorState, Readiness, TokenId,
 };
@@ -234,6 +235,26 @@ impl Firmware {
         self.gestures.as_deref()
     }
 
+    /// The wire value of a gesture token (0 for all of them while gestures are off).
+    pub(crate) fn gesture_wire(&self, id: TokenId) -> i32 {
+        let Some(r) = self.gestures.as_deref() else {
+            return 0;
+        };
+        let v = r.last.as_ref();
+        match id {
+            TokenId::GestureHuman => i32::from(v.is_some_and(|v| v.human)),
+            TokenId::GestureClass => v
+                .and_then(|v| GestureClass::from_label(r.model().label(v.class)))
+                .map_or(0, GestureClass::code),
+            TokenId::GestureConfidence => v.map_or(0, |v| {
+                id.entry().from_physical_clamped(v.confidence * 100.0)
+            }),
+            TokenId::GestureInput => r.last_input.map_or(0, GestureInput::to_wire),
+            TokenId::GestureCount => r.counters.inputs.min(i32::MAX as u32) as i32,
+            _ => 0,
+        }
+    }
+
     /// A skeleton frame: a recognised gesture goes to the state machine like an
     /// uplink flight command (same table, same preconditions), unacknowledged.
     fn on_skeleton(&mut self, t: Micros, frame: crate::hal::SkeletonFrame) {
@@ -250,7 +271,18 @@ impl Firmware {
         if let Some(r) = self.gestures.as_mut() {
             r.counters.inputs += 1;
             r.counters.refused += u32::from(result.is_err());
+            r.last_input = GestureInput::new(input, result.is_err());
         }
+        // The operator's command is answered at once, as the station's are: the
+        // input and the new count, ahead of the schedule (SPEC §9; telemetry.rs).
+        self.ack(
+            TokenId::GestureInput,
+            self.gesture_wire(TokenId::GestureInput),
+        );
+        self.ack(
+            TokenId::GestureCount,
+            self.gesture_wire(TokenId::GestureCount),
+        );
         log::debug!("gesture {label} → {input:?}: {result:?}");
     }
 
@@ -435,13 +467,23 @@ impl Firmware {
             (now.as_millis() % (i32::MAX as u64)) as i32,
             now,
         );
-        let every = self.downlink.plan().every;
+        let plan = self.downlink.plan().clone();
         for tier in Tier::ALL {
-            if !cycle.is_multiple_of(u64::from(every[tier as usize])) {
+            if !cycle.is_multiple_of(u64::from(plan.every[tier as usize])) {
                 continue;
             }
             for id in telemetry::tokens(tier) {
                 // One at a time: `tl` counts the frames queued before it in this cycle.
+                let v = commands::wire_value(self, id);
+                self.downlink.push_telemetry(id, v, now);
+            }
+        }
+        // Last: what the link has left after the tiers.
+        if plan
+            .optional_every
+            .is_some_and(|e| cycle.is_multiple_of(u64::from(e)))
+        {
+            for id in telemetry::optional() {
                 let v = commands::wire_value(self, id);
                 self.downlink.push_telemetry(id, v, now);
             }

@@ -70,6 +70,8 @@ impl Tier {
             | Group::Vision => Tier::Slower,
             Group::Field | Group::Counters | Group::Heartbeat => Tier::Slow,
             Group::Battery | Group::Gains => Tier::Slowest,
+            // Not in a tier: sent at the rate the link has left (`Plan::optional_every`).
+            Group::Gestures => return None,
             Group::FlightCommand | Group::ManualReference | Group::MotorTest => {
                 return None;
             }
@@ -115,6 +117,22 @@ pub fn tokens(tier: Tier) -> impl Iterator<Item = TokenId> {
         .map(|e| e.id)
 }
 
+/// Tokens the schedule carries only at the rate the link has left once every tier is
+/// planned, so that no existing rate changes: the gesture tokens, added to a plan that
+/// was already full at 9600 and 19200 baud. Where nothing is left the verdict
+/// (`oh oc op`) is not sent on the schedule; a gesture's input (`oi`, `on`) is always
+/// sent when it happens, as a command's answer is (it is the operator's command),
+/// from [`ACK_RESERVE_BPS`].
+pub fn optional() -> impl Iterator<Item = TokenId> {
+    DICTIONARY
+        .iter()
+        .filter(|e| e.group == Group::Gestures && e.direction.allows(hexa_protocol::Link::Downlink))
+        .map(|e| e.id)
+}
+
+/// Nominal rate of the optional tokens, and the lowest rate worth sending them at, Hz.
+pub const OPTIONAL_RATES: (f64, f64) = (5.0, 0.2);
+
 /// Longest encoding of a token with checksum, assuming counters and the clock stay
 /// below 10⁷ (115 days of `tm` in ms; ten million commands).
 pub fn worst_len(id: TokenId, checksum: bool) -> usize {
@@ -135,12 +153,20 @@ pub struct Plan {
     pub every: [u32; 6],
     /// Worst-case bytes per second of telemetry plus the acknowledgement reserve.
     pub worst_bps: f64,
+    /// Cycles between two sends of the [`optional`] tokens; `None`: not scheduled.
+    pub optional_every: Option<u32>,
 }
 
 impl Plan {
     /// Rate of a tier, Hz.
     pub fn rate(&self, tier: Tier) -> f64 {
         self.cycle_hz / f64::from(self.every[tier.index()])
+    }
+
+    /// Rate of the [`optional`] tokens, Hz (0: not scheduled).
+    pub fn optional_rate(&self) -> f64 {
+        self.optional_every
+            .map_or(0.0, |e| self.cycle_hz / f64::from(e))
     }
 
     /// Worst-case share of the link's capacity, percent.
@@ -160,8 +186,23 @@ const CYCLE_RATES: [f64; 12] = [
 
 /// Plan the schedule for `baud`. The result always respects the 80 % rule; at very
 /// low baud (below about 9600) the floors cannot all be kept, and the slowest plan
-/// (2 Hz, every tier at its floor, then thinner) is returned.
+/// (2 Hz, every tier at its floor, then thinner) is returned. The [`optional`] tokens
+/// then get the fastest rate up to [`OPTIONAL_RATES`]'s nominal that still fits, or
+/// none below its floor.
 pub fn plan(baud: u32, checksum: bool) -> Plan {
+    let mut p = plan_tiers(baud, checksum);
+    let budget = capacity_bps(baud) * LINK_SHARE;
+    let bytes: f64 = optional().map(|t| worst_len(t, checksum) as f64).sum();
+    let (nominal, floor) = OPTIONAL_RATES;
+    let first = (p.cycle_hz / nominal).round().max(1.0) as u32;
+    let last = (p.cycle_hz / floor).floor() as u32;
+    p.optional_every =
+        (first..=last).find(|e| p.worst_bps + bytes * p.cycle_hz / f64::from(*e) <= budget);
+    p.worst_bps += bytes * p.optional_rate();
+    p
+}
+
+fn plan_tiers(baud: u32, checksum: bool) -> Plan {
     let budget = capacity_bps(baud) * LINK_SHARE;
     let mut bytes = [0.0f64; 6];
     for tier in Tier::ALL {
@@ -190,6 +231,7 @@ pub fn plan(baud: u32, checksum: bool) -> Plan {
                         cycle_hz: cycle,
                         every,
                         worst_bps: bps,
+                        optional_every: None,
                     });
                 }
                 // Thin the lowest-priority tier that is still above its floor.
@@ -217,6 +259,7 @@ pub fn plan(baud: u32, checksum: bool) -> Plan {
                 cycle_hz: cycle,
                 every,
                 worst_bps: load(cycle, &every),
+                optional_every: None,
             }
         })
 }
@@ -228,7 +271,10 @@ mod tests {
     #[test]
     fn every_downlink_token_has_a_tier_or_is_the_clock() {
         for id in TokenId::on(hexa_protocol::Link::Downlink) {
-            assert!(Tier::of(id).is_some() || id == TokenId::Clock, "{id:?}");
+            assert!(
+                Tier::of(id).is_some() || id == TokenId::Clock || optional().any(|t| t == id),
+                "{id:?}"
+            );
         }
     }
 
@@ -243,6 +289,38 @@ mod tests {
             );
         }
         assert!(plan(115_200, true).cycle_hz >= 25.0);
+    }
+
+    /// The gesture tokens ride on what the link has left and nowhere else: every rate
+    /// is the tiers' own, the load stays within 80 %, and they are sent from 38400
+    /// baud up, at 5 Hz at 115200 (9600 and 19200 were full before them).
+    #[test]
+    fn the_gesture_tokens_take_only_what_the_link_has_left() {
+        for baud in [9600, 19200, 38400, 57_600, 115_200] {
+            let p = plan(baud, true);
+            let tiers = plan_tiers(baud, true);
+            assert_eq!(
+                (p.cycle_hz, p.every),
+                (tiers.cycle_hz, tiers.every),
+                "{baud}"
+            );
+            assert!(p.load_pct() <= 80.0, "{baud}: {p:?}");
+            let r = p.optional_rate();
+            assert!(r == 0.0 || (0.2..=5.0 + 1e-9).contains(&r), "{baud}: {p:?}");
+            if baud >= 38400 {
+                assert!(r >= 0.2, "{baud}: {p:?}");
+            }
+            println!(
+                "{baud}: gesture tokens at {r:.2} Hz, load {:.1} %",
+                p.load_pct()
+            );
+        }
+        assert!((plan(115_200, true).optional_rate() - 5.0).abs() < 1e-9);
+        let ids: Vec<TokenId> = optional().collect();
+        assert_eq!(ids.len(), 5);
+        for id in ids {
+            assert_eq!(Tier::of(id), None);
+        }
     }
 
     /// The rates before the camera tokens (`pv`, `va`, `vr`) were added, measured with

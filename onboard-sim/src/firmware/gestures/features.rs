@@ -10,7 +10,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::hal::{joint, SkeletonFrame, JOINTS};
+use crate::hal::{JOINTS, SkeletonFrame, joint};
 
 /// Frames in a window.
 pub const WINDOW: usize = 30;
@@ -38,7 +38,10 @@ pub type Joints = [Vector3<f64>; JOINTS];
 pub fn fill_lost(frames: &[SkeletonFrame]) -> Vec<Joints> {
     let mut out: Vec<Joints> = frames
         .iter()
-        .map(|f| f.joints.map(|p| Vector3::new(p[0].into(), p[1].into(), p[2].into())))
+        .map(|f| {
+            f.joints
+                .map(|p| Vector3::new(p[0].into(), p[1].into(), p[2].into()))
+        })
         .collect();
     for j in 0..JOINTS {
         let first = frames.iter().position(|f| f.tracked(j));
@@ -55,13 +58,22 @@ pub fn fill_lost(frames: &[SkeletonFrame]) -> Vec<Joints> {
     out
 }
 
-/// One frame's human/noise features.
+/// Torso length the human/noise features are divided by, m (shoulder centre to hip
+/// centre of an average adult).
+pub const NOMINAL_TORSO_M: f64 = 0.5;
+
+/// One frame's human/noise features: the body parts relative to the centre shoulder
+/// (thesis §4.3.1), scaled to a [`NOMINAL_TORSO_M`] torso so that a tall or a short
+/// operator looks like the people the kernel was trained on (docs/GESTURES.md,
+/// "Preprocessing"). A torso shorter than 5 cm (collapsed clutter) is not scaled up.
 pub fn human_features(j: &Joints) -> [f64; HUMAN_FEATURES] {
     let origin = j[joint::SHOULDER_CENTER];
+    let torso = (j[joint::SHOULDER_CENTER] - j[joint::HIP_CENTER]).norm();
+    let k = NOMINAL_TORSO_M / torso.max(0.05).max(NOMINAL_TORSO_M * 0.1);
     let mut x = [0.0; HUMAN_FEATURES];
-    for (k, &b) in BODY.iter().enumerate() {
-        let d = j[b] - origin;
-        x[3 * k..3 * k + 3].copy_from_slice(d.as_slice());
+    for (i, &b) in BODY.iter().enumerate() {
+        let d = (j[b] - origin) * k;
+        x[3 * i..3 * i + 3].copy_from_slice(d.as_slice());
     }
     x
 }
@@ -71,9 +83,7 @@ pub fn human_features(j: &Joints) -> [f64; HUMAN_FEATURES] {
 /// 0.5 m for a degenerate body (only noise is that small).
 fn torso(frames: &[Joints]) -> (Matrix3<f64>, f64) {
     let n = frames.len().max(1) as f64;
-    let mean = |a: usize, b: usize| {
-        frames.iter().map(|j| j[a] - j[b]).sum::<Vector3<f64>>() / n
-    };
+    let mean = |a: usize, b: usize| frames.iter().map(|j| j[a] - j[b]).sum::<Vector3<f64>>() / n;
     let across = mean(joint::SHOULDER_RIGHT, joint::SHOULDER_LEFT);
     let up = mean(joint::SHOULDER_CENTER, joint::HIP_CENTER);
     let length = up.norm();
@@ -82,7 +92,10 @@ fn torso(frames: &[Joints]) -> (Matrix3<f64>, f64) {
     match (right, up_axis) {
         (Some(r), Some(u)) if length > 0.05 => {
             let back = r.cross(&u);
-            (Matrix3::from_rows(&[r.transpose(), u.transpose(), back.transpose()]), length)
+            (
+                Matrix3::from_rows(&[r.transpose(), u.transpose(), back.transpose()]),
+                length,
+            )
         }
         _ => (Matrix3::identity(), 0.5),
     }

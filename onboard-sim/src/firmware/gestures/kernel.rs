@@ -5,8 +5,8 @@
 //! scores (the training points' own scores are near +1 by construction).
 
 use nalgebra::{DMatrix, DVector};
-use rand::seq::SliceRandom;
 use rand::Rng;
+use rand::seq::SliceRandom;
 use serde::{Deserialize, Serialize};
 
 use super::features::HUMAN_FEATURES;
@@ -149,8 +149,14 @@ impl KernelClassifier {
         // Held-out human scores per (σ, λ): the band's μ and s.
         let mut held_human = vec![vec![Vec::new(); LAMBDAS.len()]; SIGMAS.len()];
         for fold in 0..FOLDS {
-            let train: Vec<usize> = (0..n).filter(|&i| fold_of(i) != fold).map(|i| order[i]).collect();
-            let test: Vec<usize> = (0..n).filter(|&i| fold_of(i) == fold).map(|i| order[i]).collect();
+            let train: Vec<usize> = (0..n)
+                .filter(|&i| fold_of(i) != fold)
+                .map(|i| order[i])
+                .collect();
+            let test: Vec<usize> = (0..n)
+                .filter(|&i| fold_of(i) == fold)
+                .map(|i| order[i])
+                .collect();
             let tp: Vec<&[f64; HUMAN_FEATURES]> = train.iter().map(|&i| &points[i].0).collect();
             let y = DVector::from_iterator(train.len(), train.iter().map(|&i| points[i].1));
             for (si, &sigma) in SIGMAS.iter().enumerate() {

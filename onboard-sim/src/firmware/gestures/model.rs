@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::features::{
-    fill_lost, gesture_features, human_features, GESTURE_FEATURES, HUMAN_FEATURES, WINDOW,
+    GESTURE_FEATURES, HUMAN_FEATURES, WINDOW, fill_lost, gesture_features, human_features,
 };
 use super::kernel::{CvTable, KernelClassifier};
 use super::network::{Network, TrainSettings};
@@ -59,7 +59,9 @@ pub enum TrainError {
     NoGestures,
     #[error("a window has {0} frames, windows have {WINDOW}")]
     WindowSize(usize),
-    #[error("the human/noise classifier could not be trained (too few points, or no σ, λ solvable)")]
+    #[error(
+        "the human/noise classifier could not be trained (too few points, or no σ, λ solvable)"
+    )]
     Kernel,
     #[error("the gesture network could not be trained")]
     Network,
@@ -83,6 +85,8 @@ pub struct Verdict {
     /// Enough of the sampled frames scored human (see [`HUMAN_FRAMES_REQUIRED`]).
     pub human: bool,
     pub human_frames: usize,
+    /// Every class's probability, in the model's class order.
+    pub probabilities: Vec<f64>,
 }
 
 fn check(ok: bool, what: impl FnOnce() -> String) -> Result<(), ModelError> {
@@ -111,7 +115,9 @@ impl GestureModel {
     /// The model shipped with the vehicle (assets/gestures/default_model.json,
     /// trained on synthetic operators; docs/GESTURES.md has the command).
     pub fn shipped() -> Result<GestureModel, ModelError> {
-        GestureModel::from_json(include_str!("../../../../assets/gestures/default_model.json"))
+        GestureModel::from_json(include_str!(
+            "../../../../assets/gestures/default_model.json"
+        ))
     }
 
     pub fn load(path: &std::path::Path) -> Result<GestureModel, ModelError> {
@@ -136,11 +142,22 @@ impl GestureModel {
             format!("window of {} frames, expected {WINDOW}", self.window_frames)
         })?;
         let k = &self.kernel;
-        check(!k.centres.is_empty() && k.centres.len() == k.alpha.len(), || {
-            format!("{} kernel points, {} weights", k.centres.len(), k.alpha.len())
+        check(
+            !k.centres.is_empty() && k.centres.len() == k.alpha.len(),
+            || {
+                format!(
+                    "{} kernel points, {} weights",
+                    k.centres.len(),
+                    k.alpha.len()
+                )
+            },
+        )?;
+        check(k.sigma > 0.0 && k.lambda >= 0.0, || {
+            "σ must be > 0 and λ ≥ 0".into()
         })?;
-        check(k.sigma > 0.0 && k.lambda >= 0.0, || "σ must be > 0 and λ ≥ 0".into())?;
-        check(k.band[0] <= k.band[1], || "the human band's low end is above its high end".into())?;
+        check(k.band[0] <= k.band[1], || {
+            "the human band's low end is above its high end".into()
+        })?;
         finite("kernel.alpha", &k.alpha)?;
         finite("kernel.band", &k.band)?;
         finite("kernel.sigma", &[k.sigma, k.lambda])?;
@@ -149,16 +166,23 @@ impl GestureModel {
         }
         let n = &self.network;
         check(n.inputs == GESTURE_FEATURES, || {
-            format!("network has {} inputs, expected {GESTURE_FEATURES}", n.inputs)
+            format!(
+                "network has {} inputs, expected {GESTURE_FEATURES}",
+                n.inputs
+            )
         })?;
         let c = n.classes.len();
-        check(c >= 1 && n.hidden >= 1, || "network needs a class and a hidden unit".into())?;
-        check(n.input_min.len() == n.inputs && n.input_max.len() == n.inputs, || {
-            "mapminmax constants do not match the inputs".into()
+        check(c >= 1 && n.hidden >= 1, || {
+            "network needs a class and a hidden unit".into()
         })?;
-        check(n.w1.len() == n.hidden * n.inputs && n.b1.len() == n.hidden, || {
-            "hidden layer weights do not match its size".into()
-        })?;
+        check(
+            n.input_min.len() == n.inputs && n.input_max.len() == n.inputs,
+            || "mapminmax constants do not match the inputs".into(),
+        )?;
+        check(
+            n.w1.len() == n.hidden * n.inputs && n.b1.len() == n.hidden,
+            || "hidden layer weights do not match its size".into(),
+        )?;
         check(n.w2.len() == c * n.hidden && n.b2.len() == c, || {
             "output layer weights do not match its size".into()
         })?;
@@ -192,16 +216,20 @@ impl GestureModel {
             .filter(|j| self.kernel.is_human(self.kernel.score(&human_features(j))))
             .count();
         let p = self.network.probabilities(&gesture_features(&filled));
-        let (class, confidence) = p
-            .iter()
-            .copied()
-            .enumerate()
-            .fold((0, f64::NEG_INFINITY), |b, (i, v)| if v > b.1 { (i, v) } else { b });
+        let (class, confidence) =
+            p.iter()
+                .copied()
+                .enumerate()
+                .fold(
+                    (0, f64::NEG_INFINITY),
+                    |b, (i, v)| if v > b.1 { (i, v) } else { b },
+                );
         Some(Verdict {
             class,
             confidence,
             human: human_frames >= HUMAN_FRAMES_REQUIRED,
             human_frames,
+            probabilities: p,
         })
     }
 
@@ -216,7 +244,11 @@ impl GestureModel {
         if gestures.is_empty() {
             return Err(TrainError::NoGestures);
         }
-        for w in gestures.iter().map(|g| g.frames).chain(noise.iter().copied()) {
+        for w in gestures
+            .iter()
+            .map(|g| g.frames)
+            .chain(noise.iter().copied())
+        {
             if w.len() != WINDOW {
                 return Err(TrainError::WindowSize(w.len()));
             }

@@ -4,8 +4,8 @@
 //! and shuffling, so the same data and seed give the same weights bit for bit.
 
 use nalgebra::{DMatrix, DVector};
-use rand::seq::SliceRandom;
 use rand::Rng;
+use rand::seq::SliceRandom;
 use serde::{Deserialize, Serialize};
 
 /// The trained network and its input scaling. Matrices row-major.
@@ -200,7 +200,11 @@ mod tests {
         for k in 0..200 {
             let c = k % 2;
             let centre = if c == 0 { -1.0 } else { 1.0 };
-            xs.push((0..4).map(|_| centre + rng.random_range(-0.8..0.8)).collect());
+            xs.push(
+                (0..4)
+                    .map(|_| centre + rng.random_range(-0.8..0.8))
+                    .collect(),
+            );
             ys.push(c);
         }
         let s = TrainSettings {
@@ -210,8 +214,14 @@ mod tests {
         };
         let classes = vec!["a".to_string(), "b".to_string()];
         let train = |seed| {
-            Network::train(&xs, &ys, classes.clone(), &s, &mut ChaCha8Rng::seed_from_u64(seed))
-                .unwrap()
+            Network::train(
+                &xs,
+                &ys,
+                classes.clone(),
+                &s,
+                &mut ChaCha8Rng::seed_from_u64(seed),
+            )
+            .unwrap()
         };
         let net = train(1);
         assert_eq!(net, train(1));
@@ -237,6 +247,8 @@ mod tests {
         assert!(Network::train(&xs, &[0, 2], vec!["a".into(), "b".into()], &s, &mut rng).is_none());
         assert!(Network::train(&[], &[], vec!["a".into()], &s, &mut rng).is_none());
         let ragged = vec![vec![0.0; 3], vec![1.0; 2]];
-        assert!(Network::train(&ragged, &[0, 1], vec!["a".into(), "b".into()], &s, &mut rng).is_none());
+        assert!(
+            Network::train(&ragged, &[0, 1], vec!["a".into(), "b".into()], &s, &mut rng).is_none()
+        );
     }
 }

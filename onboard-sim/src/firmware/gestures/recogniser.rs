@@ -8,8 +8,9 @@
 
 use std::collections::VecDeque;
 
-use hexa_protocol::fsm::Input;
 use hexa_protocol::FlightMode;
+use hexa_protocol::fsm::Input;
+use hexa_protocol::gesture::{GestureClass, GestureInput};
 
 use super::features::WINDOW;
 use super::model::{GestureModel, Verdict};
@@ -25,17 +26,12 @@ pub const CONSECUTIVE: usize = 3;
 /// network's correct windows have a median confidence above 0.99.
 pub const MIN_CONFIDENCE: f64 = 0.9;
 
-/// The state-machine input a gesture class asks for in `state`, if any:
-/// takeoff_landing takes off on the ground and lands otherwise (the table refuses
-/// what it refuses); proceed and retreat as named; idle and unknown labels: none.
+/// The state-machine input a gesture label asks for in `state`, if any: the flight
+/// classes as the contract maps them ([`GestureClass::input`]: takeoff_landing takes
+/// off on the ground and lands otherwise, the table refuses what it refuses); idle and
+/// labels outside the flight set: none.
 pub fn input_for(label: &str, state: FlightMode) -> Option<Input> {
-    match label {
-        "takeoff_landing" if state == FlightMode::Ground => Some(Input::TakeOff),
-        "takeoff_landing" => Some(Input::Land),
-        "proceed" => Some(Input::Proceed),
-        "retreat" => Some(Input::Retreat),
-        _ => None,
-    }
+    GestureClass::from_label(label).and_then(|c| c.input(state))
 }
 
 /// Counters for the downlink and the logs.
@@ -90,6 +86,8 @@ pub struct Recogniser {
     since_verdict: usize,
     debounce: Debounce,
     pub last: Option<Verdict>,
+    /// The last input a gesture produced, and whether the table refused it.
+    pub last_input: Option<GestureInput>,
     pub counters: GestureCounters,
 }
 
@@ -101,6 +99,7 @@ impl Recogniser {
             since_verdict: 0,
             debounce: Debounce::default(),
             last: None,
+            last_input: None,
             counters: GestureCounters::default(),
         }
     }
@@ -141,6 +140,7 @@ mod tests {
             confidence,
             human,
             human_frames: if human { 10 } else { 0 },
+            probabilities: vec![],
         }
     }
 
@@ -151,12 +151,21 @@ mod tests {
         let mut d = Debounce::default();
         let idle = v(0, 0.99, true);
         let take = v(3, 0.99, true);
-        let seq = [idle.clone(), take.clone(), idle.clone(), take.clone(), take.clone(), idle.clone()];
+        let seq = [
+            idle.clone(),
+            take.clone(),
+            idle.clone(),
+            take.clone(),
+            take.clone(),
+            idle.clone(),
+        ];
         // Idle itself fires (class 0) after three: the caller maps idle to no input.
         let fired: Vec<_> = seq.iter().filter_map(|x| d.on_verdict(x)).collect();
         assert!(!fired.contains(&3));
         let mut d = Debounce::default();
-        let fired: Vec<_> = std::iter::repeat_n(take.clone(), 8).filter_map(|x| d.on_verdict(&x)).collect();
+        let fired: Vec<_> = std::iter::repeat_n(take.clone(), 8)
+            .filter_map(|x| d.on_verdict(&x))
+            .collect();
         assert_eq!(fired, vec![3]);
         // Not human, or unsure: the run starts again, the latch holds.
         assert_eq!(d.on_verdict(&v(3, 0.99, false)), None);

@@ -7,37 +7,10 @@ use nalgebra::Vector3;
 
 use super::person::{ArmPose, Person, Pose};
 
-/// What the operator is doing.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Gesture {
-    Idle,
-    TakeoffLanding,
-    Proceed,
-    Retreat,
-}
-
-impl Gesture {
-    pub const ALL: [Gesture; 4] = [
-        Gesture::Idle,
-        Gesture::TakeoffLanding,
-        Gesture::Proceed,
-        Gesture::Retreat,
-    ];
-
-    /// The label in the CSV and the model.
-    pub fn label(self) -> &'static str {
-        match self {
-            Gesture::Idle => "idle",
-            Gesture::TakeoffLanding => "takeoff_landing",
-            Gesture::Proceed => "proceed",
-            Gesture::Retreat => "retreat",
-        }
-    }
-
-    pub fn from_label(s: &str) -> Option<Gesture> {
-        Gesture::ALL.into_iter().find(|g| g.label() == s)
-    }
-}
+/// What the operator is doing: one of the flight classes both sides name
+/// (`hexa_protocol::gesture`), so the plant's motions and the labels the model learns
+/// are one list.
+pub use hexa_protocol::gesture::GestureClass as Gesture;
 
 fn unit(x: f64, y: f64, z: f64) -> Vector3<f64> {
     Vector3::new(x, y, z).normalize()

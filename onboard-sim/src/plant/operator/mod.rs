@@ -20,8 +20,8 @@ pub use person::Person;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::hal::{SkeletonFrame, JOINTS, SKELETON_RATE_HZ};
-use crate::skeleton_csv::{SkeletonWindow, NOISE_LABEL, WINDOW_ROWS};
+use crate::hal::{JOINTS, SKELETON_RATE_HZ, SkeletonFrame};
+use crate::skeleton_csv::{NOISE_LABEL, SkeletonWindow, WINDOW_ROWS};
 
 /// Frames in one classification window (1 s at 30 Hz, SPEC §9).
 pub const WINDOW_FRAMES: usize = 30;
@@ -102,7 +102,10 @@ pub fn observe(
 
 /// True joint positions of `person` making `gesture` at `phase` (cycles).
 pub fn body_at(person: &Person, g: Gesture, phase: f64) -> [Vector3<f64>; JOINTS] {
-    person::to_sensor(person, &person::joints_local(person, &gesture::pose(person, g, phase)))
+    person::to_sensor(
+        person,
+        &person::joints_local(person, &gesture::pose(person, g, phase)),
+    )
 }
 
 /// One window of `person` making `g`: starting at a random point of the cycle, the

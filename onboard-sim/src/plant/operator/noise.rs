@@ -3,12 +3,12 @@
 //! collapsed onto a point or a line.
 
 use nalgebra::Vector3;
-use rand::seq::SliceRandom;
 use rand::Rng;
+use rand::seq::SliceRandom;
 
 use super::gaussian3 as jitter;
-use super::gesture::{pose, Gesture};
-use super::person::{joints_local, to_sensor, Person};
+use super::gesture::{Gesture, pose};
+use super::person::{Person, joints_local, to_sensor};
 use crate::hal::JOINTS;
 
 /// The kind of clutter a noise window comes from.

@@ -5,7 +5,7 @@
 use nalgebra::Vector3;
 use rand::Rng;
 
-use crate::hal::{joint, JOINTS};
+use crate::hal::{JOINTS, joint};
 
 /// One person: size, proportions, style. Lengths in metres, in the person's own
 /// frame: x to the person's right, y up, z towards the camera's side behind them

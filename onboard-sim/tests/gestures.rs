@@ -1,0 +1,407 @@
+//! The operator's gestures (SPEC §9, issue 16): the shipped model on synthetic people it
+//! never saw, noise skeletons, and the recogniser inside the flying vehicle — the state
+//! table decides, one stray window changes nothing, clutter never commands, and a whole
+//! mission flown by gestures alone.
+
+use std::collections::BTreeMap;
+
+use hexa_protocol::gesture::{GestureClass, GestureInput};
+use hexa_protocol::{Decoder, FlightMode, Link, TokenId, push_token};
+use hexa_sim::faults::Fault;
+use hexa_sim::firmware::gestures::GestureModel;
+use hexa_sim::plant::operator::{self, Gesture, NoiseKind};
+use hexa_sim::skeleton_csv::NOISE_LABEL;
+use hexa_sim::{LinkConfig, Vehicle, VehicleConfig, script};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// The shipped model was trained on the 40 people of `gestures synth --persons 40
+/// --seed 1` (docs/GESTURES.md); these seeds draw other people (every person's body,
+/// speed and style come from the seed).
+const HELD_OUT_SEEDS: [u64; 2] = [901, 902];
+const HELD_OUT_PERSONS: u32 = 20;
+
+fn model() -> GestureModel {
+    GestureModel::shipped().expect("the shipped model loads")
+}
+
+/// Accuracy per class and the confusion matrix (rows: truth, columns: prediction) on
+/// people who were not in the training set. Goal: ≥ 97 % of windows.
+#[test]
+fn held_out_people_are_recognised_per_class_with_the_confusion_matrix() {
+    let m = model();
+    let classes = m.network.classes.clone();
+    let mut confusion = vec![vec![0usize; classes.len()]; classes.len()];
+    let mut rejected_humans = 0;
+    let mut humans = 0;
+    for seed in HELD_OUT_SEEDS {
+        for w in operator::synth_windows(HELD_OUT_PERSONS, seed) {
+            let label = w.label.as_deref().unwrap_or("");
+            if label == NOISE_LABEL {
+                continue;
+            }
+            let truth = classes
+                .iter()
+                .position(|c| c == label)
+                .expect("a model class");
+            let v = m.classify(&w.frames).expect("30 frames");
+            confusion[truth][v.class] += 1;
+            humans += 1;
+            rejected_humans += usize::from(!v.human);
+        }
+    }
+    let mut table = format!("{:>16}", "truth \\ predicted");
+    for c in &classes {
+        table += &format!(" {c:>16}");
+    }
+    table += &format!(" {:>9}\n", "accuracy");
+    let mut correct = 0;
+    let mut per_class = Vec::new();
+    for (i, row) in confusion.iter().enumerate() {
+        let n: usize = row.iter().sum();
+        let acc = row[i] as f64 / n.max(1) as f64;
+        correct += row[i];
+        per_class.push((classes[i].clone(), acc));
+        table += &format!("{:>16}", classes[i]);
+        for v in row {
+            table += &format!(" {v:>16}");
+        }
+        table += &format!(" {:>8.2}%\n", 100.0 * acc);
+    }
+    let overall = correct as f64 / humans as f64;
+    println!(
+        "{table}overall {:.2} % of {humans} windows",
+        100.0 * overall
+    );
+    println!(
+        "human windows rejected as noise: {rejected_humans} ({:.2} %)",
+        100.0 * rejected_humans as f64 / humans as f64
+    );
+    assert!(overall >= 0.97, "overall {overall:.4}\n{table}");
+    for (c, acc) in per_class {
+        assert!(acc >= 0.95, "{c}: {acc:.4}\n{table}");
+    }
+    // A person the model never saw is still a person.
+    assert!(
+        (rejected_humans as f64) < 0.03 * humans as f64,
+        "{rejected_humans} of {humans} human windows rejected"
+    );
+}
+
+/// Noise skeletons of every kind are rejected by the human/noise classifier.
+#[test]
+fn noise_skeletons_are_rejected() {
+    let m = model();
+    let mut rng = ChaCha8Rng::seed_from_u64(903);
+    let mut by_kind: BTreeMap<String, (usize, usize)> = BTreeMap::new();
+    for k in 0..600 {
+        let kind = NoiseKind::ALL[k % NoiseKind::ALL.len()];
+        let w = operator::noise_window(&mut rng, kind);
+        let v = m.classify(&w).expect("30 frames");
+        let e = by_kind.entry(format!("{kind:?}")).or_default();
+        e.0 += 1;
+        e.1 += usize::from(!v.human);
+    }
+    let total: usize = by_kind.values().map(|e| e.0).sum();
+    let rejected: usize = by_kind.values().map(|e| e.1).sum();
+    println!("noise windows rejected: {rejected} of {total}: {by_kind:?}");
+    assert!(rejected as f64 >= 0.99 * total as f64, "{by_kind:?}");
+    for (kind, (n, r)) in &by_kind {
+        assert!(*r as f64 >= 0.97 * *n as f64, "{kind}: {r} of {n}");
+    }
+}
+
+// ---- in the vehicle -------------------------------------------------------------------
+
+/// A vehicle with gestures on, a station that sends heartbeats and reads the downlink.
+struct Bench {
+    v: Vehicle,
+    dec: Decoder,
+    last: BTreeMap<TokenId, i32>,
+    /// Every `oi` report with the vehicle time, in order (changes of `on`).
+    gesture_inputs: Vec<(f64, GestureInput)>,
+    hb: i32,
+    buf: Vec<u8>,
+    /// Every mode the firmware passed through, with the time it entered it.
+    modes: Vec<(f64, FlightMode)>,
+}
+
+impl Bench {
+    fn new(seed: u64) -> Bench {
+        Bench::with_config(VehicleConfig {
+            seed,
+            ..VehicleConfig::default()
+        })
+    }
+
+    fn with_config(config: VehicleConfig) -> Bench {
+        let mut v = Vehicle::new(&config).expect("valid");
+        v.enable_gestures(model());
+        Bench {
+            v,
+            dec: Decoder::downlink(),
+            last: BTreeMap::new(),
+            gesture_inputs: Vec::new(),
+            hb: 0,
+            buf: Vec::new(),
+            modes: vec![(0.0, FlightMode::Ground)],
+        }
+    }
+
+    fn send(&mut self, id: TokenId, value: i32) {
+        let mut b = Vec::new();
+        push_token(&mut b, Link::Uplink, id, value, true).expect("valid command");
+        self.v.receive(&b);
+    }
+
+    fn run(&mut self, seconds: f64) {
+        let steps = (seconds * 1000.0).round() as u64;
+        for _ in 0..steps {
+            if self.v.now().0.is_multiple_of(100_000) {
+                self.hb += 1;
+                self.send(TokenId::Heartbeat, self.hb);
+            }
+            self.v.step();
+            self.v.take_transmitted(&mut self.buf);
+            let t = self.v.now().as_secs_f64();
+            let (last, inputs) = (&mut self.last, &mut self.gesture_inputs);
+            self.dec.feed(&self.buf, |r| {
+                let Ok(tok) = r else { return };
+                if tok.id == TokenId::GestureCount && last.get(&tok.id) != Some(&tok.value) {
+                    let report = last.get(&TokenId::GestureInput).copied();
+                    if let Some(g) = report.and_then(GestureInput::from_wire) {
+                        inputs.push((t, g));
+                    }
+                }
+                last.insert(tok.id, tok.value);
+            });
+            self.buf.clear();
+            let mode = self.v.firmware().state();
+            if self.modes.last().map(|m| m.1) != Some(mode) {
+                self.modes.push((t, mode));
+            }
+        }
+    }
+
+    fn mode(&self) -> FlightMode {
+        self.v.firmware().state()
+    }
+
+    fn gesture(&mut self, g: Gesture, then_s: f64) {
+        assert!(self.v.perform_gesture(g));
+        self.run(then_s);
+    }
+
+    fn counters(&self) -> hexa_sim::firmware::gestures::GestureCounters {
+        self.v.firmware().gestures().expect("gestures on").counters
+    }
+}
+
+/// Proceed and retreat on the ground, take off while landing is refused… whatever the
+/// operator does, the vehicle only makes transitions the table allows, and reports
+/// each refused gesture input as refused.
+#[test]
+fn a_gesture_never_does_what_the_table_refuses_in_that_state() {
+    let mut b = Bench::new(21);
+    b.run(3.0);
+    // On the ground: proceed and retreat are refused (wrong state), nothing moves.
+    for g in [Gesture::Proceed, Gesture::Retreat] {
+        b.gesture(g, 4.0);
+        assert_eq!(b.mode(), FlightMode::Ground);
+    }
+    let c = b.counters();
+    assert_eq!((c.inputs, c.refused), (2, 2), "{c:?}");
+    b.run(1.0);
+    let refused: Vec<_> = b
+        .gesture_inputs
+        .iter()
+        .map(|(_, g)| (g.input, g.refused))
+        .collect();
+    use hexa_protocol::fsm::Input;
+    assert_eq!(
+        refused,
+        vec![(Input::Proceed, true), (Input::Retreat, true)]
+    );
+    // Every mode change of the whole run is one the table allows for the input that
+    // caused it: here there was none.
+    assert_eq!(b.modes.len(), 1, "{:?}", b.modes);
+    // Kill never comes from a gesture: no class maps to it in any state.
+    for c in GestureClass::ALL {
+        for m in [
+            FlightMode::Ground,
+            FlightMode::Preflight,
+            FlightMode::Tracking,
+            FlightMode::Landing,
+            FlightMode::Manual,
+        ] {
+            assert_ne!(c.input(m), Some(Input::Kill));
+        }
+    }
+}
+
+/// Without a heartbeat the table refuses take-off (precondition); a take-off gesture
+/// then changes nothing.
+#[test]
+fn a_take_off_gesture_without_the_preconditions_is_refused() {
+    let config = VehicleConfig {
+        seed: 22,
+        ..VehicleConfig::default()
+    };
+    let mut v = Vehicle::new(&config).expect("valid");
+    v.enable_gestures(model());
+    for _ in 0..3000 {
+        v.step();
+    }
+    assert!(v.perform_gesture(Gesture::TakeoffLanding));
+    for _ in 0..5000 {
+        v.step();
+    }
+    assert_eq!(v.firmware().state(), FlightMode::Ground);
+    let c = v.firmware().gestures().expect("on").counters;
+    assert_eq!((c.inputs, c.refused), (1, 1), "{c:?}");
+}
+
+/// An operator standing idle for a minute, several people: the idle class never
+/// becomes an input and the vehicle stays on the ground.
+#[test]
+fn an_idle_operator_never_commands() {
+    for seed in [31, 32, 33] {
+        let mut b = Bench::new(seed);
+        b.run(60.0);
+        let c = b.counters();
+        assert!(c.windows > 150, "{c:?}");
+        assert_eq!(c.inputs, 0, "seed {seed}: {c:?}");
+        assert_eq!(b.mode(), FlightMode::Ground);
+    }
+}
+
+/// With the skeleton-noise fault on the tracker sees only clutter: whatever the
+/// operator does behind it, no window is human and no input is produced.
+#[test]
+fn noise_skeletons_never_produce_an_input() {
+    for seed in [41, 42, 43, 44] {
+        let mut b = Bench::new(seed);
+        b.v.apply_fault(Fault::SkeletonNoise(60.0));
+        b.run(2.0);
+        for g in [
+            Gesture::TakeoffLanding,
+            Gesture::Proceed,
+            Gesture::Retreat,
+            Gesture::TakeoffLanding,
+        ] {
+            b.gesture(g, 5.0);
+        }
+        let c = b.counters();
+        assert!(c.windows > 50, "{c:?}");
+        assert_eq!(c.inputs, 0, "seed {seed}: {c:?}");
+        assert!(
+            c.not_human as f64 >= 0.95 * c.windows as f64,
+            "seed {seed}: {c:?}"
+        );
+        assert_eq!(b.mode(), FlightMode::Ground);
+        assert_eq!(b.last.get(&TokenId::GestureHuman), Some(&0));
+    }
+}
+
+/// The mission of `mission.txt` flown by the operator's gestures alone, headless: take
+/// off, track, proceed twice, retreat, land — and the distance setpoint follows.
+#[test]
+fn a_scripted_mission_is_flown_by_gestures_alone() {
+    let text = include_str!("../../assets/scenarios/gesture_mission.txt");
+    let lines = script::parse("gesture_mission.txt", text).expect("valid script");
+    assert!(
+        lines
+            .iter()
+            .all(|l| !matches!(l.action, script::Action::Send(_))),
+        "no uplink command in the script"
+    );
+    let config = VehicleConfig {
+        seed: 7,
+        ..VehicleConfig::default()
+    };
+    let mut v = Vehicle::new(&config).expect("valid");
+    let mut csv = Vec::new();
+    script::run(&mut v, &lines, &mut csv).expect("runs");
+    let text = String::from_utf8(csv).expect("utf-8");
+    let mut rows = text.lines();
+    let header: Vec<&str> = rows.next().expect("header").split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).expect(n);
+    let (t_c, mode_c, z_c) = (col("t_s"), col("mode"), col("z_m"));
+    let mut modes: Vec<String> = Vec::new();
+    let mut max_height: f64 = 0.0;
+    for r in rows {
+        let f: Vec<&str> = r.split(',').collect();
+        let mode = f[mode_c].to_string();
+        if modes.last() != Some(&mode) {
+            modes.push(mode);
+        }
+        let _t: f64 = f[t_c].parse().expect("t");
+        max_height = max_height.max(-f[z_c].parse::<f64>().expect("z"));
+    }
+    let c = v.firmware().gestures().expect("on").counters;
+    println!("modes {modes:?}, counters {c:?}, max height {max_height:.2} m");
+    assert_eq!(
+        modes,
+        ["0", "1", "2", "3", "0"],
+        "Ground, Preflight, Tracking, Landing, Ground (mode codes): {c:?}"
+    );
+    assert!(max_height > 0.5);
+    // Take off, proceed, proceed, retreat, land: five inputs, all accepted.
+    assert_eq!((c.inputs, c.refused), (5, 0), "{c:?}");
+    assert_eq!(v.firmware().state(), FlightMode::Ground);
+}
+
+/// During the mission's tracking phase each proceed and retreat moves the distance
+/// setpoint by one step (0.25 m) and nothing else happens.
+#[test]
+fn proceed_and_retreat_gestures_move_the_distance_setpoint() {
+    let mut b = Bench::new(8);
+    b.run(2.0);
+    b.gesture(Gesture::TakeoffLanding, 12.0);
+    assert_eq!(b.mode(), FlightMode::Tracking, "{:?}", b.modes);
+    let distance = |b: &Bench| b.v.firmware().distance_setpoint_m();
+    let d0 = distance(&b);
+    b.gesture(Gesture::Proceed, 5.0);
+    let d1 = distance(&b);
+    assert!((d1 - (d0 - 0.25)).abs() < 1e-9, "{d0} → {d1}");
+    b.gesture(Gesture::Retreat, 5.0);
+    b.gesture(Gesture::Retreat, 5.0);
+    let d2 = distance(&b);
+    assert!((d2 - (d0 + 0.25)).abs() < 1e-9, "{d0} → {d2}");
+    assert_eq!(b.mode(), FlightMode::Tracking);
+    b.gesture(Gesture::TakeoffLanding, 3.0);
+    assert!(
+        matches!(b.mode(), FlightMode::Landing | FlightMode::Ground),
+        "{:?}",
+        b.modes
+    );
+    let c = b.counters();
+    assert_eq!((c.inputs, c.refused), (5, 0), "{c:?}");
+}
+
+/// At 9600 baud the link has no room for the verdict on the schedule, but a gesture's
+/// input is answered at once like a command: the station still sees it, in time.
+#[test]
+fn at_9600_baud_a_gesture_input_still_reaches_the_station() {
+    let mut b = Bench::with_config(VehicleConfig {
+        seed: 51,
+        link: LinkConfig {
+            baud: 9600,
+            ..LinkConfig::default()
+        },
+        ..VehicleConfig::default()
+    });
+    assert_eq!(b.v.firmware().plan().optional_every, None);
+    b.run(2.0);
+    b.gesture(Gesture::TakeoffLanding, 4.0);
+    assert_eq!(b.counters().inputs, 1);
+    use hexa_protocol::fsm::Input;
+    let got: Vec<_> = b
+        .gesture_inputs
+        .iter()
+        .map(|(_, g)| (g.input, g.refused))
+        .collect();
+    assert_eq!(got, vec![(Input::TakeOff, false)]);
+    // Not on the schedule: no verdict token arrived.
+    assert_eq!(b.last.get(&TokenId::GestureClass), None);
+}

@@ -1,0 +1,163 @@
+//! The operator's gestures as both sides name them (SPEC §9): the flight classes, their
+//! codes in `oc`, the state-machine input each asks for, and the `oi` report of the last
+//! gesture input. The vehicle recognises; the station only reads these codes.
+
+use crate::codes::FlightMode;
+use crate::fsm::Input;
+
+/// A gesture class of the flight label set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum GestureClass {
+    Idle,
+    TakeoffLanding,
+    Proceed,
+    Retreat,
+}
+
+impl GestureClass {
+    pub const ALL: [GestureClass; 4] = [
+        GestureClass::Idle,
+        GestureClass::TakeoffLanding,
+        GestureClass::Proceed,
+        GestureClass::Retreat,
+    ];
+
+    /// The label in the skeleton-window CSV and the model file.
+    pub const fn label(self) -> &'static str {
+        match self {
+            GestureClass::Idle => "idle",
+            GestureClass::TakeoffLanding => "takeoff_landing",
+            GestureClass::Proceed => "proceed",
+            GestureClass::Retreat => "retreat",
+        }
+    }
+
+    pub fn from_label(label: &str) -> Option<GestureClass> {
+        GestureClass::ALL.into_iter().find(|g| g.label() == label)
+    }
+
+    /// The class's code in `oc`: 1 … 4 in [`GestureClass::ALL`]'s order; 0 is no
+    /// window yet, or a class outside this set (a model trained on other labels).
+    pub const fn code(self) -> i32 {
+        self as i32 + 1
+    }
+
+    pub fn from_code(code: i32) -> Option<GestureClass> {
+        code.checked_sub(1)
+            .and_then(|i| usize::try_from(i).ok())
+            .and_then(|i| GestureClass::ALL.get(i).copied())
+    }
+
+    /// The input this class asks for in `state` (thesis §4.3.3): takeoff_landing is
+    /// take off in Ground and landing anywhere else, proceed and retreat as named,
+    /// idle nothing. The table then decides as for any input; kill is never a gesture.
+    pub const fn input(self, state: FlightMode) -> Option<Input> {
+        match (self, state) {
+            (GestureClass::TakeoffLanding, FlightMode::Ground) => Some(Input::TakeOff),
+            (GestureClass::TakeoffLanding, _) => Some(Input::Land),
+            (GestureClass::Proceed, _) => Some(Input::Proceed),
+            (GestureClass::Retreat, _) => Some(Input::Retreat),
+            (GestureClass::Idle, _) => None,
+        }
+    }
+}
+
+/// The `oi` report: the input the last recognised gesture produced, and whether the
+/// state machine's table refused it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GestureInput {
+    pub input: Input,
+    pub refused: bool,
+}
+
+impl GestureInput {
+    /// Added to the input's code when the table refused it.
+    pub const REFUSED: i32 = 8;
+    /// The inputs a gesture can produce, coded 1 … 4 in this order (0: none yet).
+    pub const INPUTS: [Input; 4] = [Input::TakeOff, Input::Land, Input::Proceed, Input::Retreat];
+
+    /// `None` for an input no gesture produces (manual, kill).
+    pub fn new(input: Input, refused: bool) -> Option<GestureInput> {
+        GestureInput::INPUTS
+            .contains(&input)
+            .then_some(GestureInput { input, refused })
+    }
+
+    pub fn to_wire(self) -> i32 {
+        let code = GestureInput::INPUTS
+            .iter()
+            .position(|i| *i == self.input)
+            .map_or(0, |i| i as i32 + 1);
+        code + if self.refused {
+            GestureInput::REFUSED
+        } else {
+            0
+        }
+    }
+
+    /// `None` for 0 (no gesture input yet) and codes outside the table.
+    pub fn from_wire(wire: i32) -> Option<GestureInput> {
+        let refused = wire & GestureInput::REFUSED != 0;
+        let code = wire & !GestureInput::REFUSED;
+        let input = *usize::try_from(code - 1)
+            .ok()
+            .and_then(|i| GestureInput::INPUTS.get(i))?;
+        Some(GestureInput { input, refused })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn class_codes_and_labels_round_trip() {
+        for c in GestureClass::ALL {
+            assert_eq!(GestureClass::from_code(c.code()), Some(c));
+            assert_eq!(GestureClass::from_label(c.label()), Some(c));
+        }
+        assert_eq!(GestureClass::from_code(0), None);
+        assert_eq!(GestureClass::from_code(5), None);
+        assert_eq!(GestureClass::from_label("wave"), None);
+    }
+
+    #[test]
+    fn takeoff_landing_is_take_off_on_the_ground_and_landing_elsewhere() {
+        use FlightMode::*;
+        let tl = GestureClass::TakeoffLanding;
+        assert_eq!(tl.input(Ground), Some(Input::TakeOff));
+        for m in [Preflight, Tracking, Landing, Manual] {
+            assert_eq!(tl.input(m), Some(Input::Land));
+        }
+        for m in [Ground, Preflight, Tracking, Landing, Manual] {
+            assert_eq!(GestureClass::Idle.input(m), None);
+            assert_eq!(GestureClass::Proceed.input(m), Some(Input::Proceed));
+            assert_eq!(GestureClass::Retreat.input(m), Some(Input::Retreat));
+            for c in GestureClass::ALL {
+                assert_ne!(c.input(m), Some(Input::Kill));
+            }
+        }
+    }
+
+    #[test]
+    fn gesture_input_reports_round_trip_and_never_carry_kill() {
+        for input in Input::ALL {
+            for refused in [false, true] {
+                match GestureInput::new(input, refused) {
+                    Some(g) => {
+                        let w = g.to_wire();
+                        assert!((1..=12).contains(&w));
+                        assert_eq!(GestureInput::from_wire(w), Some(g));
+                    }
+                    None => assert!(matches!(
+                        input,
+                        Input::Kill | Input::ManualOn | Input::ManualOff
+                    )),
+                }
+            }
+        }
+        assert_eq!(GestureInput::from_wire(0), None);
+        assert_eq!(GestureInput::from_wire(5), None);
+        assert_eq!(GestureInput::from_wire(8), None);
+    }
+}

@@ -17,6 +17,7 @@ use crate::ui;
 use crate::ui::camera::CameraTab;
 use crate::ui::connection_bar::{BarAction, ConnectionForm};
 use crate::ui::console::ConsoleForm;
+use crate::ui::gestures::GesturesTab;
 use crate::ui::replay::OpenDialog;
 use crate::ui::tabs::{JoystickTab, MotorTestTab, PlotsTab, TabContext, TabView, TuningTab};
 
@@ -38,6 +39,7 @@ pub struct StationApp {
     joystick_tab: JoystickTab,
     tuning_tab: TuningTab,
     pub camera_tab: CameraTab,
+    pub gestures_tab: GesturesTab,
     pub replay: Option<ReplaySession>,
     pub open_dialog: OpenDialog,
     /// A notice for the operator (e.g. why the station fell back to the simulator).
@@ -81,6 +83,7 @@ impl StationApp {
             joystick_tab: JoystickTab,
             tuning_tab: TuningTab,
             camera_tab: CameraTab::default(),
+            gestures_tab: GesturesTab::default(),
             replay: None,
             open_dialog: OpenDialog::default(),
             notice: None,
@@ -169,6 +172,7 @@ impl StationApp {
             Tab::Joystick => &mut self.joystick_tab,
             Tab::Tuning => &mut self.tuning_tab,
             Tab::Camera => &mut self.camera_tab,
+            Tab::Gestures => &mut self.gestures_tab,
         }
     }
 
@@ -241,6 +245,7 @@ impl StationApp {
                         Tab::Joystick,
                         Tab::Tuning,
                         Tab::Camera,
+                        Tab::Gestures,
                     ] {
                         let replay = self.replay.is_some();
                         let view = self.tab_view(t);

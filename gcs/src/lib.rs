@@ -8,6 +8,7 @@ pub mod capture;
 pub mod commands;
 pub mod draw_budget;
 pub mod export;
+pub mod gestures;
 pub mod joystick;
 pub mod kill;
 pub mod link;

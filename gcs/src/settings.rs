@@ -19,6 +19,7 @@ pub enum Tab {
     Joystick,
     Tuning,
     Camera,
+    Gestures,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

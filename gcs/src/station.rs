@@ -14,6 +14,7 @@ use hexa_sim::VehicleConfig;
 
 use crate::camera::CameraFeed;
 use crate::capture::VehicleCapture;
+use crate::gestures::{GestureHistory, OperatorFeed};
 use crate::kill::{KILL_COPIES, KillStep, PendingKill, asks_for_motion};
 use crate::link::port::SerialConnector;
 use crate::link::quality::LinkQuality;
@@ -96,6 +97,11 @@ pub struct Station {
     /// Camera frames from the embedded simulator; `None` on a real vehicle's link,
     /// whose pixels stay on board.
     pub camera: Option<CameraFeed>,
+    /// The embedded simulator's operator and recogniser (skeleton, probabilities, the
+    /// Gestures panel's buttons); `None` on a real vehicle's link.
+    pub operator: Option<OperatorFeed>,
+    /// What the gesture tokens say: the last verdict, the inputs accepted and refused.
+    pub gestures: GestureHistory,
 }
 
 impl Station {
@@ -129,6 +135,8 @@ impl Station {
             capture: None,
             pending_kill: None,
             camera: None,
+            operator: None,
+            gestures: GestureHistory::default(),
         }
     }
 
@@ -145,12 +153,19 @@ impl Station {
         let camera = matches!(target, LinkTarget::Simulator).then(CameraFeed::new);
         #[cfg(not(feature = "simulator"))]
         let camera: Option<CameraFeed> = None;
+        #[cfg(feature = "simulator")]
+        let operator = matches!(target, LinkTarget::Simulator).then(OperatorFeed::new);
+        #[cfg(not(feature = "simulator"))]
+        let operator: Option<OperatorFeed> = None;
         let connector: Box<dyn Connector> = match &target {
             #[cfg(feature = "simulator")]
-            LinkTarget::Simulator => Box::new(SimulatorConnector::with_camera(
-                self.sim_config.clone(),
-                camera.clone().unwrap_or_default(),
-            )),
+            LinkTarget::Simulator => Box::new(
+                SimulatorConnector::with_camera(
+                    self.sim_config.clone(),
+                    camera.clone().unwrap_or_default(),
+                )
+                .with_operator(operator.clone().unwrap_or_default()),
+            ),
             #[cfg(not(feature = "simulator"))]
             LinkTarget::Simulator => {
                 self.last_error = Some(NO_SIMULATOR.into());
@@ -163,6 +178,7 @@ impl Station {
         };
         self.connect_with(connector, target);
         self.camera = camera;
+        self.operator = operator;
     }
 
     /// Connect through any connector (tests use fakes).
@@ -207,6 +223,9 @@ impl Station {
         self.capture = None;
         self.pending_kill = None;
         self.camera = None;
+        self.operator = None;
+        // The next vehicle counts its gesture inputs from its own boot.
+        self.gestures.link_changed();
     }
 
     /// The vehicle clock of the newest telemetry cycle, s.
@@ -341,6 +360,19 @@ impl Station {
                 }
                 if tok.id == TokenId::Clock {
                     self.vehicle_clock = Some(tok.id.entry().to_physical(tok.value));
+                }
+                if let Some(g) = self.gestures.on_token(t, &tok) {
+                    // A gesture's command, on the console and the plots' time axis like
+                    // the station's own.
+                    self.store
+                        .record_gesture_command(t, g.command(), g.input.refused);
+                    self.log(ConsoleLine {
+                        t,
+                        outgoing: false,
+                        raw: wire_text(Link::Downlink, &tok),
+                        decoded: g.describe(),
+                        error: false,
+                    });
                 }
                 if let (Some(c), Some(vt)) = (&mut self.capture, self.vehicle_clock) {
                     c.push(vt, tok.id, tok.id.entry().to_physical(tok.value));

@@ -376,11 +376,24 @@ pub struct SentCommand {
     pub value: i32,
 }
 
+/// A flight command the operator's gesture gave the vehicle, as the vehicle reported
+/// it (`oi`), kept on the same time axis as the station's own.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GestureCommand {
+    /// Station time of the report, s.
+    pub t: f64,
+    /// The flight command the gesture was (`Ct`, `Cl`, `Cp`, `Cr`).
+    pub id: TokenId,
+    /// The vehicle's state table refused it.
+    pub refused: bool,
+}
+
 /// Every downlink quantity's [`Series`], indexed by token, plus the commands sent.
 #[derive(Debug, Clone)]
 pub struct TelemetryStore {
     series: Vec<Series>,
     commands: Vec<SentCommand>,
+    gesture_commands: Vec<GestureCommand>,
     /// Last wire value of every token, and when it arrived.
     latest: Vec<Option<(f64, i32)>>,
 }
@@ -396,6 +409,7 @@ impl TelemetryStore {
         TelemetryStore {
             series: (0..COUNT).map(|_| Series::new(cap_samples)).collect(),
             commands: Vec::new(),
+            gesture_commands: Vec::new(),
             latest: vec![None; COUNT],
         }
     }
@@ -413,6 +427,16 @@ impl TelemetryStore {
 
     pub fn record_command(&mut self, t: f64, id: TokenId, value: i32) {
         self.commands.push(SentCommand { t, id, value });
+    }
+
+    /// A flight command a gesture gave, reported by the vehicle at station time `t`.
+    pub fn record_gesture_command(&mut self, t: f64, id: TokenId, refused: bool) {
+        self.gesture_commands
+            .push(GestureCommand { t, id, refused });
+    }
+
+    pub fn gesture_commands(&self) -> &[GestureCommand] {
+        &self.gesture_commands
     }
 
     pub fn series(&self, id: TokenId) -> &Series {
@@ -450,6 +474,7 @@ impl TelemetryStore {
     pub fn bytes(&self) -> usize {
         self.series.iter().map(Series::bytes).sum::<usize>()
             + self.commands.capacity() * std::mem::size_of::<SentCommand>()
+            + self.gesture_commands.capacity() * std::mem::size_of::<GestureCommand>()
     }
 
     pub fn total_samples(&self) -> usize {

@@ -218,6 +218,19 @@ pub fn run_scaled(
     stop: &AtomicBool,
     speed: f64,
 ) -> io::Result<()> {
+    run_scaled_with(vehicle, port, stop, speed, |_| {})
+}
+
+/// As [`run_scaled`], calling `each` with the vehicle once per pass of the loop (about
+/// every millisecond of wall time), after stepping: the embedded simulator publishes
+/// what its panels show and takes their requests there.
+pub fn run_scaled_with(
+    vehicle: &mut Vehicle,
+    port: &mut dyn Port,
+    stop: &AtomicBool,
+    speed: f64,
+    mut each: impl FnMut(&mut Vehicle),
+) -> io::Result<()> {
     let start = Instant::now();
     let sim_start = vehicle.now();
     let mut buf = [0u8; 4096];
@@ -237,6 +250,7 @@ pub fn run_scaled(
             vehicle.step();
             budget -= 1;
         }
+        each(vehicle);
         vehicle.take_transmitted(&mut out);
         if !out.is_empty() {
             port.send(&out)?;

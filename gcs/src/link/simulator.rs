@@ -6,11 +6,17 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
+use hexa_sim::clock::Micros;
+use hexa_sim::faults::Fault;
+use hexa_sim::firmware::gestures::GestureModel;
+use hexa_sim::firmware::gestures::features::WINDOW;
+use hexa_sim::firmware::gestures::model::HUMAN_STRIDE;
 use hexa_sim::transport::{self, PipeEnd, Port as _};
 use hexa_sim::{Vehicle, VehicleConfig};
 
 use super::port::{Connector, StationPort};
 use crate::camera::CameraFeed;
+use crate::gestures::{OperatorFeed, OperatorRequest, OperatorSnapshot, VerdictDetail};
 
 /// The embedded simulator: a vehicle in a thread of its own, in real time, talking
 /// through an in-process pipe — the same bytes a serial line would carry.
@@ -19,6 +25,9 @@ pub struct SimulatorConnector {
     /// Where the vehicle's camera frames go for the Camera panel (the producer end:
     /// the vehicle thread publishes, the panel draws).
     camera: CameraFeed,
+    /// The Gestures panel's slot: the tracker's skeleton and the recogniser's verdict
+    /// out, the operator's buttons in.
+    operator: OperatorFeed,
     running: Option<(Arc<AtomicBool>, std::thread::JoinHandle<()>)>,
 }
 
@@ -32,8 +41,20 @@ impl SimulatorConnector {
         SimulatorConnector {
             config,
             camera,
+            operator: OperatorFeed::new(),
             running: None,
         }
+    }
+
+    /// The same simulator with its operator's skeletons and requests through `operator`.
+    pub fn with_operator(mut self, operator: OperatorFeed) -> SimulatorConnector {
+        self.operator = operator;
+        self
+    }
+
+    /// The producer end of the operator feed.
+    pub fn operator(&self) -> &OperatorFeed {
+        &self.operator
     }
 
     /// The producer end of the camera feed.
@@ -71,13 +92,24 @@ impl Connector for SimulatorConnector {
         }
         let mut vehicle =
             Vehicle::new(&self.config).map_err(|e| io::Error::other(e.to_string()))?;
+        // The embedded vehicle has an operator in front of its Kinect (the Gestures
+        // panel's buttons make them gesture) and the shipped model.
+        let model = GestureModel::shipped().map_err(|e| io::Error::other(e.to_string()))?;
+        vehicle.enable_gestures(model);
+        let mut bridge = OperatorBridge {
+            feed: self.operator.clone(),
+            published: None,
+        };
         let (mut vehicle_end, station_end) = transport::pipe();
         let stop = Arc::new(AtomicBool::new(false));
         let s = stop.clone();
         let thread = std::thread::Builder::new()
             .name("hexa-sim".into())
             .spawn(move || {
-                if let Err(e) = transport::run_realtime(&mut vehicle, &mut vehicle_end, &s) {
+                let each = |v: &mut Vehicle| bridge.step(v);
+                if let Err(e) =
+                    transport::run_scaled_with(&mut vehicle, &mut vehicle_end, &s, 1.0, each)
+                {
                     log::info!("simulator stopped: {e}");
                 }
             })?;
@@ -87,5 +119,63 @@ impl Connector for SimulatorConnector {
 
     fn describe(&self) -> String {
         "simulator".into()
+    }
+}
+
+/// The vehicle side of the Gestures panel, run on the simulator's thread.
+struct OperatorBridge {
+    feed: OperatorFeed,
+    /// The time of the frame published last.
+    published: Option<Micros>,
+}
+
+impl OperatorBridge {
+    /// Take the panel's requests; publish the tracker's newest frame once.
+    fn step(&mut self, v: &mut Vehicle) {
+        for r in self.feed.take_requests() {
+            match r {
+                OperatorRequest::Perform(g) => {
+                    if !v.perform_gesture(g) {
+                        log::warn!("gesture {}: the simulator has no operator", g.label());
+                    }
+                }
+                OperatorRequest::Noise { seconds } => v.apply_fault(Fault::SkeletonNoise(seconds)),
+            }
+        }
+        if let Some(s) = self.snapshot(v) {
+            self.feed.publish(s);
+        }
+    }
+
+    fn snapshot(&mut self, v: &Vehicle) -> Option<OperatorSnapshot> {
+        let (t, frame) = v.last_skeleton()?;
+        if self.published == Some(t) {
+            return None;
+        }
+        self.published = Some(t);
+        let joints = std::array::from_fn(|j| frame.tracked(j).then(|| frame.joints[j]));
+        let recogniser = v.firmware().gestures();
+        let verdict = recogniser.and_then(|r| {
+            let last = r.last.as_ref()?;
+            Some(VerdictDetail {
+                classes: r.model().network.classes.clone(),
+                probabilities: last.probabilities.iter().map(|p| *p as f32).collect(),
+                human: last.human,
+                human_frames: u8::try_from(last.human_frames).unwrap_or(u8::MAX),
+                sampled_frames: u8::try_from(WINDOW.div_ceil(HUMAN_STRIDE)).unwrap_or(u8::MAX),
+            })
+        });
+        let now = v.now().as_secs_f64();
+        let performing = v
+            .operator()
+            .map_or("idle", |o| o.gesture_at(now).label())
+            .to_owned();
+        Some(OperatorSnapshot {
+            t: t.as_secs_f64(),
+            joints,
+            performing,
+            noise: v.skeleton_noise(),
+            verdict,
+        })
     }
 }

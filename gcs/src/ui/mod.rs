@@ -9,6 +9,7 @@ pub mod commands;
 pub mod connection_bar;
 pub mod console;
 pub mod dictionary_view;
+pub mod gestures;
 pub mod joystick;
 pub mod motor_test;
 pub mod plot_scale;

@@ -35,6 +35,9 @@ const SIX_COLORS: [Color32; 6] = [
 const SINGLE_COLOR: Color32 = Color32::from_rgb(120, 190, 240);
 const COLLECTIVE_COLOR: Color32 = Color32::from_gray(225);
 const COMMAND_COLOR: Color32 = Color32::from_gray(140);
+/// Flight commands the operator's gestures gave (accepted, and refused by the table).
+const GESTURE_COLOR: Color32 = Color32::from_rgb(150, 110, 220);
+const GESTURE_REFUSED_COLOR: Color32 = Color32::from_rgb(200, 170, 110);
 /// A position nobody measured: its line and the span behind it.
 const UNKNOWN_COLOR: Color32 = Color32::from_gray(110);
 const UNKNOWN_FILL: Color32 = Color32::from_rgba_premultiplied(40, 40, 40, 60);
@@ -263,7 +266,7 @@ pub fn plot_controls_ui(ui: &mut egui::Ui, view: &mut PlotView, now: f64) {
             view.paused_at = if paused { None } else { Some(now) };
         }
         ui.weak(
-            "x: station time (s) · grey lines: commands sent · click a legend entry to hide it",
+            "x: station time (s) · grey lines: commands sent · violet: gesture commands (tan: refused) · click a legend entry to hide it",
         );
     });
 }
@@ -475,6 +478,21 @@ pub fn plot_group_ui(
             .filter(|c| c.t >= v0 && c.t <= v1 && c.id != TokenId::Heartbeat)
         {
             p.vline(VLine::new(format!("sent {}", c.id.entry().name), c.t).color(COMMAND_COLOR));
+        }
+        for c in store
+            .gesture_commands()
+            .iter()
+            .filter(|c| c.t >= v0 && c.t <= v1)
+        {
+            let (name, color) = if c.refused {
+                (
+                    format!("gesture {} (refused)", c.id.entry().name),
+                    GESTURE_REFUSED_COLOR,
+                )
+            } else {
+                (format!("gesture {}", c.id.entry().name), GESTURE_COLOR)
+            };
+            p.vline(VLine::new(name, c.t).color(color));
         }
     });
     // The plot is a control (pan, zoom, hover): name it for a screen reader.

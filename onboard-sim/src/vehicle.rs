@@ -14,7 +14,7 @@ use crate::firmware::{ControlMode, Firmware, HoldSetpoint};
 use crate::hal::{PWM_OFF, Pwm, Sample, SkeletonFrame};
 use crate::params::{ParamError, VehicleConfig};
 use crate::plant::camera::SceneFaults;
-use crate::plant::operator::{CameraMotion, Gesture, Operator};
+use crate::plant::operator::{CameraPose, CameraView, Gesture, Operator};
 use crate::plant::sensors::SensorSuite;
 use crate::plant::{G, Plant};
 use crate::uart::Uart;
@@ -81,8 +81,10 @@ pub struct Vehicle {
 struct OperatorFeed {
     operator: Operator,
     rng: ChaCha8Rng,
-    /// The camera's wobble while the vehicle flies (still on the floor).
-    hover: CameraMotion,
+    /// The camera's pose the operator's positions are given from: the vehicle's when
+    /// gestures went on, levelled (its heading kept). The vehicle's motion since then
+    /// moves the skeleton in the frame.
+    reference: CameraPose,
     next_frame: u64,
     /// The newest frame the tracker reported, and when.
     last: Option<(Micros, SkeletonFrame)>,
@@ -139,12 +141,16 @@ impl Vehicle {
     pub fn enable_gestures(&mut self, model: crate::firmware::gestures::GestureModel) {
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ 0x6E57_0BE5);
         let operator = Operator::new(&mut rng);
-        let hover = CameraMotion::random(&mut rng);
+        let (_, _, yaw) = self.plant.body.attitude.euler_angles();
+        let reference = CameraPose {
+            position: self.plant.body.position,
+            attitude: nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
+        };
         let now = self.clock.now().0;
         self.operator = Some(Box::new(OperatorFeed {
             operator,
             rng,
-            hover,
+            reference,
             next_frame: now * 30 / 1_000_000 + 1,
             last: None,
         }));
@@ -183,7 +189,10 @@ impl Vehicle {
 
     /// The skeleton frame due now, if one is.
     fn skeleton_sample(&mut self, now: Micros) -> Option<Sample> {
-        let on_floor = self.plant.on_floor();
+        let pose = CameraPose {
+            position: self.plant.body.position,
+            attitude: self.plant.body.attitude,
+        };
         let noise = now < self.skeleton_noise_until;
         let f = self.operator.as_mut()?;
         if now < OperatorFeed::frame_time(f.next_frame) {
@@ -191,9 +200,11 @@ impl Vehicle {
         }
         f.next_frame += 1;
         f.operator.noise = noise;
-        let still = CameraMotion::still();
-        let camera = if on_floor { &still } else { &f.hover };
-        let frame = f.operator.frame(&mut f.rng, now.as_secs_f64(), camera);
+        let camera = CameraView::Vehicle {
+            reference: f.reference,
+            now: pose,
+        };
+        let frame = f.operator.frame(&mut f.rng, now.as_secs_f64(), &camera);
         f.last = Some((now, frame));
         Some(Sample::Skeleton { t: now, frame })
     }

@@ -9,7 +9,7 @@ pub mod person;
 
 use std::f64::consts::TAU;
 
-use nalgebra::{Rotation3, Vector3};
+use nalgebra::{Rotation3, UnitQuaternion, Vector3};
 use rand::Rng;
 use rand_distr::StandardNormal;
 
@@ -80,13 +80,62 @@ impl CameraMotion {
     }
 }
 
+/// Where the Kinect on the vehicle's nose is: position (earth frame, NED, m) and
+/// attitude (body → earth). The optical axis is body x, image right body y, image down
+/// body z (SPEC §8); Kinect skeleton space has x to the sensor's left, y up, z along the
+/// optical axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraPose {
+    pub position: Vector3<f64>,
+    pub attitude: UnitQuaternion<f64>,
+}
+
+fn kinect_to_body(p: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(p.z, -p.x, -p.y)
+}
+
+fn body_to_kinect(b: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(-b.y, -b.z, b.x)
+}
+
+impl CameraPose {
+    /// A point the camera at `self` sees at `p` (Kinect space), as the camera at `now`
+    /// sees it: the vehicle's motion moves the whole skeleton in the frame.
+    pub fn reproject(&self, now: &CameraPose, p: &Vector3<f64>) -> Vector3<f64> {
+        let world = self.attitude * kinect_to_body(p) + self.position;
+        body_to_kinect(&(now.attitude.inverse() * (world - now.position)))
+    }
+}
+
+/// How the scene moves in the camera's view.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CameraView {
+    /// A synthetic wobble (training data: a hovering vehicle).
+    Wobble(CameraMotion),
+    /// The vehicle's own pose now, against the pose the operator's positions are
+    /// given from (the vehicle on the floor when gestures went on).
+    Vehicle {
+        reference: CameraPose,
+        now: CameraPose,
+    },
+}
+
+impl CameraView {
+    fn apply(&self, t_s: f64, p: &Vector3<f64>) -> Vector3<f64> {
+        match self {
+            CameraView::Wobble(m) => m.apply(t_s, p),
+            CameraView::Vehicle { reference, now } => reference.reproject(now, p),
+        }
+    }
+}
+
 /// What the tracker reports of true joint positions at `t_s`: the camera's motion,
 /// joint noise, lost joints.
 pub fn observe(
     rng: &mut impl Rng,
     joints: &[Vector3<f64>; JOINTS],
     t_s: f64,
-    camera: &CameraMotion,
+    camera: &CameraView,
 ) -> SkeletonFrame {
     let mut frame = SkeletonFrame {
         joints: [[0.0; 3]; JOINTS],
@@ -113,7 +162,7 @@ pub fn body_at(person: &Person, g: Gesture, phase: f64) -> [Vector3<f64>; JOINTS
 pub fn gesture_window(rng: &mut impl Rng, person: &Person, g: Gesture) -> Vec<SkeletonFrame> {
     let period = person.period_s * rng.random_range(0.9..1.1);
     let phase0: f64 = rng.random();
-    let camera = CameraMotion::random(rng);
+    let camera = CameraView::Wobble(CameraMotion::random(rng));
     let t0 = rng.random_range(0.0..10.0);
     (0..WINDOW_FRAMES)
         .map(|k| {
@@ -126,7 +175,7 @@ pub fn gesture_window(rng: &mut impl Rng, person: &Person, g: Gesture) -> Vec<Sk
 
 /// One window of noise skeletons of `kind`.
 pub fn noise_window(rng: &mut impl Rng, kind: NoiseKind) -> Vec<SkeletonFrame> {
-    let camera = CameraMotion::random(rng);
+    let camera = CameraView::Wobble(CameraMotion::random(rng));
     noise::noise_track(rng, kind, WINDOW_FRAMES)
         .iter()
         .enumerate()
@@ -214,8 +263,8 @@ impl Operator {
         }
     }
 
-    /// The tracker's frame at `t_s`, seen from a camera wobbling as `camera`.
-    pub fn frame(&mut self, rng: &mut impl Rng, t_s: f64, camera: &CameraMotion) -> SkeletonFrame {
+    /// The tracker's frame at `t_s`, seen from a camera moving as `camera`.
+    pub fn frame(&mut self, rng: &mut impl Rng, t_s: f64, camera: &CameraView) -> SkeletonFrame {
         if self.noise {
             if self.noise_track.is_empty() {
                 let kind = NoiseKind::ALL[self.noise_kind % NoiseKind::ALL.len()];
@@ -308,6 +357,37 @@ mod tests {
             .count();
         let rate = lost as f64 / (frames.len() * JOINTS) as f64;
         assert!((0.015..0.025).contains(&rate), "{rate}");
+    }
+
+    /// The camera pitched nose-up by 10° sees a point straight ahead lower in the
+    /// frame; moved 1 m forward, closer; unmoved, where it was.
+    #[test]
+    fn the_vehicle_s_motion_moves_the_skeleton_in_the_frame() {
+        let reference = CameraPose {
+            position: Vector3::zeros(),
+            attitude: UnitQuaternion::identity(),
+        };
+        let p = Vector3::new(0.3, 0.2, 2.5);
+        assert!((reference.reproject(&reference, &p) - p).norm() < 1e-12);
+        let pitched = CameraPose {
+            attitude: UnitQuaternion::from_euler_angles(0.0, 10f64.to_radians(), 0.0),
+            ..reference
+        };
+        let q = reference.reproject(&pitched, &Vector3::new(0.0, 0.0, 2.5));
+        assert!(q.y < -0.4 && (q.norm() - 2.5).abs() < 1e-9, "{q}");
+        let forward = CameraPose {
+            position: Vector3::new(1.0, 0.0, 0.0),
+            ..reference
+        };
+        let q = reference.reproject(&forward, &p);
+        assert!((q - Vector3::new(0.3, 0.2, 1.5)).norm() < 1e-12, "{q}");
+        // Up 1 m (NED z −1): the person is 1 m lower in the frame.
+        let up = CameraPose {
+            position: Vector3::new(0.0, 0.0, -1.0),
+            ..reference
+        };
+        let q = reference.reproject(&up, &p);
+        assert!((q - Vector3::new(0.3, -0.8, 2.5)).norm() < 1e-12, "{q}");
     }
 
     /// A scripted gesture lasts PERFORM_S, then the operator is idle again.

@@ -171,21 +171,21 @@ pub fn read_windows(input: impl Read) -> Result<Vec<SkeletonWindow>, CsvError> {
                 times_s: Vec::with_capacity(WINDOW_ROWS),
                 frames: Vec::with_capacity(WINDOW_ROWS),
             });
-        } else if let Some(w) = windows.last() {
-            if w.label != label || w.frames.len() >= WINDOW_ROWS {
-                if w.frames.len() >= WINDOW_ROWS {
-                    return Err(CsvError::Truncated {
-                        window: id,
-                        rows: WINDOW_ROWS + 1,
-                    });
-                }
-                return Err(CsvError::MixedLabels {
-                    line,
+        } else if let Some(w) = windows.last()
+            && (w.label != label || w.frames.len() >= WINDOW_ROWS)
+        {
+            if w.frames.len() >= WINDOW_ROWS {
+                return Err(CsvError::Truncated {
                     window: id,
-                    first: w.label.clone().unwrap_or_default(),
-                    found: label.unwrap_or_default(),
+                    rows: WINDOW_ROWS + 1,
                 });
             }
+            return Err(CsvError::MixedLabels {
+                line,
+                window: id,
+                first: w.label.clone().unwrap_or_default(),
+                found: label.unwrap_or_default(),
+            });
         }
         if let Some(w) = windows.last_mut() {
             w.times_s.push(t);

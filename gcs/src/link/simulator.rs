@@ -153,7 +153,7 @@ impl OperatorBridge {
             return None;
         }
         self.published = Some(t);
-        let joints = std::array::from_fn(|j| frame.tracked(j).then(|| frame.joints[j]));
+        let joints = std::array::from_fn(|j| frame.tracked(j).then_some(frame.joints[j]));
         let recogniser = v.firmware().gestures();
         let verdict = recogniser.and_then(|r| {
             let last = r.last.as_ref()?;

@@ -43,15 +43,16 @@ pub fn fill_lost(frames: &[SkeletonFrame]) -> Vec<Joints> {
                 .map(|p| Vector3::new(p[0].into(), p[1].into(), p[2].into()))
         })
         .collect();
-    for j in 0..JOINTS {
-        let first = frames.iter().position(|f| f.tracked(j));
-        let Some(first) = first else { continue };
-        let mut last = out[first][j];
-        for (k, f) in frames.iter().enumerate() {
+    // Before a joint is first tracked, its first tracked position stands in.
+    let first: [Option<Vector3<f64>>; JOINTS] =
+        std::array::from_fn(|j| frames.iter().position(|f| f.tracked(j)).map(|k| out[k][j]));
+    let mut last = first;
+    for (row, f) in out.iter_mut().zip(frames) {
+        for (j, p) in row.iter_mut().enumerate() {
             if f.tracked(j) {
-                last = out[k][j];
-            } else {
-                out[k][j] = last;
+                last[j] = Some(*p);
+            } else if let Some(v) = last[j] {
+                *p = v;
             }
         }
     }

@@ -266,7 +266,7 @@ pub fn plot_controls_ui(ui: &mut egui::Ui, view: &mut PlotView, now: f64) {
             view.paused_at = if paused { None } else { Some(now) };
         }
         ui.weak(
-            "x: station time (s) · grey lines: commands sent · violet: gesture commands (tan: refused) · click a legend entry to hide it",
+            "x: station time (s) · grey lines: commands sent · click a legend entry to hide it",
         );
     });
 }

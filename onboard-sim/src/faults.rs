@@ -28,10 +28,13 @@ pub enum Fault {
     CameraNoise(f64),
     /// Scene: the target is hidden behind an object for this many seconds.
     TargetOccluded(f64),
+    /// The body tracker reports noise skeletons (clutter) instead of the operator for
+    /// this many seconds.
+    SkeletonNoise(f64),
 }
 
 /// Fault names as the command line and scripts spell them.
-pub const FAULT_NAMES: [&str; 11] = [
+pub const FAULT_NAMES: [&str; 12] = [
     "link-drop",
     "byte-error",
     "gyro-bias",
@@ -43,6 +46,7 @@ pub const FAULT_NAMES: [&str; 11] = [
     "distractor",
     "camera-noise",
     "target-occluded",
+    "skeleton-noise",
 ];
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -141,6 +145,13 @@ impl Fault {
                 }
                 Fault::TargetOccluded(s)
             }
+            "skeleton-noise" => {
+                let s = number("a duration in seconds ≥ 0")?;
+                if s < 0.0 {
+                    return Err(bad("a duration in seconds ≥ 0"));
+                }
+                Fault::SkeletonNoise(s)
+            }
             other => return Err(FaultError::Unknown(other.to_owned())),
         })
     }
@@ -168,6 +179,7 @@ impl fmt::Display for Fault {
             Fault::MotorLoss(n) => write!(f, "motor-loss={n}"),
             Fault::Battery(v) => write!(f, "battery={v}"),
             Fault::VisionDrop(s) => write!(f, "vision-drop={s}"),
+            Fault::SkeletonNoise(s) => write!(f, "skeleton-noise={s}"),
             Fault::Lighting(g) => write!(f, "lighting={g}"),
             Fault::Distractor(on) => write!(f, "distractor={}", u8::from(*on)),
             Fault::CameraNoise(k) => write!(f, "camera-noise={k}"),
@@ -196,6 +208,7 @@ mod tests {
             ("distractor", "0", Fault::Distractor(false)),
             ("camera-noise", "3", Fault::CameraNoise(3.0)),
             ("target-occluded", "1.5", Fault::TargetOccluded(1.5)),
+            ("skeleton-noise", "20", Fault::SkeletonNoise(20.0)),
         ];
         for (name, value, want) in good {
             let got = Fault::parse(name, value);
@@ -223,6 +236,7 @@ mod tests {
             ("camera-noise", "NaN", "a factor"),
             ("target-occluded", "-3", "a duration"),
             ("target-occluded", "soon", "a duration"),
+            ("skeleton-noise", "-1", "a duration"),
             ("motor-loss", "7", "a motor number"),
             ("vision-drop", "-1", "a duration"),
         ];

@@ -11,9 +11,10 @@ use rand_chacha::ChaCha8Rng;
 use crate::clock::{Micros, SimClock};
 use crate::faults::Fault;
 use crate::firmware::{ControlMode, Firmware, HoldSetpoint};
-use crate::hal::{PWM_OFF, Pwm, Sample};
+use crate::hal::{PWM_OFF, Pwm, Sample, SkeletonFrame};
 use crate::params::{ParamError, VehicleConfig};
 use crate::plant::camera::SceneFaults;
+use crate::plant::operator::{CameraPose, CameraView, Gesture, Operator};
 use crate::plant::sensors::SensorSuite;
 use crate::plant::{G, Plant};
 use crate::uart::Uart;
@@ -66,6 +67,33 @@ pub struct Vehicle {
     tx: Vec<u8>,
     /// The camera scene's faults injected so far (the rendered camera draws them).
     scene_faults: SceneFaults,
+    /// The operator in front of the Kinect, when gestures are on.
+    operator: Option<Box<OperatorFeed>>,
+    /// The skeleton-noise fault: the tracker reports clutter until then (kept here so
+    /// that a fault given before gestures are on still holds).
+    skeleton_noise_until: Micros,
+    seed: u64,
+}
+
+/// The body tracker's 30 Hz feed of the operator, with its own RNG so that turning
+/// gestures on leaves the other sensors' noise as it was.
+#[derive(Debug, Clone)]
+struct OperatorFeed {
+    operator: Operator,
+    rng: ChaCha8Rng,
+    /// The camera's pose the operator's positions are given from: the vehicle's when
+    /// gestures went on, levelled (its heading kept). The vehicle's motion since then
+    /// moves the skeleton in the frame.
+    reference: CameraPose,
+    next_frame: u64,
+    /// The newest frame the tracker reported, and when.
+    last: Option<(Micros, SkeletonFrame)>,
+}
+
+impl OperatorFeed {
+    fn frame_time(k: u64) -> Micros {
+        Micros(k * 1_000_000 / 30)
+    }
 }
 
 /// Ground truth of the plant, for logs and tests (the firmware never sees it).
@@ -109,8 +137,84 @@ impl Vehicle {
                 corrupted: 0,
             },
             tx: Vec::new(),
+            operator: None,
+            skeleton_noise_until: Micros::ZERO,
+            seed: config.seed,
             scene_faults: SceneFaults::default(),
         })
+    }
+
+    /// Put an operator (drawn from the seed) in front of the Kinect and give the
+    /// firmware `model`. The tracker feeds it at 30 Hz from now on.
+    pub fn enable_gestures(&mut self, model: crate::firmware::gestures::GestureModel) {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ 0x6E57_0BE5);
+        let operator = Operator::new(&mut rng);
+        let (_, _, yaw) = self.plant.body.attitude.euler_angles();
+        let reference = CameraPose {
+            position: self.plant.body.position,
+            attitude: nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
+        };
+        let now = self.clock.now().0;
+        self.operator = Some(Box::new(OperatorFeed {
+            operator,
+            rng,
+            reference,
+            next_frame: now * 30 / 1_000_000 + 1,
+            last: None,
+        }));
+        self.firmware.set_gesture_model(Some(model));
+    }
+
+    /// The operator starts `g` now (gestures must be on: see
+    /// [`Vehicle::enable_gestures`]); false if they are not.
+    pub fn perform_gesture(&mut self, g: Gesture) -> bool {
+        let now = self.clock.now().as_secs_f64();
+        match self.operator.as_mut() {
+            Some(f) => {
+                f.operator.perform(g, now);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The operator, when gestures are on.
+    pub fn operator(&self) -> Option<&Operator> {
+        self.operator.as_deref().map(|f| &f.operator)
+    }
+
+    /// The newest skeleton frame the tracker reported (what the firmware got), and when.
+    pub fn last_skeleton(&self) -> Option<(Micros, &SkeletonFrame)> {
+        self.operator
+            .as_deref()
+            .and_then(|f| f.last.as_ref().map(|(t, fr)| (*t, fr)))
+    }
+
+    /// The skeleton-noise fault holds now.
+    pub fn skeleton_noise(&self) -> bool {
+        self.clock.now() < self.skeleton_noise_until
+    }
+
+    /// The skeleton frame due now, if one is.
+    fn skeleton_sample(&mut self, now: Micros) -> Option<Sample> {
+        let pose = CameraPose {
+            position: self.plant.body.position,
+            attitude: self.plant.body.attitude,
+        };
+        let noise = now < self.skeleton_noise_until;
+        let f = self.operator.as_mut()?;
+        if now < OperatorFeed::frame_time(f.next_frame) {
+            return None;
+        }
+        f.next_frame += 1;
+        f.operator.noise = noise;
+        let camera = CameraView::Vehicle {
+            reference: f.reference,
+            now: pose,
+        };
+        let frame = f.operator.frame(&mut f.rng, now.as_secs_f64(), &camera);
+        f.last = Some((now, frame));
+        Some(Sample::Skeleton { t: now, frame })
     }
 
     pub fn now(&self) -> Micros {
@@ -123,6 +227,9 @@ impl Vehicle {
         let now = self.clock.now();
         self.plant.step(PLANT_STEP_US as f64 * 1e-6, &self.pwm);
         self.sensors.sample(now, &self.plant, &mut self.samples);
+        if let Some(s) = self.skeleton_sample(now) {
+            self.samples.push(s);
+        }
         for s in self.samples.drain(..) {
             self.firmware.on_sample(&s);
         }
@@ -180,6 +287,7 @@ impl Vehicle {
             Fault::VisionDrop(s) => {
                 self.sensors.faults.vision_blind_until = now.saturating_add_secs(s)
             }
+            Fault::SkeletonNoise(s) => self.skeleton_noise_until = now.saturating_add_secs(s),
             Fault::Lighting(_)
             | Fault::Distractor(_)
             | Fault::CameraNoise(_)

@@ -255,6 +255,8 @@ impl Controller {
             // Pixels are the onboard computer's (`Firmware::on_sample` runs the
             // pipeline and hands the controller its detection as a `Camera` sample).
             Sample::Frame { .. } => {}
+            // The operator's skeleton is the gesture recogniser's, not the loops'.
+            Sample::Skeleton { .. } => {}
         }
     }
 

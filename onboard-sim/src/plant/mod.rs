@@ -4,6 +4,7 @@
 pub mod battery;
 pub mod camera;
 pub mod motors;
+pub mod operator;
 pub mod rigid_body;
 pub mod sensors;
 pub mod target;

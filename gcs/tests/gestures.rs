@@ -3,8 +3,6 @@
 //! drawn from a synthetic feed (snapshot), its buttons reaching the simulator, and the
 //! embedded simulator's operator taking the vehicle off by a gesture.
 
-use std::time::{Duration, Instant};
-
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use hexa_gcs::gestures::{
@@ -212,7 +210,10 @@ fn without_a_feed_only_the_tokens_and_the_history() {
     assert!(h.query_by_label_contains("confidence 98 %").is_some());
 }
 
+/// Tick the station until `pred` holds, up to `timeout` s of wall time.
+#[cfg(feature = "simulator")]
 fn wait(station: &mut Station, timeout: f64, pred: impl Fn(&Station) -> bool) -> bool {
+    use std::time::{Duration, Instant};
     let start = Instant::now();
     while start.elapsed().as_secs_f64() < timeout {
         station.tick();

@@ -112,17 +112,11 @@ fn mission_over_a_pty_and_its_recording_replays_the_same() {
 
 #[test]
 fn one_percent_byte_corruption_both_ways_for_a_simulated_minute() {
-    // ×2: the station's 10 Hz heartbeats are then 0.2 s apart in simulated time, and a
-    // few corrupted in a row cannot add up to the vehicle's 1 s link-loss timeout.
-    let (_sim, path) = sim_pty(&[
-        "--strict",
-        "--fault",
-        "byte-error=0.01",
-        "--seed",
-        "5",
-        "--speed",
-        "2",
-    ]);
+    // Real time (×1): the vehicle's 1 s link-loss timeout is then ten of the station's
+    // 10 Hz heartbeats, and a second of wall time. At ×2 (five heartbeats, half a
+    // second) a loaded CI machine stalling the test's threads for half a second made the
+    // vehicle land mid-minute (seen once in four runs with seven tests in parallel).
+    let (_sim, path) = sim_pty(&["--strict", "--fault", "byte-error=0.01", "--seed", "5"]);
     let mut station = Station::new();
     station.connect(serial(path));
     assert!(wait_for(&mut station, 5.0, |s| s.mode() == Some(FlightMode::Ground)).is_some());
@@ -142,13 +136,13 @@ fn one_percent_byte_corruption_both_ways_for_a_simulated_minute() {
         wait_for(&mut station, 5.0, mode_is(FlightMode::Tracking)).is_some(),
         "tracking despite corruption"
     );
-    // A simulated minute (30 s at ×2): every accepted value must be plausible.
+    // A simulated minute: every accepted value must be plausible.
     let mut last_tm = 0;
     let mut tm_seen = 0;
     let start = Instant::now();
     let minute_from = station.clock.now();
     let mut checked_tokens = 0;
-    while start.elapsed() < Duration::from_secs(30) {
+    while start.elapsed() < Duration::from_secs(60) {
         station.tick();
         if let Some(tm) = station.store.latest_value(TokenId::Clock)
             && tm != last_tm

@@ -15,13 +15,13 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use hexa_sim::firmware::gestures::GestureModel;
 use hexa_sim::firmware::gestures::features::{
     GESTURE_FEATURES, HUMAN_FEATURES, fill_lost, gesture_features, human_features,
 };
-use hexa_sim::firmware::gestures::{GestureModel, Labelled};
 use hexa_sim::hal::SkeletonFrame;
 use hexa_sim::plant::operator;
-use hexa_sim::skeleton_csv::{NOISE_LABEL, SkeletonWindow};
+use hexa_sim::skeleton_csv::{NOISE_LABEL, SkeletonWindow, training_sets};
 
 /// The naive classifier: every training frame a kernel point, 1-NN for the gesture.
 struct Naive {
@@ -118,22 +118,7 @@ fn bench(c: &mut Criterion) {
     });
     slow.finish();
 
-    let gestures: Vec<Labelled> = train
-        .iter()
-        .filter_map(|w| match w.label.as_deref() {
-            Some(l) if l != NOISE_LABEL => Some(Labelled {
-                frames: &w.frames,
-                label: l,
-                person: &w.person,
-            }),
-            _ => None,
-        })
-        .collect();
-    let noise: Vec<&[SkeletonFrame]> = train
-        .iter()
-        .filter(|w| w.label.as_deref() == Some(NOISE_LABEL))
-        .map(|w| w.frames.as_slice())
-        .collect();
+    let (gestures, noise) = training_sets(&train);
     let mut g = c.benchmark_group("train");
     g.sample_size(10).measurement_time(Duration::from_secs(60));
     g.bench_function("train_default_model", |b| {

@@ -8,8 +8,7 @@ use anyhow::Context;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use hexa_sim::firmware::gestures::{GestureModel, Labelled};
-use hexa_sim::hal::SkeletonFrame;
+use hexa_sim::firmware::gestures::GestureModel;
 use hexa_sim::plant::operator::{self, NoiseKind};
 use hexa_sim::skeleton_csv::{self, NOISE_LABEL, SkeletonWindow, WINDOW_ROWS};
 
@@ -93,23 +92,8 @@ fn train(data: &[PathBuf], out: &Path, seed: u64) -> anyhow::Result<()> {
         }
         eprintln!("hexa-sim: no noise windows in the data; made {OWN_NOISE_WINDOWS}");
     }
-    let gestures: Vec<Labelled> = windows
-        .iter()
-        .filter_map(|w| match w.label.as_deref() {
-            Some(l) if l != NOISE_LABEL => Some(Labelled {
-                frames: &w.frames,
-                label: l,
-                person: &w.person,
-            }),
-            _ => None,
-        })
-        .collect();
-    let noise: Vec<&[SkeletonFrame]> = windows
-        .iter()
-        .filter(|w| w.label.as_deref() == Some(NOISE_LABEL))
-        .map(|w| w.frames.as_slice())
-        .chain(own_noise.iter().map(Vec::as_slice))
-        .collect();
+    let (gestures, mut noise) = skeleton_csv::training_sets(&windows);
+    noise.extend(own_noise.iter().map(Vec::as_slice));
     let started = std::time::Instant::now();
     let model = GestureModel::train(&gestures, &noise, seed)?;
     println!("{}", model.cross_validation.render());

@@ -2,10 +2,12 @@
 //! measured in the same run.
 //!
 //! `cargo bench -p hexa-sim --bench vision`:
-//! - `threshold/exact_int` vs `threshold/float_reference`: RGB → HSV → three thresholds
-//!   → AND, ours (no division) vs the straightforward `f64` formula;
-//! - `morphology/packed` vs `morphology/imageproc`: opening then closing, 3×3 (ours
-//!   includes packing the byte mask and unpacking the result for the station);
+//! - `threshold/packed` vs `threshold/float_reference`: RGB → HSV → three thresholds →
+//!   AND, ours (exact integers, no division, 16 pixels a step on AVX2, into the packed
+//!   mask) vs the straightforward `f64` formula into a byte mask;
+//! - `morphology/packed` vs `morphology/imageproc`: opening then closing, 3×3, on the
+//!   packed mask (copied in first) vs on a byte image; `morphology/unpack` is what the
+//!   station's Camera panel costs on top, once a frame it shows;
 //! - `blobs/runs` vs `blobs/imageproc`: 8-connected components and the largest one's
 //!   area (imageproc labels per pixel; its areas take one more pass);
 //! - `pipeline/ours` vs `pipeline/baseline`: the whole frame (threshold, morphology,
@@ -76,9 +78,10 @@ fn bench(c: &mut Criterion) {
     let t = ColourThresholds::default();
     let mut mask = vec![0u8; W * H];
 
+    let mut packed = BitMask::default();
     let mut g = c.benchmark_group("threshold");
-    g.bench_function("exact_int", |b| {
-        b.iter(|| hsv::threshold_into(black_box(&frame.rgb), &t, &mut mask))
+    g.bench_function("packed", |b| {
+        b.iter(|| hsv::threshold_packed(black_box(&frame.rgb), W, H, &t, &mut packed))
     });
     g.bench_function("float_reference", |b| {
         b.iter(|| hsv::reference::threshold_into_f64(black_box(&frame.rgb), &t, &mut mask))
@@ -86,16 +89,19 @@ fn bench(c: &mut Criterion) {
     g.finish();
 
     hsv::threshold_into(&frame.rgb, &t, &mut mask);
-    let mut packed = BitMask::default();
+    let mut thresholded = BitMask::default();
+    hsv::threshold_packed(&frame.rgb, W, H, &t, &mut thresholded);
     let mut morph = Morphology::default();
     let mut unpacked = Vec::new();
     let mut g = c.benchmark_group("morphology");
     g.bench_function("packed", |b| {
         b.iter(|| {
-            packed.pack_from(black_box(&mask), W, H);
+            packed.copy_from(black_box(&thresholded));
             morph.open_close(&mut packed);
-            packed.unpack_into(&mut unpacked);
         })
+    });
+    g.bench_function("unpack", |b| {
+        b.iter(|| black_box(&packed).unpack_into(&mut unpacked))
     });
     let img = GrayImage::from_raw(W as u32, H as u32, mask.clone()).expect("640×480 mask");
     g.bench_function("imageproc", |b| {
@@ -109,7 +115,7 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
 
-    packed.pack_from(&mask, W, H);
+    packed.copy_from(&thresholded);
     morph.open_close(&mut packed);
     let cleaned = GrayImage::from_raw(W as u32, H as u32, {
         packed.unpack_into(&mut unpacked);

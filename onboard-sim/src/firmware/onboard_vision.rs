@@ -79,7 +79,7 @@ impl OnboardVision {
     }
 
     /// The newest frame's mask after opening and closing (255 = target colour).
-    pub fn mask(&self) -> &[u8] {
+    pub fn mask(&self) -> Vec<u8> {
         self.pipeline.mask()
     }
 

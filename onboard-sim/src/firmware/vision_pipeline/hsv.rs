@@ -13,7 +13,12 @@
 //! ±1 on 0.7 % of them and its H by ±1 on 1.7 %, never by more.
 //!
 //! The threshold pass never divides: "H rounds to at least a" becomes a comparison of
-//! two products, so each pixel is a handful of integer operations.
+//! two products, so each pixel is a handful of integer operations; on AVX2 CPUs sixteen
+//! at a time ([`super::threshold_avx2`]), each frame straight into the packed mask.
+
+use super::morphology::BitMask;
+#[cfg(target_arch = "x86_64")]
+use super::threshold_avx2::{self, SectorLimits};
 
 /// Accepted colours, in OpenCV's 8-bit HSV (H 0 … 179, S and V 0 … 255).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -148,26 +153,69 @@ fn select(c: bool, a: i32, b: i32) -> i32 {
     if c { a } else { b }
 }
 
-/// Threshold a row-major RGB buffer (3 bytes a pixel) into `mask`: 255 where the colour
-/// passes all three thresholds, 0 elsewhere. Pixels beyond the shorter of the two
-/// buffers are not touched.
-pub fn threshold_into(rgb: &[u8], thresholds: &ColourThresholds, mask: &mut [u8]) {
-    let limits = Limits::new(thresholds);
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2 (checked above), all the function requires.
-        unsafe { threshold_avx2(&limits, rgb, mask) };
+/// Threshold a row-major RGB frame (3 bytes a pixel) of `width` × `height` into `out`,
+/// packed 64 pixels a word (what the morphology and the labeller read): set where the
+/// colour passes all three thresholds. Rows that `rgb` does not hold stay clear.
+pub fn threshold_packed(
+    rgb: &[u8],
+    width: usize,
+    height: usize,
+    thresholds: &ColourThresholds,
+    out: &mut BitMask,
+) {
+    out.reset(width, height);
+    if width == 0 {
         return;
     }
-    threshold_any(&limits, rgb, mask);
+    let limits = Limits::new(thresholds);
+    let full = width / 64;
+    #[cfg(target_arch = "x86_64")]
+    let simd = std::is_x86_feature_detected!("avx2").then(|| {
+        let t = thresholds;
+        SectorLimits::new(t.hue_from, t.hue_to, t.sat_min, t.val_min)
+    });
+    for (row, px) in rgb.chunks_exact(3 * width).take(height).enumerate() {
+        let words = out.row_mut(row);
+        let (whole, tail) = px.split_at(3 * 64 * full);
+        #[cfg(target_arch = "x86_64")]
+        let whole = match &simd {
+            Some(s) => {
+                // SAFETY: the CPU has AVX2 (checked above), all the function requires.
+                unsafe { threshold_avx2::threshold_words(s, whole, &mut words[..full]) };
+                &[]
+            }
+            None => whole,
+        };
+        for (chunk, word) in whole.chunks_exact(3 * 64).zip(words.iter_mut()) {
+            *word = scalar_word(&limits, chunk);
+        }
+        if !tail.is_empty() {
+            words[full] = scalar_word(&limits, tail);
+        }
+    }
 }
 
-/// The portable loop compiled for AVX2 as well (chosen at run time): measured 18 %
-/// faster on the bench than the x86-64 baseline (SSE2) build of the same code.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn threshold_avx2(limits: &Limits, rgb: &[u8], mask: &mut [u8]) {
-    threshold_any(limits, rgb, mask);
+/// Up to 64 pixels into one mask word by the portable loop.
+fn scalar_word(limits: &Limits, rgb: &[u8]) -> u64 {
+    let mut bytes = [0u8; 64];
+    let n = (rgb.len() / 3).min(64);
+    threshold_any(limits, rgb, &mut bytes[..n]);
+    bytes[..n]
+        .iter()
+        .enumerate()
+        .fold(0, |w, (i, &b)| w | u64::from(b & 1) << i)
+}
+
+/// The same into a byte mask, one byte a pixel: 255 where the colour passes, 0
+/// elsewhere (tests, and single rows). Pixels beyond the shorter of the two buffers are
+/// not touched.
+pub fn threshold_into(rgb: &[u8], thresholds: &ColourThresholds, mask: &mut [u8]) {
+    let n = (rgb.len() / 3).min(mask.len());
+    let mut bits = BitMask::default();
+    threshold_packed(&rgb[..3 * n], n, 1, thresholds, &mut bits);
+    let mut bytes = Vec::new();
+    bits.unpack_into(&mut bytes);
+    mask[..n].copy_from_slice(&bytes);
 }
 
 #[inline(always)]
@@ -283,6 +331,48 @@ mod tests {
                     assert_eq!(hsv(r, g, b), reference::hsv_f64(r, g, b), "rgb {r} {g} {b}");
                 }
             }
+        }
+    }
+
+    /// The packed pass (AVX2 where the CPU has it) against the exact formula on all 2²⁴
+    /// colours, as one 4096 × 4096 frame, for bands that wrap, do not, are one hue wide
+    /// or take every hue, red-only bands (the AVX2 pass's shortcut) of either kind,
+    /// with the saturation and value floors at their extremes.
+    #[test]
+    fn packed_pass_equals_the_exact_formula_on_every_colour() {
+        let side = 4096;
+        let rgb: Vec<u8> = (0..1u32 << 24)
+            .flat_map(|c| [(c >> 16) as u8, (c >> 8) as u8, c as u8])
+            .collect();
+        let exact: Vec<(u8, u8, u8)> = rgb.chunks_exact(3).map(|p| hsv(p[0], p[1], p[2])).collect();
+        let sets = [
+            (170, 10, 120, 70),
+            (50, 70, 1, 255),
+            (0, 179, 255, 0),
+            (0, 0, 0, 0),
+            (179, 0, 0, 1),
+            (90, 90, 200, 30),
+            (0, 179, 0, 0),
+            (1, 0, 128, 128),
+            (30, 29, 60, 200),
+            (0, 10, 100, 50),
+            (160, 175, 90, 90),
+            (0, 15, 0, 0),
+        ];
+        let mut bits = BitMask::default();
+        for (hue_from, hue_to, sat_min, val_min) in sets {
+            let t = ColourThresholds {
+                hue_from,
+                hue_to,
+                sat_min,
+                val_min,
+            };
+            threshold_packed(&rgb, side, side, &t, &mut bits);
+            let mut wrong = 0usize;
+            for (i, &hsv) in exact.iter().enumerate() {
+                wrong += usize::from(bits.get(i % side, i / side) != t.accepts(hsv));
+            }
+            assert_eq!(wrong, 0, "{t:?}");
         }
     }
 

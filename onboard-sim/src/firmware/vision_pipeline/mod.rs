@@ -1,7 +1,8 @@
 //! The Kinect colour-target pipeline on the flight computer (SPEC §8, thesis ch. 4.1):
 //! one RGB-D frame in, the target's pixel centre and distance out.
 //!
-//! 1. RGB → HSV and the three thresholds, ANDed, in one pass ([`hsv`]);
+//! 1. RGB → HSV and the three thresholds, ANDed, in one pass ([`hsv`]) straight into a
+//!    mask packed 64 pixels a word;
 //! 2. opening then closing, 3×3 square ([`morphology`]);
 //! 3. connected components, 8-connectivity; the largest, if above the least area
 //!    ([`blobs`]);
@@ -14,6 +15,8 @@
 pub mod blobs;
 pub mod hsv;
 pub mod morphology;
+#[cfg(target_arch = "x86_64")]
+pub mod threshold_avx2;
 
 pub use hsv::ColourThresholds;
 
@@ -77,22 +80,19 @@ pub enum VisionError {
 #[derive(Debug, Clone)]
 pub struct Pipeline {
     cfg: VisionConfig,
-    threshold_mask: Vec<u8>,
+    /// The threshold mask, then (in place) the cleaned one the blobs are found in.
     packed: BitMask,
     morphology: Morphology,
     labeller: Labeller,
-    clean_mask: Vec<u8>,
 }
 
 impl Pipeline {
     pub fn new(cfg: VisionConfig) -> Pipeline {
         Pipeline {
             cfg,
-            threshold_mask: Vec::new(),
             packed: BitMask::default(),
             morphology: Morphology::default(),
             labeller: Labeller::default(),
-            clean_mask: Vec::new(),
         }
     }
 
@@ -117,11 +117,8 @@ impl Pipeline {
                 depth: frame.depth_mm.len(),
             });
         }
-        self.threshold_mask.resize(w * h, 0);
-        hsv::threshold_into(&frame.rgb, &self.cfg.thresholds, &mut self.threshold_mask);
-        self.packed.pack_from(&self.threshold_mask, w, h);
+        hsv::threshold_packed(&frame.rgb, w, h, &self.cfg.thresholds, &mut self.packed);
         self.morphology.open_close(&mut self.packed);
-        self.packed.unpack_into(&mut self.clean_mask);
         let blobs = self.labeller.label(&self.packed);
         let count = blobs.len() as u32;
         // The largest; on a tie the first in raster order (deterministic).
@@ -172,15 +169,18 @@ impl Pipeline {
         (n > 0).then(|| sum as f64 / n as f64 / 1000.0)
     }
 
-    /// The last frame's threshold mask (before the morphology), 255 = passed, row-major.
-    pub fn threshold_mask(&self) -> &[u8] {
-        &self.threshold_mask
+    /// The last frame's mask after opening and closing, packed.
+    pub fn packed_mask(&self) -> &BitMask {
+        &self.packed
     }
 
-    /// The last frame's mask after opening and closing, 255 = set, row-major: what the
-    /// blobs were found in (the station's Camera panel).
-    pub fn mask(&self) -> &[u8] {
-        &self.clean_mask
+    /// The same unpacked, 255 = set, row-major: what the blobs were found in (the
+    /// station's Camera panel). Unpacked only when asked: the vehicle itself never needs
+    /// the bytes.
+    pub fn mask(&self) -> Vec<u8> {
+        let mut bytes = Vec::new();
+        self.packed.unpack_into(&mut bytes);
+        bytes
     }
 }
 

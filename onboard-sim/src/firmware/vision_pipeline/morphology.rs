@@ -39,6 +39,19 @@ impl BitMask {
         &self.bits[row * self.words_per_row..(row + 1) * self.words_per_row]
     }
 
+    /// Become a copy of `other`, reusing this mask's memory.
+    pub fn copy_from(&mut self, other: &BitMask) {
+        self.width = other.width;
+        self.height = other.height;
+        self.words_per_row = other.words_per_row;
+        self.bits.clone_from(&other.bits);
+    }
+
+    /// One row's words, to write.
+    pub fn row_mut(&mut self, row: usize) -> &mut [u64] {
+        &mut self.bits[row * self.words_per_row..(row + 1) * self.words_per_row]
+    }
+
     pub fn get(&self, col: usize, row: usize) -> bool {
         self.row(row)[col / 64] >> (col % 64) & 1 == 1
     }
@@ -138,39 +151,39 @@ const SPREAD: [u64; 256] = {
     t
 };
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Op {
-    Erode,
-    Dilate,
-}
-
 /// Scratch for [`open_close`]: one intermediate mask, reused every frame.
 #[derive(Debug, Clone, Default)]
 pub struct Morphology {
     rows: BitMask,
 }
 
+/// Erosion and dilation, as a compile-time choice so that each inner loop is one
+/// straight run of ANDs or ORs.
+const ERODE: bool = true;
+const DILATE: bool = false;
+
 impl Morphology {
     /// Opening (erode, dilate) then closing (dilate, erode), each 3×3, in place.
     pub fn open_close(&mut self, mask: &mut BitMask) {
-        for op in [Op::Erode, Op::Dilate, Op::Dilate, Op::Erode] {
-            self.apply(mask, op);
-        }
+        self.apply::<ERODE>(mask);
+        self.apply::<DILATE>(mask);
+        self.apply::<DILATE>(mask);
+        self.apply::<ERODE>(mask);
     }
 
     /// Opening alone (for tests and the benchmark's comparison with imageproc).
     pub fn open(&mut self, mask: &mut BitMask) {
-        self.apply(mask, Op::Erode);
-        self.apply(mask, Op::Dilate);
+        self.apply::<ERODE>(mask);
+        self.apply::<DILATE>(mask);
     }
 
     /// Closing alone.
     pub fn close(&mut self, mask: &mut BitMask) {
-        self.apply(mask, Op::Dilate);
-        self.apply(mask, Op::Erode);
+        self.apply::<DILATE>(mask);
+        self.apply::<ERODE>(mask);
     }
 
-    fn apply(&mut self, mask: &mut BitMask, op: Op) {
+    fn apply<const E: bool>(&mut self, mask: &mut BitMask) {
         let (w, h) = (mask.words_per_row, mask.height);
         if w == 0 || h == 0 {
             return;
@@ -178,54 +191,50 @@ impl Morphology {
         self.rows.reset(mask.width, h);
         let last = mask.last_word_mask();
         // Outside the frame: set for an erosion, clear for a dilation.
-        let outside = if op == Op::Erode { u64::MAX } else { 0 };
-        // Three columns. Padding bits count as outside.
+        let outside = if E { u64::MAX } else { 0 };
         let pad = !last & outside;
-        let word = |src: &[u64], i: usize| src[i] | if i + 1 == w { pad } else { 0 };
+        let op3 = |a: u64, b: u64, c: u64| if E { a & b & c } else { a | b | c };
+        // Three columns. Padding bits count as outside, and are cleared again after.
         for (src, dst) in mask
             .bits
             .chunks_exact(w)
             .zip(self.rows.bits.chunks_exact_mut(w))
         {
-            for (i, out) in dst.iter_mut().enumerate() {
-                let x = word(src, i);
-                let before = if i == 0 { outside } else { word(src, i - 1) };
-                let after = if i + 1 == w {
-                    outside
-                } else {
-                    word(src, i + 1)
-                };
-                // Bit c of `left` is column c − 1, of `right` column c + 1.
+            let mut before = outside;
+            for i in 0..w {
+                let x = src[i] | if i + 1 == w { pad } else { 0 };
+                let after = if i + 1 == w { outside } else { src[i + 1] };
+                // Bit c of `left` is column c − 1, of `right` column c + 1 (the next
+                // word's padding, if any, only reaches its own bit 0 → this bit 63,
+                // which is inside the frame).
                 let left = (x << 1) | (before >> 63);
                 let right = (x >> 1) | (after << 63);
-                let v = match op {
-                    Op::Erode => x & left & right,
-                    Op::Dilate => x | left | right,
-                };
-                *out = if i + 1 == w { v & last } else { v };
+                dst[i] = op3(x, left, right);
+                before = x;
             }
+            dst[w - 1] &= last;
         }
-        // Three rows, back into `mask`.
+        // Three rows, back into `mask`: the first and last rows see outside beyond the
+        // frame; every other row is one straight pass over three row slices.
         let rows = &self.rows.bits;
-        for r in 0..h {
-            for i in 0..w {
-                let mid = rows[r * w + i];
-                let up = if r == 0 {
-                    outside
-                } else {
-                    rows[(r - 1) * w + i]
-                };
-                let down = if r + 1 == h {
-                    outside
-                } else {
-                    rows[(r + 1) * w + i]
-                };
-                let v = match op {
-                    Op::Erode => up & mid & down,
-                    Op::Dilate => up | mid | down,
-                };
-                mask.bits[r * w + i] = v & if i + 1 == w { last } else { u64::MAX };
+        let out = &mut mask.bits;
+        if h == 1 {
+            for (o, &m) in out.iter_mut().zip(rows.iter()) {
+                *o = op3(outside, m, outside);
             }
+            return;
+        }
+        for i in 0..w {
+            out[i] = op3(outside, rows[i], rows[w + i]);
+            let l = (h - 1) * w + i;
+            out[l] = op3(rows[l - w], rows[l], outside);
+        }
+        for ((o, up), (mid, down)) in out[w..(h - 1) * w]
+            .iter_mut()
+            .zip(&rows[..(h - 2) * w])
+            .zip(rows[w..(h - 1) * w].iter().zip(&rows[2 * w..]))
+        {
+            *o = op3(*up, *mid, *down);
         }
     }
 }

@@ -7,6 +7,7 @@
 //! `benches/camera.rs`), so that the simulator can render at 30 fps and still run many
 //! times faster than real time.
 
+mod blur;
 mod noise;
 mod render;
 pub mod scene;
@@ -18,6 +19,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::faults::Fault;
 use crate::hal::{self, CAMERA_CX, CAMERA_CY, FRAME_HEIGHT, FRAME_WIDTH, RgbdFrame};
 use crate::plant::rigid_body::RigidBody;
+use blur::BlurScratch;
 use noise::NoiseTables;
 pub use render::NEAR_M;
 use render::{Target, View};
@@ -124,10 +126,10 @@ pub struct CameraRenderer {
     /// Two draws a frame: the offsets into the noise tables.
     rng: ChaCha8Rng,
     z_mm: Vec<u16>,
-    /// A row of depth and shade for the objects, and a frame for the blur.
+    /// A row of depth and shade for the objects, and the blur's buffers.
     row_z: Vec<u16>,
     row_shade: Vec<u8>,
-    scratch: Vec<u8>,
+    blur: BlurScratch,
     pub faults: SceneFaults,
 }
 
@@ -150,7 +152,7 @@ impl CameraRenderer {
             z_mm: vec![u16::MAX; w * h],
             row_z: vec![0; w],
             row_shade: vec![0; w],
-            scratch: Vec::new(),
+            blur: BlurScratch::default(),
             faults: SceneFaults::default(),
         })
     }
@@ -166,7 +168,42 @@ impl CameraRenderer {
 
     /// Render the frame exposed at `t_s` from `pose` with the target's centre at
     /// `target_ned` into `out` (made 640×480 if it is not).
+    ///
+    /// The per-pixel loops are compiled twice, for the x86-64 baseline and for AVX2
+    /// (twice the lanes), and the CPU picks at run time. Both do the same IEEE
+    /// operations in the same order (no fused multiply-adds), so a seeded frame is the
+    /// same bytes on either.
     pub fn render(
+        &mut self,
+        pose: &CameraPose,
+        target_ned: Vector3<f64>,
+        t_s: f64,
+        out: &mut RgbdFrame,
+    ) -> RenderTruth {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked above), all the function requires.
+            return unsafe { self.render_avx2(pose, target_ned, t_s, out) };
+        }
+        self.render_frame(pose, target_ned, t_s, out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn render_avx2(
+        &mut self,
+        pose: &CameraPose,
+        target_ned: Vector3<f64>,
+        t_s: f64,
+        out: &mut RgbdFrame,
+    ) -> RenderTruth {
+        self.render_frame(pose, target_ned, t_s, out)
+    }
+
+    /// The frame; inlined into both versions of [`Self::render`], as are the loops it
+    /// calls.
+    #[inline(always)]
+    fn render_frame(
         &mut self,
         pose: &CameraPose,
         target_ned: Vector3<f64>,
@@ -234,7 +271,7 @@ impl CameraRenderer {
 
         let blur = self.blur_radius(&view, &pose.body_rate);
         if blur != [0, 0] {
-            noise::motion_blur(&mut out.rgb, &mut self.scratch, w, h, blur);
+            blur::motion_blur(&mut out.rgb, &mut self.blur, w, h, blur);
         }
         self.noise.apply_rgb(&mut out.rgb, rgb_offset);
         self.noise.apply_depth(

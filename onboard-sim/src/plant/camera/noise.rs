@@ -96,19 +96,23 @@ impl NoiseTables {
     }
 
     /// Add RGB noise in place, reading the table from pixel `offset`.
+    #[inline(always)]
     pub fn apply_rgb(&self, rgb: &mut [u8], offset: usize) {
         if self.rgb.is_empty() {
             return;
         }
         let start = 3 * offset.min(SLACK_PX);
-        for (px, n) in rgb.iter_mut().zip(&self.rgb[start..]) {
-            *px = (i16::from(*px) + i16::from(*n)).clamp(0, 255) as u8;
+        // u8 + i8 clamped to 0 … 255 is, offset by 128, a saturating i8 addition:
+        // one vector instruction for 32 bytes.
+        for (px, &n) in rgb.iter_mut().zip(&self.rgb[start..]) {
+            *px = ((*px ^ 0x80) as i8).saturating_add(n) as u8 ^ 0x80;
         }
     }
 
     /// The depth the Kinect reports from the true planar depth `z_mm`: noise ∝ range,
     /// holes from the table (read from pixel `offset`), no reading on either side of a
     /// step of more than 1/16 of the range (`edge_holes`), 0 outside the range.
+    #[inline(always)]
     pub fn apply_depth(
         &self,
         z_mm: &[u16],
@@ -158,49 +162,4 @@ fn reading(z: u16, left: u16, right: u16, q: i16, edge_holes: bool) -> u16 {
     let valid =
         !edge & (q != HOLE) & (noisy >= DEPTH_MIN_MM as i16) & (noisy <= DEPTH_MAX_MM as i16);
     if valid { noisy as u16 } else { 0 }
-}
-
-/// Motion blur: a box filter along each image axis, `radius` px either way (0 = none).
-/// The smear of a rotating camera is along the image motion; yaw moves the image
-/// sideways, pitch up and down.
-pub fn motion_blur(
-    rgb: &mut [u8],
-    scratch: &mut Vec<u8>,
-    width: usize,
-    height: usize,
-    radius: [usize; 2],
-) {
-    let [rh, rv] = radius;
-    if rh > 0 {
-        scratch.clear();
-        scratch.extend_from_slice(rgb);
-        for row in 0..height {
-            for ch in 0..3 {
-                box_line(scratch, rgb, row * width * 3 + ch, 3, width, rh);
-            }
-        }
-    }
-    if rv > 0 {
-        scratch.clear();
-        scratch.extend_from_slice(rgb);
-        for col in 0..width {
-            for ch in 0..3 {
-                box_line(scratch, rgb, col * 3 + ch, width * 3, height, rv);
-            }
-        }
-    }
-}
-
-/// A running-sum box filter over `n` samples from `start` at `stride`, edges held.
-fn box_line(src: &[u8], dst: &mut [u8], start: usize, stride: usize, n: usize, radius: usize) {
-    let at = |i: isize| usize::from(src[start + i.clamp(0, n as isize - 1) as usize * stride]);
-    let r = radius as isize;
-    let mut sum: usize = (-r..=r).map(at).sum();
-    // Fixed-point 1/(2r+1), rounded up so that a flat 255 stays 255: one multiply a
-    // sample instead of a division.
-    let inv = (1usize << 16).div_ceil(2 * radius + 1);
-    for i in 0..n as isize {
-        dst[start + i as usize * stride] = ((sum * inv) >> 16).min(255) as u8;
-        sum = sum + at(i + r + 1) - at(i - r);
-    }
 }

@@ -124,6 +124,7 @@ fn at(l: Line, u: f64) -> f64 {
 /// Split the columns `c0..c1` into runs, each owned by the line that is largest there:
 /// the upper envelope of affine functions is convex, so each line owns at most one run,
 /// and the switches are where two lines cross. `run(line, start, end)` for each.
+#[inline(always)]
 fn upper_runs(lines: &[Line], c0: usize, c1: usize, mut run: impl FnMut(usize, usize, usize)) {
     let mut col = c0;
     while col < c1 {
@@ -155,6 +156,7 @@ fn upper_runs(lines: &[Line], c0: usize, c1: usize, mut run: impl FnMut(usize, u
 
 /// The room from inside. Every pixel hits exactly one face: the one whose inverse
 /// distance is largest, so each face owns one run of a row, filled flat.
+#[inline(always)]
 pub fn draw_room(view: &View, room: &ResolvedBox, gain: f32, out: &mut Target<'_>) {
     // A camera outside the room (or on a wall) is kept 1 cm inside it.
     let p: [f64; 3] =
@@ -178,20 +180,22 @@ pub fn draw_room(view: &View, room: &ResolvedBox, gain: f32, out: &mut Target<'_
     }
 }
 
-/// One colour over a run: one pixel, then copies doubling in length (a few memcpys,
-/// not a store a pixel).
+/// One colour over a run: 32 pixels of it built once, then stored a block at a time
+/// (vector stores, no call a block).
+#[inline(always)]
 fn fill_colour(rgb: &mut [u8], colour: [u8; 3]) {
-    rgb[..3].copy_from_slice(&colour);
-    let mut done = 3;
-    while done < rgb.len() {
-        let n = done.min(rgb.len() - done);
-        rgb.copy_within(..n, done);
-        done += n;
+    let block: [u8; 96] = std::array::from_fn(|i| colour[i % 3]);
+    let mut blocks = rgb.chunks_exact_mut(96);
+    for b in &mut blocks {
+        b.copy_from_slice(&block);
     }
+    let rest = blocks.into_remainder();
+    rest.copy_from_slice(&block[..rest.len()]);
 }
 
 /// Depth over a run of a plane whose inverse distance is `a + b·i` (1/m) at its i-th
 /// pixel: `1000 / (a + b·i)` mm.
+#[inline(always)]
 fn depth_run(z_mm: &mut [u16], inv_t: Line) {
     let (a, b) = ((inv_t.0 * 1e-3) as f32, (inv_t.1 * 1e-3) as f32);
     for (z, i) in z_mm.iter_mut().zip(0i32..) {
@@ -201,6 +205,7 @@ fn depth_run(z_mm: &mut [u16], inv_t: Line) {
 
 /// A flat run drawn over what is there where it is nearer: in one go when all of it is
 /// (the usual case: the room behind it).
+#[inline(always)]
 fn merge_flat(rgb: &mut [u8], z_mm: &mut [u16], z_new: &[u16], colour: [u8; 3]) {
     let nearer = z_new.iter().zip(z_mm.iter()).filter(|(n, o)| n < o).count();
     if nearer == z_new.len() {
@@ -230,6 +235,7 @@ fn mm_rounded(x: f32) -> u16 {
 /// `1/t` exceeds every leaving one. Those are affine inequalities in the column, so the
 /// box covers one run of a row; within it the entry face (the smallest entering `1/t`)
 /// changes at most twice.
+#[inline(always)]
 pub fn draw_box(view: &View, bx: &ResolvedBox, gain: f32, out: &mut Target<'_>) {
     let rel: [[f64; 2]; 3] = std::array::from_fn(|k| {
         // A camera exactly on a face plane would divide by zero: nudge it outwards.
@@ -340,6 +346,7 @@ const SHADE_LEVELS: usize = 64;
 /// A ball, Lambert-shaded towards `light_cam` (camera frame). Returns the pixels it won.
 /// Each row: the run where the ray meets it (a quadratic in the column), its depth and
 /// shade over the run in one vectorised pass, then the z-test.
+#[inline(always)]
 pub fn draw_sphere(
     view: &View,
     ball: &ResolvedSphere,

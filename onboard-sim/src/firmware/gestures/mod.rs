@@ -5,6 +5,7 @@
 
 pub mod features;
 pub mod kernel;
+pub mod kernel_scorer;
 pub mod model;
 pub mod network;
 pub mod recogniser;

@@ -12,6 +12,7 @@ use super::features::{
     GESTURE_FEATURES, HUMAN_FEATURES, WINDOW, fill_lost, gesture_features, human_features,
 };
 use super::kernel::{CvTable, KernelClassifier};
+use super::kernel_scorer::KernelScorer;
 use super::network::{Network, TrainSettings};
 use crate::hal::SkeletonFrame;
 
@@ -35,6 +36,10 @@ pub struct GestureModel {
     pub network: Network,
     /// How σ and λ were chosen (Table A.1).
     pub cross_validation: CvTable,
+    /// The kernel laid out for scoring, made from `kernel` on load and after
+    /// training (not stored).
+    #[serde(skip)]
+    pub scorer: KernelScorer,
 }
 
 #[derive(Debug, Error)]
@@ -107,8 +112,9 @@ fn finite(name: &'static str, xs: &[f64]) -> Result<(), ModelError> {
 
 impl GestureModel {
     pub fn from_json(text: &str) -> Result<GestureModel, ModelError> {
-        let m: GestureModel = serde_json::from_str(text)?;
+        let mut m: GestureModel = serde_json::from_str(text)?;
         m.validate()?;
+        m.scorer = KernelScorer::new(&m.kernel);
         Ok(m)
     }
 
@@ -210,10 +216,16 @@ impl GestureModel {
             return None;
         }
         let filled = fill_lost(frames);
-        let human_frames = filled
-            .iter()
-            .step_by(HUMAN_STRIDE)
-            .filter(|j| self.kernel.is_human(self.kernel.score(&human_features(j))))
+        let sampled: [[f64; HUMAN_FEATURES]; WINDOW / HUMAN_STRIDE] =
+            std::array::from_fn(|i| human_features(&filled[i * HUMAN_STRIDE]));
+        let scores = if self.scorer.is_for(&self.kernel) {
+            self.scorer.scores(&sampled)
+        } else {
+            sampled.map(|x| self.kernel.score(&x))
+        };
+        let human_frames = scores
+            .into_iter()
+            .filter(|&s| self.kernel.is_human(s))
             .count();
         let p = self.network.probabilities(&gesture_features(&filled));
         let (class, confidence) =
@@ -285,6 +297,7 @@ impl GestureModel {
             format: MODEL_FORMAT.into(),
             version: MODEL_VERSION,
             window_frames: WINDOW,
+            scorer: KernelScorer::new(&kernel),
             kernel,
             network,
             cross_validation,

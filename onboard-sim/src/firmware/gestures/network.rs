@@ -74,12 +74,16 @@ fn softmax_in_place(z: &mut [f64]) {
 impl Network {
     /// Class probabilities for one raw input vector (length [`Network::inputs`]).
     pub fn probabilities(&self, x: &[f64]) -> Vec<f64> {
+        // Scaled once, not once per hidden unit (the same numbers either way).
+        let scaled: Vec<f64> = (0..self.inputs)
+            .map(|i| scale(x[i], self.input_min[i], self.input_max[i]))
+            .collect();
         let mut h = self.b1.clone();
         for (r, hr) in h.iter_mut().enumerate() {
             let row = &self.w1[r * self.inputs..(r + 1) * self.inputs];
             let mut acc = *hr;
-            for (i, w) in row.iter().enumerate() {
-                acc += w * scale(x[i], self.input_min[i], self.input_max[i]);
+            for (w, v) in row.iter().zip(&scaled) {
+                acc += w * v;
             }
             *hr = acc.tanh();
         }

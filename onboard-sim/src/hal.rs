@@ -141,6 +141,17 @@ pub struct SkeletonFrame {
     pub joints: [[f32; 3]; JOINTS],
 }
 
+/// A point in Kinect skeleton space as body axes (x along the optical axis, y to the
+/// image's right, z down; SPEC §8): the camera sits on the body's axes.
+pub fn kinect_to_body(p: &nalgebra::Vector3<f64>) -> nalgebra::Vector3<f64> {
+    nalgebra::Vector3::new(p.z, -p.x, -p.y)
+}
+
+/// The inverse of [`kinect_to_body`].
+pub fn body_to_kinect(b: &nalgebra::Vector3<f64>) -> nalgebra::Vector3<f64> {
+    nalgebra::Vector3::new(-b.y, -b.z, b.x)
+}
+
 impl SkeletonFrame {
     /// Whether joint `j` was tracked (a lost joint reads exactly zero).
     pub fn tracked(&self, j: usize) -> bool {

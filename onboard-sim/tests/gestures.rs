@@ -405,3 +405,61 @@ fn at_9600_baud_a_gesture_input_still_reaches_the_station() {
     // Not on the schedule: no verdict token arrived.
     assert_eq!(b.last.get(&TokenId::GestureClass), None);
 }
+
+/// In flight the vehicle leans to hold position and its camera leans with it (the
+/// tracking hold flies at a few degrees of pitch). The human/noise kernel was trained
+/// on skeletons from a level sensor, so the firmware levels each frame with its attitude
+/// estimate first (`features::level`). Held-out people seen from a camera at −12° pitch,
+/// 6° roll and any heading: without levelling most windows fail the human check;
+/// levelled, as many pass as from a level camera, and the gestures are recognised.
+#[test]
+fn a_leaning_camera_still_sees_the_operator_once_the_skeleton_is_levelled() {
+    use hexa_sim::firmware::gestures::features::level;
+    use hexa_sim::hal::{SkeletonFrame, body_to_kinect, kinect_to_body};
+    use nalgebra::{Rotation3, Vector3};
+
+    let m = model();
+    let (roll, pitch, heading) = (6f64.to_radians(), (-12f64).to_radians(), 30f64.to_radians());
+    let body_to_ned = *Rotation3::from_euler_angles(roll, pitch, heading).matrix();
+    // What the leaning camera sees of what a level one at the same heading saw.
+    let lean = *Rotation3::from_euler_angles(roll, pitch, 0.0).matrix();
+    let leaning = |f: &SkeletonFrame| {
+        let mut out = *f;
+        for (j, p) in out.joints.iter_mut().enumerate() {
+            if f.tracked(j) {
+                let k = Vector3::new(p[0].into(), p[1].into(), p[2].into());
+                let b = body_to_kinect(&(lean.transpose() * kinect_to_body(&k)));
+                *p = [b.x as f32, b.y as f32, b.z as f32];
+            }
+        }
+        out
+    };
+    let (mut windows, mut human_raw, mut human_levelled, mut correct) = (0, 0, 0, 0);
+    for w in operator::synth_windows(10, HELD_OUT_SEEDS[0]) {
+        let Some(label) = w.label.as_deref().filter(|l| *l != NOISE_LABEL) else {
+            continue;
+        };
+        let tilted: Vec<SkeletonFrame> = w.frames.iter().map(leaning).collect();
+        let levelled: Vec<SkeletonFrame> = tilted.iter().map(|f| level(f, &body_to_ned)).collect();
+        let raw = m.classify(&tilted).expect("30 frames");
+        let fixed = m.classify(&levelled).expect("30 frames");
+        windows += 1;
+        human_raw += usize::from(raw.human);
+        human_levelled += usize::from(fixed.human);
+        correct += usize::from(fixed.human && m.label(fixed.class) == label);
+    }
+    let pct = |n: usize| 100.0 * n as f64 / windows as f64;
+    println!(
+        "{windows} windows at −12° pitch, 6° roll: human {:.1} % as seen, {:.1} % levelled; \
+         levelled and correctly classified {:.1} %",
+        pct(human_raw),
+        pct(human_levelled),
+        pct(correct)
+    );
+    assert!(
+        pct(human_raw) < 50.0,
+        "the lean should defeat the unlevelled check"
+    );
+    assert!(pct(human_levelled) >= 99.0);
+    assert!(pct(correct) >= 97.0);
+}

@@ -10,7 +10,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::hal::{JOINTS, SkeletonFrame, joint};
+use crate::hal::{JOINTS, SkeletonFrame, body_to_kinect, joint, kinect_to_body};
 
 /// Frames in a window.
 pub const WINDOW: usize = 30;
@@ -54,6 +54,27 @@ pub fn fill_lost(frames: &[SkeletonFrame]) -> Vec<Joints> {
             } else if let Some(v) = last[j] {
                 *p = v;
             }
+        }
+    }
+    out
+}
+
+/// The skeleton as a level camera at the same place would see it: each tracked joint
+/// turned by the roll and pitch of `body_to_ned` (the attitude estimate; its heading is
+/// left out, the operator stays where the camera looks). In flight the vehicle leans a
+/// few degrees to hold position, and the human/noise kernel was trained on skeletons
+/// seen from a level sensor (docs/GESTURES.md, "Tilt in flight"); a lost joint stays
+/// (0, 0, 0).
+pub fn level(frame: &SkeletonFrame, body_to_ned: &Matrix3<f64>) -> SkeletonFrame {
+    let r = body_to_ned;
+    let heading = r[(1, 0)].atan2(r[(0, 0)]);
+    let tilt = *nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), -heading).matrix() * r;
+    let mut out = *frame;
+    for (j, p) in out.joints.iter_mut().enumerate() {
+        if frame.tracked(j) {
+            let k = Vector3::new(p[0].into(), p[1].into(), p[2].into());
+            let l = body_to_kinect(&(tilt * kinect_to_body(&k)));
+            *p = [l.x as f32, l.y as f32, l.z as f32];
         }
     }
     out
@@ -128,4 +149,53 @@ pub fn gesture_features(frames: &[Joints]) -> [f64; GESTURE_FEATURES] {
         x[6 * k..6 * k + 6].copy_from_slice(&[sign * a.x, a.y, a.z, sign * b.x, b.y, b.z]);
     }
     x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Rotation3;
+
+    fn frame() -> SkeletonFrame {
+        let mut f = SkeletonFrame {
+            joints: std::array::from_fn(|j| [0.1 * j as f32 - 0.5, 0.05 * j as f32, 2.0]),
+        };
+        f.joints[joint::HAND_LEFT] = [0.0; 3]; // lost
+        f
+    }
+
+    #[test]
+    fn a_level_camera_at_any_heading_changes_nothing_and_lost_joints_stay_lost() {
+        let f = frame();
+        for heading in [0.0, 1.0, -2.5] {
+            let r = *Rotation3::from_euler_angles(0.0, 0.0, heading).matrix();
+            let l = level(&f, &r);
+            for (a, b) in f.joints.iter().zip(&l.joints) {
+                for (x, y) in a.iter().zip(b) {
+                    assert!((x - y).abs() < 1e-6, "{a:?} → {b:?}");
+                }
+            }
+            assert_eq!(l.joints[joint::HAND_LEFT], [0.0; 3]);
+        }
+    }
+
+    #[test]
+    fn a_pitched_camera_sees_the_floor_level_again() {
+        // Nose down 10°: a point straight ahead at the lens's height appears above the
+        // image centre (Kinect y up); levelled, it is back at y = 0.
+        let r = *Rotation3::from_euler_angles(0.0, (-10f64).to_radians(), 0.4).matrix();
+        let ahead = Vector3::new(3.0, 0.0, 0.0); // body = level frame here
+        let seen = body_to_kinect(
+            &(r.transpose() * Rotation3::from_euler_angles(0.0, 0.0, 0.4).matrix() * ahead),
+        );
+        assert!(seen.y > 0.4, "{seen:?}");
+        let mut f = frame();
+        f.joints[0] = [seen.x as f32, seen.y as f32, seen.z as f32];
+        let l = level(&f, &r);
+        assert!(
+            l.joints[0][1].abs() < 1e-5 && (l.joints[0][2] - 3.0).abs() < 1e-5,
+            "{:?}",
+            l.joints[0]
+        );
+    }
 }

@@ -20,7 +20,7 @@ pub use person::Person;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::hal::{JOINTS, SKELETON_RATE_HZ, SkeletonFrame};
+use crate::hal::{JOINTS, SKELETON_RATE_HZ, SkeletonFrame, body_to_kinect, kinect_to_body};
 use crate::skeleton_csv::{NOISE_LABEL, SkeletonWindow, WINDOW_ROWS};
 
 /// Frames in one classification window (1 s at 30 Hz, SPEC §9).
@@ -88,14 +88,6 @@ impl CameraMotion {
 pub struct CameraPose {
     pub position: Vector3<f64>,
     pub attitude: UnitQuaternion<f64>,
-}
-
-fn kinect_to_body(p: &Vector3<f64>) -> Vector3<f64> {
-    Vector3::new(p.z, -p.x, -p.y)
-}
-
-fn body_to_kinect(b: &Vector3<f64>) -> Vector3<f64> {
-    Vector3::new(-b.y, -b.z, b.x)
 }
 
 impl CameraPose {

@@ -281,7 +281,7 @@ impl Firmware {
         let Some(r) = self.gestures.as_mut() else {
             return;
         };
-        let frame = gestures::features::level(&frame, &self.controller.ahrs().rotation());
+        let frame = gestures::features::level(&frame, self.controller.ahrs().rotation());
         let Some(label) = r.on_frame(frame).map(str::to_owned) else {
             return;
         };

@@ -87,24 +87,34 @@ impl KernelScorer {
 
     #[inline(always)]
     fn scores_any<const N: usize>(&self, xs: &[[f64; HUMAN_FEATURES]; N]) -> [f64; N] {
-        // A plain loop, not `xs.map`: a closure would be compiled apart from this
-        // function and miss its AVX2.
+        // Plain loops, not `xs.map`: a closure would be compiled apart from this
+        // function and miss its AVX2. Two points a pass over the blocks: each centre
+        // vector is loaded once for both, and their two sums of squares are
+        // independent chains of additions.
+        let x: [[f32; HUMAN_FEATURES]; N] = xs.map(|x| x.map(|v| v as f32));
         let mut scores = [0.0; N];
-        for (score, x) in scores.iter_mut().zip(xs) {
-            let x: [f32; HUMAN_FEATURES] = x.map(|v| v as f32);
-            let mut acc = [0.0f64; LANES];
-            for b in &self.blocks {
-                let mut d2 = [0.0f32; LANES];
-                for (col, &xk) in b.coords.iter().zip(&x) {
-                    for (d, &c) in d2.iter_mut().zip(col) {
-                        *d += (xk - c) * (xk - c);
+        let mut i = 0;
+        while i < N {
+            let (a, b) = (&x[i], &x[(i + 1).min(N - 1)]);
+            let mut acc = [[0.0f64; LANES]; 2];
+            for blk in &self.blocks {
+                let (mut da, mut db) = ([0.0f32; LANES], [0.0f32; LANES]);
+                for ((col, &ak), &bk) in blk.coords.iter().zip(a).zip(b) {
+                    for ((da, db), &c) in da.iter_mut().zip(db.iter_mut()).zip(col) {
+                        *da += (ak - c) * (ak - c);
+                        *db += (bk - c) * (bk - c);
                     }
                 }
-                for ((s, &d), &a) in acc.iter_mut().zip(&d2).zip(&b.alpha) {
-                    *s += f64::from(a * exp_f32(self.gain * d));
+                for (j, &w) in blk.alpha.iter().enumerate() {
+                    acc[0][j] += f64::from(w * exp_f32(self.gain * da[j]));
+                    acc[1][j] += f64::from(w * exp_f32(self.gain * db[j]));
                 }
             }
-            *score = acc.iter().sum();
+            scores[i] = acc[0].iter().sum();
+            if i + 1 < N {
+                scores[i + 1] = acc[1].iter().sum();
+            }
+            i += 2;
         }
         scores
     }

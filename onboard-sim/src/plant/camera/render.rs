@@ -123,9 +123,12 @@ fn at(l: Line, u: f64) -> f64 {
 
 /// Split the columns `c0..c1` into runs, each owned by the line that is largest there:
 /// the upper envelope of affine functions is convex, so each line owns at most one run,
-/// and the switches are where two lines cross. `run(line, start, end)` for each.
+/// and the switches are where two lines cross. Returns the runs as (line, start, end),
+/// at most one a line (a list, not a callback: the caller's loop over the runs is then
+/// compiled with the caller's AVX2, which a closure's body would not be).
 #[inline(always)]
-fn upper_runs(lines: &[Line], c0: usize, c1: usize, mut run: impl FnMut(usize, usize, usize)) {
+fn upper_runs(lines: &[Line], c0: usize, c1: usize) -> Runs {
+    let mut runs = Runs::default();
     let mut col = c0;
     while col < c1 {
         let u = col as f64 + 0.5;
@@ -149,8 +152,29 @@ fn upper_runs(lines: &[Line], c0: usize, c1: usize, mut run: impl FnMut(usize, u
             ((switch_u - 0.5).floor() + 1.0).max(0.0) as usize
         }
         .clamp(col + 1, c1);
-        run(best, col, end);
+        // A line owns one run; should rounding ever split one, the last slot still
+        // covers the rest of the row.
+        let end = if runs.len + 1 == MAX_RUNS { c1 } else { end };
+        runs.items[runs.len] = (best, col, end);
+        runs.len += 1;
         col = end;
+    }
+    runs
+}
+
+/// Runs a row can hold: one a line, and the room has six faces; room to spare.
+const MAX_RUNS: usize = 12;
+
+/// Runs of [`upper_runs`]: (line, first column, end column).
+#[derive(Debug, Default, Clone, Copy)]
+struct Runs {
+    items: [(usize, usize, usize); MAX_RUNS],
+    len: usize,
+}
+
+impl Runs {
+    fn iter(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        self.items[..self.len].iter().copied()
     }
 }
 
@@ -172,11 +196,11 @@ pub fn draw_room(view: &View, room: &ResolvedBox, gain: f32, out: &mut Target<'_
         });
         let rgb_row = &mut out.rgb[row * w * 3..(row + 1) * w * 3];
         let z_row = &mut out.z_mm[row * w..(row + 1) * w];
-        upper_runs(&lines, 0, w, |f, s, e| {
+        for (f, s, e) in upper_runs(&lines, 0, w).iter() {
             fill_colour(&mut rgb_row[s * 3..e * 3], colours[f]);
             let l = lines[f];
             depth_run(&mut z_row[s..e], (at(l, s as f64 + 0.5), l.1));
-        });
+        }
     }
 }
 
@@ -300,7 +324,7 @@ pub fn draw_box(view: &View, bx: &ResolvedBox, gain: f32, out: &mut Target<'_>) 
         let rgb_row = &mut out.rgb[row * w * 3..(row + 1) * w * 3];
         let z_row = &mut out.z_mm[row * w..(row + 1) * w];
         let scratch = &mut *out.row_z;
-        upper_runs(&negated[..n_near], c0, c1, |j, s, e| {
+        for (j, s, e) in upper_runs(&negated[..n_near], c0, c1).iter() {
             let (l, face) = near[j];
             let z_new = &mut scratch[..e - s];
             depth_run(z_new, (at(l, s as f64 + 0.5), l.1));
@@ -310,7 +334,7 @@ pub fn draw_box(view: &View, bx: &ResolvedBox, gain: f32, out: &mut Target<'_>) 
                 z_new,
                 colours[face],
             );
-        });
+        }
     }
 }
 

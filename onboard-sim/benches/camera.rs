@@ -9,8 +9,9 @@
 //! - `naive_raycast_flight_scene`: the baseline, with its normal draws per pixel.
 //! - `naive_raycast_clean`: the baseline without noise.
 //!
-//! Requirement (issue 15): ≤ 0.5 ms a frame on one core. Every figure is timed by the
-//! thread's CPU clock (`CLOCK_THREAD_CPUTIME_ID`), not the wall clock, so that the other
+//! Budget: issue 15's 20× real time with the rendered camera leaves 1.6 ms a frame for
+//! the renderer and the pipeline together (docs/PERFORMANCE.md). Every figure is timed
+//! by the thread's CPU clock (`CLOCK_THREAD_CPUTIME_ID`), not the wall clock, so that the other
 //! processes on a shared machine do not count.
 
 use std::hint::black_box;

@@ -8,7 +8,8 @@
 //!   (`--camera model`), as every figure before issue 15 did.
 //! - `simulate_1s_hover_rendered_camera`: the same second of hover with the default
 //!   camera: 30 rendered 640×480 RGB-D frames, each through the onboard vision pipeline
-//!   (issue 15's goal: ≥ 20× real time).
+//!   (issue 15's goal: ≥ 20× real time); `…_cpu`: the same timed by the thread's CPU
+//!   clock, so that other processes on a shared machine do not count.
 //! - `run_600s_mission_with_csv`: what `hexa-sim run --script
 //!   assets/scenarios/mission_600s.txt --out FILE --seed 1` does — a fresh vehicle, the
 //!   ten-minute script, 60 000 CSV rows through a `BufWriter` to a file; real-time factor =
@@ -57,6 +58,14 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             rendered.run_for(1.0);
             black_box(rendered.truth())
+        })
+    });
+    c.bench_function("simulate_1s_hover_rendered_camera_cpu", |b| {
+        b.iter_custom(|iters| {
+            cpu_clock::cpu_timed(iters, || {
+                rendered.run_for(1.0);
+                black_box(rendered.truth());
+            })
         })
     });
     let mut ground = Vehicle::new(&model_camera()).expect("default parameters are valid");

@@ -3,9 +3,9 @@
 //! ([`crate::hal::RgbdFrame`]), with the sensor's noise, holes and blur, and the truth
 //! of what it drew. docs/VEHICLE.md, "Camera (plant)", describes the scene.
 //!
-//! Speed is part of the contract: a 640×480 frame in well under a millisecond (see
-//! `benches/camera.rs`), so that the simulator can render at 30 fps and still run many
-//! times faster than real time.
+//! Speed is part of the contract: a 640×480 frame in under a millisecond on the slowest
+//! machine we measured (0.86 ms; `benches/camera.rs`, docs/PERFORMANCE.md), so that the
+//! simulator can render at 30 fps and still run 20 times faster than real time.
 
 mod blur;
 mod noise;

@@ -185,6 +185,26 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
 
+        /// The dispatched scores (AVX2 where the CPU has it) are bit for bit the
+        /// baseline build's.
+        #[test]
+        fn both_builds_give_the_same_bits(seed: u64, centres in 1usize..40) {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let mut point = || -> [f64; HUMAN_FEATURES] {
+                std::array::from_fn(|_| rng.random_range(-1.5..1.5))
+            };
+            let k = KernelClassifier {
+                sigma: 0.8,
+                lambda: 1e-4,
+                centres: (0..centres).map(|_| point()).collect(),
+                alpha: (0..centres).map(|i| 1.0 - (i % 3) as f64).collect(),
+                band: [0.0, 1.0],
+            };
+            let xs: [[f64; HUMAN_FEATURES]; 10] = std::array::from_fn(|_| point());
+            let s = KernelScorer::new(&k);
+            prop_assert_eq!(s.scores(&xs).map(f64::to_bits), s.scores_any(&xs).map(f64::to_bits));
+        }
+
         /// The blocked f32 scores are the reference f64 scores to within 10⁻⁵ of Σ|α|,
         /// for centre counts that do and do not fill the last block.
         #[test]

@@ -37,7 +37,8 @@ pub struct GestureModel {
     /// How σ and λ were chosen (Table A.1).
     pub cross_validation: CvTable,
     /// The kernel laid out for scoring, made from `kernel` on load and after
-    /// training (not stored).
+    /// training (not stored); whoever edits `kernel` in place makes it again
+    /// (`KernelScorer::new`). A scorer of another size or σ is not used.
     #[serde(skip)]
     pub scorer: KernelScorer,
 }

@@ -311,3 +311,33 @@ impl CameraRenderer {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 build of the frame and the baseline build give the same bytes (the
+    /// seeded simulator must not depend on the CPU it runs on), blurred or not.
+    #[test]
+    fn both_builds_draw_the_same_bytes() {
+        let mut fast = CameraRenderer::new(&CameraSceneParams::default(), 7).expect("valid");
+        let mut base = fast.clone();
+        fast.faults.distractor = true;
+        base.faults.distractor = true;
+        let target = Vector3::new(1.5, 0.2, -1.1);
+        for (k, yaw_rate) in [0.0, 2.5, -1.0].into_iter().enumerate() {
+            let pose = CameraPose {
+                position: Vector3::new(0.0, 0.1, -1.0),
+                attitude: UnitQuaternion::from_euler_angles(0.03, -0.05, 0.1 * k as f64),
+                body_rate: Vector3::new(0.4, 1.5, yaw_rate),
+            };
+            let (mut a, mut b) = (RgbdFrame::kinect(), RgbdFrame::kinect());
+            let t = 0.5 + k as f64 / 30.0;
+            let ta = fast.render(&pose, target, t, &mut a);
+            let tb = base.render_frame(&pose, target, t, &mut b);
+            assert_eq!(ta, tb);
+            assert!(ta.in_view && ta.blur_radius_px != [0, 0] || k == 0);
+            assert!(a.rgb == b.rgb && a.depth_mm == b.depth_mm, "frame {k}");
+        }
+    }
+}

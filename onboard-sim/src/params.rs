@@ -11,6 +11,19 @@ pub struct ParamError {
     pub why: &'static str,
 }
 
+/// An invalid camera scene, as a parameter error of `sensors.camera_scene` (the scene
+/// has no single number to name).
+impl From<crate::plant::camera::SceneParamError> for ParamError {
+    fn from(e: crate::plant::camera::SceneParamError) -> ParamError {
+        let crate::plant::camera::SceneParamError::Invalid(why) = e;
+        ParamError {
+            name: "sensors.camera_scene",
+            value: f64::NAN,
+            why,
+        }
+    }
+}
+
 struct Check(Vec<ParamError>);
 
 impl Check {
@@ -539,13 +552,8 @@ impl VehicleConfig {
             100.0,
         );
         c.positive("sensors.camera_max_depth_m", s.camera_max_depth_m);
-        if let Err(crate::plant::camera::SceneParamError::Invalid(why)) = s.camera_scene.validate()
-        {
-            c.0.push(ParamError {
-                name: "sensors.camera_scene",
-                value: f64::NAN,
-                why,
-            });
+        if let Err(e) = s.camera_scene.validate() {
+            c.0.push(e.into());
         }
         let f = &self.firmware;
         c.positive("firmware.attitude_hz", f.attitude_hz);

@@ -114,14 +114,9 @@ impl Vehicle {
         config.validate()?;
         let plant = Plant::new(&config.plant);
         let hover = config.plant.mass_kg * G;
-        let sensors = SensorSuite::new(&config.sensors, config.seed, hover).map_err(|e| {
-            let crate::plant::camera::SceneParamError::Invalid(why) = e;
-            ParamError {
-                name: "sensors.camera_scene",
-                value: f64::NAN,
-                why,
-            }
-        })?;
+        // Validated above; a scene the renderer still refuses is the same error.
+        let sensors =
+            SensorSuite::new(&config.sensors, config.seed, hover).map_err(ParamError::from)?;
         Ok(Vehicle {
             clock: SimClock::new(),
             sensors,

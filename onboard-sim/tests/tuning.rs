@@ -183,12 +183,11 @@ fn step_test_refused_on_the_ground_run_in_tracking_and_gains_echoed() {
     println!("largest pitch estimate error through the step: {worst_error:.3}°");
     // Measured (seed 21, inertial attitude filter, rendered camera): true pitch rise
     // 0.258 s, settling 0.801 s, no overshoot; the estimate: rise 0.207 s, its 0.2 s
-    // mean at the end held + 5.21°; the largest |truth − estimate| 1.10°. Bounds at
-    // about 1.5× those, so a slower or ringing loop fails (the estimate's error stays
-    // inside the 2° flight goal). The truth ends higher than the estimate by the
-    // estimate's tilt in a sustained 0.09 g acceleration (≈ 0.4° after 1 s, as the
-    // accelerometer's 3 s low-pass in the inertial frame lets it; docs/IMU.md), bounded
-    // on its own.
+    // mean at the end held + 5.21°; the largest |truth − estimate| 1.096°. Time bounds
+    // at about 1.5× those, so a slower or ringing loop fails. The truth ends higher than
+    // the estimate by the estimate's tilt in a sustained 0.09 g acceleration (≈ 0.4°
+    // after 1 s, as the accelerometer's 3 s low-pass in the inertial frame lets it;
+    // docs/IMU.md), bounded on its own.
     assert!(
         info.rise_time > 0.15 && info.rise_time < 0.40,
         "rise {}",
@@ -216,8 +215,10 @@ fn step_test_refused_on_the_ground_run_in_tracking_and_gains_echoed() {
         "estimate at the end: held + {}°",
         est_end - held
     );
+    // The bounds from before the rendered camera, kept: with it the seeded step
+    // measures 0.56° between the finals and 1.096° at worst, inside both.
     assert!(
-        (info.steady_state - est_info.steady_state).abs() < 0.9 && worst_error < 1.6,
+        (info.steady_state - est_info.steady_state).abs() < 0.6 && worst_error < 1.1,
         "true final {} against estimated {}, largest error {worst_error}°",
         info.steady_state,
         est_info.steady_state

@@ -169,14 +169,9 @@ impl Pipeline {
         (n > 0).then(|| sum as f64 / n as f64 / 1000.0)
     }
 
-    /// The last frame's mask after opening and closing, packed.
-    pub fn packed_mask(&self) -> &BitMask {
-        &self.packed
-    }
-
-    /// The same unpacked, 255 = set, row-major: what the blobs were found in (the
-    /// station's Camera panel). Unpacked only when asked: the vehicle itself never needs
-    /// the bytes.
+    /// The last frame's mask after opening and closing, 255 = set, row-major: what the
+    /// blobs were found in (the station's Camera panel). Unpacked only when asked: the
+    /// vehicle itself never needs the bytes.
     pub fn mask(&self) -> Vec<u8> {
         let mut bytes = Vec::new();
         self.packed.unpack_into(&mut bytes);

@@ -1,5 +1,6 @@
 //! `hexa-sim gestures …` (SPEC §9): synthetic operators to a CSV, training the model,
-//! classifying windows. `--seed` is the global one.
+//! classifying windows, and a whole recording through the vehicle's recogniser.
+//! `--seed` is the global one.
 
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -11,6 +12,7 @@ use rand_chacha::ChaCha8Rng;
 use hexa_sim::firmware::gestures::GestureModel;
 use hexa_sim::plant::operator::{self, NoiseKind};
 use hexa_sim::skeleton_csv::{self, NOISE_LABEL, SkeletonWindow, WINDOW_ROWS};
+use hexa_sim::{gesture_stream, skeleton_recording};
 
 #[derive(Debug, clap::Subcommand)]
 pub enum GesturesCommand {
@@ -41,6 +43,37 @@ pub enum GesturesCommand {
         #[arg(long, value_name = "PRED.csv")]
         out: PathBuf,
     },
+    /// A whole skeleton recording through the vehicle's recogniser exactly as in flight
+    /// (the same windows, debounce and confidence rules): one row per input it fires,
+    /// t_s,input,confidence. Check a recorded session with it before flying.
+    Stream {
+        /// Skeleton recording CSV: t_s, then the 60 joint columns (SPEC §9).
+        #[arg(long, value_name = "RECORDING.csv")]
+        data: PathBuf,
+        /// Model file; without it the model the vehicle ships with.
+        #[arg(long, value_name = "MODEL.json")]
+        model: Option<PathBuf>,
+        /// Where the events go; without it, standard output.
+        #[arg(long, value_name = "EVENTS.csv")]
+        out: Option<PathBuf>,
+        /// The sensor's pitch while recording, degrees (nose up positive), −60 … 60.
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_tilt)]
+        sensor_pitch_deg: f64,
+        /// The sensor's roll while recording, degrees (right side down positive), −60 … 60.
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_tilt)]
+        sensor_roll_deg: f64,
+    },
+}
+
+fn parse_tilt(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number of degrees"))?;
+    if v.is_finite() && v.abs() <= 60.0 {
+        Ok(v)
+    } else {
+        Err(format!("{v}° is outside −60 … 60"))
+    }
 }
 
 /// Noise windows `train` makes when the data hold none.
@@ -51,6 +84,18 @@ pub fn run(command: GesturesCommand, seed: u64) -> anyhow::Result<()> {
         GesturesCommand::Synth { out, persons } => synth(&out, persons, seed),
         GesturesCommand::Train { data, out } => train(&data, &out, seed),
         GesturesCommand::Classify { model, data, out } => classify(&model, &data, &out),
+        GesturesCommand::Stream {
+            data,
+            model,
+            out,
+            sensor_pitch_deg,
+            sensor_roll_deg,
+        } => stream(
+            &data,
+            model.as_deref(),
+            out.as_deref(),
+            [sensor_roll_deg, sensor_pitch_deg],
+        ),
     }
 }
 
@@ -133,5 +178,46 @@ fn classify(model: &Path, data: &Path, out: &Path) -> anyhow::Result<()> {
         ])?;
     }
     w.flush()?;
+    Ok(())
+}
+
+fn stream(
+    data: &Path,
+    model: Option<&Path>,
+    out: Option<&Path>,
+    roll_pitch_deg: [f64; 2],
+) -> anyhow::Result<()> {
+    let model = match model {
+        Some(path) => GestureModel::load(path).with_context(|| format!("{}", path.display()))?,
+        None => GestureModel::shipped().context("the shipped gesture model")?,
+    };
+    let file =
+        std::fs::File::open(data).with_context(|| format!("cannot open {}", data.display()))?;
+    let frames = skeleton_recording::read(std::io::BufReader::new(file))
+        .with_context(|| format!("{}", data.display()))?;
+    let events = gesture_stream::events(model, &frames, roll_pitch_deg);
+    let sink: Box<dyn std::io::Write> = match out {
+        Some(path) => Box::new(BufWriter::new(
+            std::fs::File::create(path)
+                .with_context(|| format!("cannot create {}", path.display()))?,
+        )),
+        None => Box::new(std::io::stdout().lock()),
+    };
+    let mut w = csv::Writer::from_writer(sink);
+    w.write_record(["t_s", "input", "confidence"])?;
+    for e in &events {
+        w.write_record([
+            format!("{:.3}", e.t_s),
+            e.input.to_string(),
+            format!("{:.4}", e.confidence),
+        ])?;
+    }
+    w.flush()?;
+    let span = frames.last().map_or(0.0, |f| f.0) - frames.first().map_or(0.0, |f| f.0);
+    eprintln!(
+        "hexa-sim: {} frames over {span:.1} s, {} inputs fired",
+        frames.len(),
+        events.len()
+    );
     Ok(())
 }

@@ -9,7 +9,7 @@ use thiserror::Error;
 use crate::hal::{JOINT_NAMES, JOINTS, SkeletonFrame};
 
 /// Rows in a window.
-pub const WINDOW_ROWS: usize = 30;
+pub const WINDOW_ROWS: usize = hexa_protocol::gesture::WINDOW_FRAMES;
 /// The label of noise skeletons.
 pub const NOISE_LABEL: &str = "noise";
 
@@ -83,6 +83,12 @@ pub enum CsvError {
     Split { line: u64, window: u64 },
     #[error("a window must have {WINDOW_ROWS} frames, this one has {0}")]
     WindowSize(usize),
+    #[error(
+        "line {line}: t_s {t} is not after the row before ({previous}); frames go in time order"
+    )]
+    TimeOrder { line: u64, t: f64, previous: f64 },
+    #[error("the recording holds no skeleton frame")]
+    NoFrames,
 }
 
 /// The header, exactly.
@@ -126,7 +132,11 @@ pub fn write_windows(out: impl Write, windows: &[SkeletonWindow]) -> Result<(), 
     Ok(())
 }
 
-fn number<T: std::str::FromStr>(s: &str, line: u64, column: &str) -> Result<T, CsvError> {
+pub(crate) fn number<T: std::str::FromStr>(
+    s: &str,
+    line: u64,
+    column: &str,
+) -> Result<T, CsvError> {
     s.trim().parse().map_err(|_| CsvError::NotANumber {
         line,
         column: column.to_string(),

@@ -166,7 +166,7 @@ impl Vehicle {
         let now = self.clock.now().as_secs_f64();
         match self.operator.as_mut() {
             Some(f) => {
-                f.operator.perform(g, now);
+                f.operator.perform(&mut f.rng, g, now);
                 true
             }
             None => false,

@@ -1,7 +1,10 @@
-//! The operator's gestures (SPEC §9, issue 16): the shipped model on synthetic people it
-//! never saw, noise skeletons, and the recogniser inside the flying vehicle — the state
-//! table decides, one stray window changes nothing, clutter never commands, and a whole
-//! mission flown by gestures alone.
+//! The operator's gestures (SPEC §9, issues 16 and 21): the shipped model on synthetic
+//! people it never saw — drawn from real people's figures, flight gestures, other
+//! motions of a family it was not trained on, noise skeletons, a robustness table — and
+//! the recogniser inside the flying vehicle: the state table decides, one stray window
+//! changes nothing, clutter never commands, and a whole mission flown by gestures alone.
+//!
+//! `HEXA_GESTURE_MODEL=FILE` evaluates another model file instead of the shipped one.
 
 use std::collections::BTreeMap;
 
@@ -9,10 +12,15 @@ use hexa_protocol::gesture::{GestureClass, GestureInput};
 use hexa_protocol::{Decoder, FlightMode, Link, TokenId, push_token};
 use hexa_sim::faults::Fault;
 use hexa_sim::firmware::gestures::GestureModel;
-use hexa_sim::plant::operator::{self, Gesture, NoiseKind};
+use hexa_sim::hal::SkeletonFrame;
+use hexa_sim::plant::operator::{
+    self, CameraMotion, CameraPose, CameraView, Everyday, Gesture, Motion, NoiseKind, Person,
+    Tracker, motion_window,
+};
 use hexa_sim::skeleton_csv::NOISE_LABEL;
-use hexa_sim::{LinkConfig, Vehicle, VehicleConfig, script};
-use rand::SeedableRng;
+use hexa_sim::{LinkConfig, Vehicle, VehicleConfig, gesture_stream, script};
+use nalgebra::{UnitQuaternion, Vector3};
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// The shipped model was trained on the 40 people of `gestures synth --persons 40
@@ -22,11 +30,45 @@ const HELD_OUT_SEEDS: [u64; 2] = [901, 902];
 const HELD_OUT_PERSONS: u32 = 20;
 
 fn model() -> GestureModel {
-    GestureModel::shipped().expect("the shipped model loads")
+    match std::env::var_os("HEXA_GESTURE_MODEL") {
+        Some(path) => GestureModel::load(std::path::Path::new(&path)).expect("the model loads"),
+        None => GestureModel::shipped().expect("the shipped model loads"),
+    }
+}
+
+fn confusion_table(
+    classes: &[String],
+    confusion: &[Vec<usize>],
+) -> (String, Vec<(String, f64)>, f64) {
+    let mut table = String::from("| truth \\ predicted |");
+    for c in classes {
+        table += &format!(" {c} |");
+    }
+    table += " accuracy |\n|---|";
+    table += &"---:|".repeat(classes.len() + 1);
+    table.push('\n');
+    let mut correct = 0;
+    let mut total = 0;
+    let mut per_class = Vec::new();
+    for (i, row) in confusion.iter().enumerate() {
+        let n: usize = row.iter().sum();
+        let acc = row[i] as f64 / n.max(1) as f64;
+        correct += row[i];
+        total += n;
+        per_class.push((classes[i].clone(), acc));
+        table += &format!("| {} |", classes[i]);
+        for v in row {
+            table += &format!(" {v} |");
+        }
+        table += &format!(" {:.2} % |\n", 100.0 * acc);
+    }
+    (table, per_class, correct as f64 / total.max(1) as f64)
 }
 
 /// Accuracy per class and the confusion matrix (rows: truth, columns: prediction) on
-/// people who were not in the training set. Goal: ≥ 97 % of windows.
+/// people who were not in the training set, drawn from the real figures' spread; the
+/// "other" windows here are family A (the family training used) — family B is tested
+/// apart below. Goal: ≥ 97 % of windows, ≥ 95 % per class, ≥ 99 % called human.
 #[test]
 fn held_out_people_are_recognised_per_class_with_the_confusion_matrix() {
     let m = model();
@@ -50,25 +92,7 @@ fn held_out_people_are_recognised_per_class_with_the_confusion_matrix() {
             rejected_humans += usize::from(!v.human);
         }
     }
-    let mut table = format!("{:>16}", "truth \\ predicted");
-    for c in &classes {
-        table += &format!(" {c:>16}");
-    }
-    table += &format!(" {:>9}\n", "accuracy");
-    let mut correct = 0;
-    let mut per_class = Vec::new();
-    for (i, row) in confusion.iter().enumerate() {
-        let n: usize = row.iter().sum();
-        let acc = row[i] as f64 / n.max(1) as f64;
-        correct += row[i];
-        per_class.push((classes[i].clone(), acc));
-        table += &format!("{:>16}", classes[i]);
-        for v in row {
-            table += &format!(" {v:>16}");
-        }
-        table += &format!(" {:>8.2}%\n", 100.0 * acc);
-    }
-    let overall = correct as f64 / humans as f64;
+    let (table, per_class, overall) = confusion_table(&classes, &confusion);
     println!(
         "{table}overall {:.2} % of {humans} windows",
         100.0 * overall
@@ -83,7 +107,7 @@ fn held_out_people_are_recognised_per_class_with_the_confusion_matrix() {
     }
     // A person the model never saw is still a person.
     assert!(
-        (rejected_humans as f64) < 0.03 * humans as f64,
+        (rejected_humans as f64) < 0.01 * humans as f64,
         "{rejected_humans} of {humans} human windows rejected"
     );
 }
@@ -109,6 +133,314 @@ fn noise_skeletons_are_rejected() {
     for (kind, (n, r)) in &by_kind {
         assert!(*r as f64 >= 0.97 * *n as f64, "{kind}: {r} of {n}");
     }
+}
+
+/// A recording of one person: `acts` one after another, through one tracker.
+fn record(
+    rng: &mut ChaCha8Rng,
+    person: &Person,
+    acts: &[(Motion, f64)],
+) -> Vec<(f64, SkeletonFrame)> {
+    let mut tracker = Tracker::new(&mut *rng, person.jitter_scale);
+    operator::session(rng, person, acts, &mut tracker)
+}
+
+/// Family B — everyday motions the model never saw in training (hands to the head,
+/// goggles, winding up, ducking, bowing, throwing, kicking, pushing, shooting, waving,
+/// clapping, stretching…), 30 held-out people each doing them for 4–9 s at a time with
+/// idle pauses, 60 minutes in all, through the recogniser exactly as in flight: wrong
+/// commands a minute. Goal ≤ 0.1 (a wrong command is worse than a missed one).
+#[test]
+fn other_motions_of_a_family_never_trained_on_rarely_command() {
+    let m = model();
+    let mut rng = ChaCha8Rng::seed_from_u64(2102);
+    let mut minutes = 0.0;
+    let mut wrong: BTreeMap<String, usize> = BTreeMap::new();
+    let mut by_motion: BTreeMap<String, usize> = BTreeMap::new();
+    for _ in 0..30 {
+        let person = Person::random(&mut rng);
+        let mut acts = Vec::new();
+        let mut t = 0.0;
+        while t < 120.0 {
+            let e = Everyday::random(&mut rng);
+            let d = rng.random_range(4.0..9.0);
+            acts.push((Motion::Everyday(e), d));
+            let pause = rng.random_range(1.0..3.0);
+            acts.push((Motion::Gesture(Gesture::Idle), pause));
+            t += d + pause;
+        }
+        let frames = record(&mut rng, &person, &acts);
+        minutes += frames.len() as f64 / 30.0 / 60.0;
+        for e in gesture_stream::events(m.clone(), &frames, [0.0, 0.0]) {
+            *wrong.entry(e.input.to_string()).or_default() += 1;
+            // Which motion was under way when it fired.
+            let mut end = 0.0;
+            for (motion, d) in &acts {
+                end += d;
+                if e.t_s < end {
+                    let name = match motion {
+                        Motion::Everyday(x) => format!("{x:?}"),
+                        _ => "idle".into(),
+                    };
+                    *by_motion.entry(name).or_default() += 1;
+                    break;
+                }
+            }
+        }
+    }
+    let n: usize = wrong.values().sum();
+    let rate = n as f64 / minutes;
+    println!(
+        "family B, {minutes:.1} min: {n} wrong commands, {rate:.3} a minute; by input {wrong:?}; by motion {by_motion:?}"
+    );
+    assert!(
+        rate <= 0.1,
+        "{rate:.3} wrong commands a minute: {wrong:?} {by_motion:?}"
+    );
+}
+
+/// Each flight gesture performed for 3 s between idle spells, as an operator does,
+/// fires its input — once, within the gesture — for held-out people; a gesture held
+/// on for 10 s fires once.
+#[test]
+fn performed_gestures_fire_once_at_the_right_time() {
+    let m = model();
+    let mut rng = ChaCha8Rng::seed_from_u64(2103);
+    let mut performed = 0;
+    let mut fired_right = 0;
+    let mut extra = 0;
+    for _ in 0..20 {
+        let person = Person::random(&mut rng);
+        let mut acts = vec![(Motion::Gesture(Gesture::Idle), 2.0)];
+        let mut spans = Vec::new();
+        let mut t = 2.0;
+        for _ in 0..2 {
+            for g in [Gesture::TakeoffLanding, Gesture::Proceed, Gesture::Retreat] {
+                acts.push((Motion::Gesture(g), operator::PERFORM_S));
+                spans.push((g, t, t + operator::PERFORM_S));
+                t += operator::PERFORM_S;
+                let idle = rng.random_range(2.0..4.0);
+                acts.push((Motion::Gesture(Gesture::Idle), idle));
+                t += idle;
+            }
+        }
+        let frames = record(&mut rng, &person, &acts);
+        let events = gesture_stream::events(m.clone(), &frames, [0.0, 0.0]);
+        for &(g, from, to) in &spans {
+            performed += 1;
+            let hits = events
+                .iter()
+                .filter(|e| e.t_s >= from && e.t_s <= to + 0.5)
+                .collect::<Vec<_>>();
+            fired_right += usize::from(hits.len() == 1 && hits[0].input == g.label());
+        }
+        extra += events
+            .iter()
+            .filter(|e| {
+                !spans
+                    .iter()
+                    .any(|&(_, from, to)| e.t_s >= from && e.t_s <= to + 0.5)
+            })
+            .count();
+    }
+    let rate = fired_right as f64 / performed as f64;
+    println!(
+        "{fired_right} of {performed} performed gestures fired once and right; {extra} fired outside a gesture"
+    );
+    assert!(rate >= 0.9, "{fired_right} of {performed}");
+    assert_eq!(extra, 0);
+}
+
+/// A flick of a gesture, half a second in a stream of idle — no more than one window's
+/// verdict can be of it — never fires: the debounce wants several in a row.
+#[test]
+fn a_single_window_of_a_gesture_never_fires() {
+    let m = model();
+    let mut rng = ChaCha8Rng::seed_from_u64(2104);
+    for _ in 0..10 {
+        let person = Person::random(&mut rng);
+        let mut acts = Vec::new();
+        for g in [Gesture::TakeoffLanding, Gesture::Proceed, Gesture::Retreat] {
+            acts.push((Motion::Gesture(Gesture::Idle), 2.0));
+            acts.push((Motion::Gesture(g), 0.5));
+        }
+        acts.push((Motion::Gesture(Gesture::Idle), 2.0));
+        let frames = record(&mut rng, &person, &acts);
+        let events = gesture_stream::events(m.clone(), &frames, [0.0, 0.0]);
+        assert!(events.is_empty(), "{events:?}");
+    }
+}
+
+/// A condition of the robustness table: what changes for every person and window.
+struct Condition {
+    name: &'static str,
+    person: fn(&mut Person),
+    tracker: fn(&mut Tracker),
+    /// The camera's roll and pitch, degrees (the frames are not levelled).
+    tilt_deg: [f64; 2],
+}
+
+fn unchanged_person(_: &mut Person) {}
+fn unchanged_tracker(_: &mut Tracker) {}
+
+/// Human rate and accuracy of the flight classes under one condition, held-out people.
+fn measure(m: &GestureModel, c: &Condition, seed: u64) -> (f64, f64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let reference = CameraPose {
+        position: Vector3::zeros(),
+        attitude: UnitQuaternion::identity(),
+    };
+    let [roll, pitch] = c.tilt_deg.map(f64::to_radians);
+    let camera = if c.tilt_deg == [0.0, 0.0] {
+        CameraView::Wobble(CameraMotion::still())
+    } else {
+        CameraView::Vehicle {
+            reference,
+            now: CameraPose {
+                position: Vector3::zeros(),
+                attitude: UnitQuaternion::from_euler_angles(roll, pitch, 0.0),
+            },
+        }
+    };
+    let (mut n, mut human, mut right) = (0, 0, 0);
+    for _ in 0..12 {
+        let mut person = Person::random(&mut rng);
+        (c.person)(&mut person);
+        let mut tracker = Tracker::new(&mut rng, person.jitter_scale);
+        (c.tracker)(&mut tracker);
+        for g in [
+            Gesture::Idle,
+            Gesture::TakeoffLanding,
+            Gesture::Proceed,
+            Gesture::Retreat,
+        ] {
+            for _ in 0..8 {
+                let w = motion_window(
+                    &mut rng,
+                    &person,
+                    &Motion::Gesture(g),
+                    &camera,
+                    &mut tracker,
+                );
+                let v = m.classify(&w).expect("30 frames");
+                n += 1;
+                human += usize::from(v.human);
+                right += usize::from(v.human && m.label(v.class) == g.label());
+            }
+        }
+    }
+    (human as f64 / n as f64, right as f64 / n as f64)
+}
+
+/// The robustness table of docs/GESTURES.md: sensor tilt (frames not levelled), body
+/// turn, distance, sensor height, jitter, occluded hands — human rate and accuracy on
+/// held-out people for each. Each row must keep ≥ 95 % human and ≥ 90 % right, except
+/// the rows marked as beyond what the operator is asked to do (turned 60°, jitter ×4).
+#[test]
+fn robustness_table() {
+    let m = model();
+    let conditions = [
+        Condition {
+            name: "as generated",
+            person: unchanged_person,
+            tracker: unchanged_tracker,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "sensor pitched −15° (not levelled)",
+            person: unchanged_person,
+            tracker: unchanged_tracker,
+            tilt_deg: [0.0, -15.0],
+        },
+        Condition {
+            name: "sensor pitched +15°, rolled 10°",
+            person: unchanged_person,
+            tracker: unchanged_tracker,
+            tilt_deg: [10.0, 15.0],
+        },
+        Condition {
+            name: "body turned 30°",
+            person: |p| p.facing_rad = 30f64.to_radians(),
+            tracker: unchanged_tracker,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "body turned 60° (beyond)",
+            person: |p| p.facing_rad = 60f64.to_radians(),
+            tracker: unchanged_tracker,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "1.5 m from the sensor",
+            person: |p| p.stand_z_m = 1.5,
+            tracker: unchanged_tracker,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "4 m from the sensor",
+            person: |p| p.stand_z_m = 4.0,
+            tracker: unchanged_tracker,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "sensor 0.2 m above the floor",
+            person: |p| p.sensor_height_m = 0.2,
+            tracker: unchanged_tracker,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "sensor 2.0 m above the floor",
+            person: |p| p.sensor_height_m = 2.0,
+            tracker: unchanged_tracker,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "jitter ×2",
+            person: unchanged_person,
+            tracker: |t| t.jitter_scale *= 2.0,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "jitter ×4 (beyond)",
+            person: unchanged_person,
+            tracker: |t| t.jitter_scale *= 4.0,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "1 cm extra noise on every joint",
+            person: unchanged_person,
+            tracker: |t| t.extra_noise_m = 0.01,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "hands jump 5× as often (occluded)",
+            person: unchanged_person,
+            tracker: |t| t.hand_jumps = 5.0,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "2 % of joints lost (read 0, 0, 0)",
+            person: unchanged_person,
+            tracker: |t| t.drop_probability = 0.02,
+            tilt_deg: [0.0, 0.0],
+        },
+    ];
+    let mut table = String::from("| condition | human | right |\n|---|---:|---:|\n");
+    let mut failures = Vec::new();
+    for (k, c) in conditions.iter().enumerate() {
+        let (human, right) = measure(&m, c, 2200 + k as u64);
+        table += &format!(
+            "| {} | {:.1} % | {:.1} % |\n",
+            c.name,
+            100.0 * human,
+            100.0 * right
+        );
+        if !c.name.contains("beyond") && (human < 0.95 || right < 0.9) {
+            failures.push(c.name);
+        }
+    }
+    println!("{table}");
+    assert!(failures.is_empty(), "{failures:?}\n{table}");
 }
 
 // ---- in the vehicle -------------------------------------------------------------------
@@ -407,11 +739,12 @@ fn at_9600_baud_a_gesture_input_still_reaches_the_station() {
 }
 
 /// In flight the vehicle leans to hold position and its camera leans with it (the
-/// tracking hold flies at a few degrees of pitch). The human/noise kernel was trained
-/// on skeletons from a level sensor, so the firmware levels each frame with its attitude
-/// estimate first (`features::level`). Held-out people seen from a camera at −12° pitch,
-/// 6° roll and any heading: without levelling most windows fail the human check;
-/// levelled, as many pass as from a level camera, and the gestures are recognised.
+/// tracking hold flies at a few degrees of pitch). Both classifiers read the skeleton in
+/// the person's own axes, so a leaning camera changes nothing even before the firmware
+/// levels the frame with its attitude estimate (`features::level`, which it still does:
+/// the skeleton it hands on is what a level Kinect would report). Held-out people seen
+/// from a camera at −12° pitch, 6° roll and any heading: as many pass the human check as
+/// seen as levelled, and the gestures are recognised either way.
 #[test]
 fn a_leaning_camera_still_sees_the_operator_once_the_skeleton_is_levelled() {
     use hexa_sim::firmware::gestures::features::level;
@@ -456,10 +789,7 @@ fn a_leaning_camera_still_sees_the_operator_once_the_skeleton_is_levelled() {
         pct(human_levelled),
         pct(correct)
     );
-    assert!(
-        pct(human_raw) < 50.0,
-        "the lean should defeat the unlevelled check"
-    );
+    assert!(pct(human_raw) >= 99.0);
     assert!(pct(human_levelled) >= 99.0);
     assert!(pct(correct) >= 97.0);
 }

@@ -297,7 +297,7 @@ dictionary! {
     VisionArea = b'v' b'a', "vision_area", "vision: area of the chosen blob, 0 = no blob", Vision, Pixel, 1.0, "px", 0, 307200, Downlink;
     VisionDepth = b'v' b'r', "vision_depth", "vision: distance to the target the position used, 0 = none", Vision, Metre, 0.001, "mm", 0, 6000, Downlink;
     GestureHuman = b'o' b'h', "gesture_human", "gestures: the last window's skeleton is human (1) or noise (0)", Gestures, None, 1.0, "—", 0, 1, Downlink;
-    GestureClass = b'o' b'c', "gesture_class", "gestures: the last window's class: 0 none, 1 idle, 2 takeoff_landing, 3 proceed, 4 retreat", Gestures, None, 1.0, "code", 0, 4, Downlink;
+    GestureClass = b'o' b'c', "gesture_class", "gestures: the last window's class: 0 none, 1 idle, 2 takeoff_landing, 3 proceed, 4 retreat, 5 other (no gesture of the vocabulary)", Gestures, None, 1.0, "code", 0, 5, Downlink;
     GestureConfidence = b'o' b'p', "gesture_confidence", "gestures: the network's probability of that class", Gestures, Percent, 1.0, "%", 0, 100, Downlink;
     GestureInput = b'o' b'i', "gesture_input", "gestures: FSM input of the last gesture: 0 none, 1 take off, 2 land, 3 proceed, 4 retreat; +8 refused by the table", Gestures, None, 1.0, "code", 0, 12, Downlink;
     GestureCount = b'o' b'n', "gesture_inputs", "gestures: inputs handed to the FSM since boot (a change is a new gesture input)", Gestures, None, 1.0, "count", 0, I32MAX, Downlink;

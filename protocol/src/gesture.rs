@@ -5,6 +5,11 @@
 use crate::codes::FlightMode;
 use crate::fsm::Input;
 
+/// Skeleton frames in one classification window: 1 s at the Kinect's 30 Hz (SPEC §9).
+/// The vehicle's recogniser, the skeleton-window CSV and the station's panels use this one
+/// number.
+pub const WINDOW_FRAMES: usize = 30;
+
 /// A gesture class of the flight label set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum GestureClass {
@@ -12,14 +17,19 @@ pub enum GestureClass {
     TakeoffLanding,
     Proceed,
     Retreat,
+    /// "None of these": the operator moves, but makes no gesture of the vocabulary
+    /// (hands to the head, bowing, throwing…). The recogniser's reject class: it never
+    /// becomes an input, and it breaks a run of any other class.
+    Other,
 }
 
 impl GestureClass {
-    pub const ALL: [GestureClass; 4] = [
+    pub const ALL: [GestureClass; 5] = [
         GestureClass::Idle,
         GestureClass::TakeoffLanding,
         GestureClass::Proceed,
         GestureClass::Retreat,
+        GestureClass::Other,
     ];
 
     /// The label in the skeleton-window CSV and the model file.
@@ -29,6 +39,7 @@ impl GestureClass {
             GestureClass::TakeoffLanding => "takeoff_landing",
             GestureClass::Proceed => "proceed",
             GestureClass::Retreat => "retreat",
+            GestureClass::Other => "other",
         }
     }
 
@@ -36,7 +47,7 @@ impl GestureClass {
         GestureClass::ALL.into_iter().find(|g| g.label() == label)
     }
 
-    /// The class's code in `oc`: 1 … 4 in [`GestureClass::ALL`]'s order; 0 is no
+    /// The class's code in `oc`: 1 … 5 in [`GestureClass::ALL`]'s order; 0 is no
     /// window yet, or a class outside this set (a model trained on other labels).
     pub const fn code(self) -> i32 {
         self as i32 + 1
@@ -50,14 +61,15 @@ impl GestureClass {
 
     /// The input this class asks for in `state` (thesis §4.3.3): takeoff_landing is
     /// take off in Ground and landing anywhere else, proceed and retreat as named,
-    /// idle nothing. The table then decides as for any input; kill is never a gesture.
+    /// idle and other nothing. The table then decides as for any input; kill is never a
+    /// gesture.
     pub const fn input(self, state: FlightMode) -> Option<Input> {
         match (self, state) {
             (GestureClass::TakeoffLanding, FlightMode::Ground) => Some(Input::TakeOff),
             (GestureClass::TakeoffLanding, _) => Some(Input::Land),
             (GestureClass::Proceed, _) => Some(Input::Proceed),
             (GestureClass::Retreat, _) => Some(Input::Retreat),
-            (GestureClass::Idle, _) => None,
+            (GestureClass::Idle | GestureClass::Other, _) => None,
         }
     }
 }
@@ -117,7 +129,8 @@ mod tests {
             assert_eq!(GestureClass::from_label(c.label()), Some(c));
         }
         assert_eq!(GestureClass::from_code(0), None);
-        assert_eq!(GestureClass::from_code(5), None);
+        assert_eq!(GestureClass::from_code(5), Some(GestureClass::Other));
+        assert_eq!(GestureClass::from_code(6), None);
         assert_eq!(GestureClass::from_label("wave"), None);
     }
 
@@ -131,6 +144,7 @@ mod tests {
         }
         for m in [Ground, Preflight, Tracking, Landing, Manual] {
             assert_eq!(GestureClass::Idle.input(m), None);
+            assert_eq!(GestureClass::Other.input(m), None);
             assert_eq!(GestureClass::Proceed.input(m), Some(Input::Proceed));
             assert_eq!(GestureClass::Retreat.input(m), Some(Input::Retreat));
             for c in GestureClass::ALL {

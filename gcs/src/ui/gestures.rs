@@ -121,6 +121,7 @@ pub fn class_title(class: GestureClass) -> &'static str {
         GestureClass::TakeoffLanding => "Take off / land",
         GestureClass::Proceed => "Proceed",
         GestureClass::Retreat => "Retreat",
+        GestureClass::Other => "Other motion",
     }
 }
 

@@ -282,7 +282,7 @@ impl Firmware {
             return;
         };
         let frame = gestures::features::level(&frame, self.controller.ahrs().rotation());
-        let Some(label) = r.on_frame(frame).map(str::to_owned) else {
+        let Some(label) = r.on_frame(t.as_secs_f64(), frame).map(str::to_owned) else {
             return;
         };
         let Some(input) = gestures::recogniser::input_for(&label, self.fsm.state()) else {

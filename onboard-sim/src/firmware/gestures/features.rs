@@ -1,27 +1,23 @@
-//! Features of skeleton frames: what the two classifiers see.
+//! Features of skeleton frames: what the two classifiers see. Both are taken in the
+//! person's own frame (docs/GESTURES.md, "Features"), so that where they stand, how
+//! they lean or turn, and how the sensor is tilted change nothing:
 //!
-//! - Human/noise (thesis §4.3.1): head, spine, hips and shoulders relative to the
-//!   centre shoulder, metres, in the sensor's axes: 7 joints, 21 numbers per frame.
-//! - Gesture (§4.3.2): both hands minus the spine over the window's 30 frames, 180
-//!   numbers — here in the operator's own torso axes, divided by their torso length,
-//!   the more active hand first (mirrored if it is the left): the same gesture gives
-//!   the same numbers whoever makes it, with either hand, wherever they stand and
-//!   however the camera is tilted (docs/GESTURES.md, "Preprocessing").
+//! - Human/noise (thesis §4.3.1): head, spine, shoulders and hips relative to the
+//!   centre shoulder, in the frame's own body axes, divided by its torso length, and the
+//!   torso length itself: 19 numbers per frame.
+//! - Gesture (§4.3.2): elbows, wrists and hands relative to their shoulders, in the
+//!   torso axes over the window, divided by the torso length, the more active arm
+//!   first (mirrored if it is the left): ten samples of the window, and per coordinate
+//!   its mean, spread, extremes and speed — 270 numbers.
 
 use nalgebra::{Matrix3, Vector3};
 
 use crate::hal::{JOINTS, SkeletonFrame, body_to_kinect, joint, kinect_to_body};
 
-/// Frames in a window.
-pub const WINDOW: usize = 30;
-/// Numbers per frame for the human/noise classifier.
-pub const HUMAN_FEATURES: usize = 21;
-/// Inputs of the gesture network.
-pub const GESTURE_FEATURES: usize = 6 * WINDOW;
-
-/// The joints the human/noise classifier reads, relative to the centre shoulder.
-const BODY: [usize; 7] = [
-    joint::HIP_CENTER,
+/// Frames in a window (the contract's one number).
+pub const WINDOW: usize = hexa_protocol::gesture::WINDOW_FRAMES;
+/// Torso joints the human/noise classifier reads, relative to the centre shoulder.
+const BODY: [usize; 6] = [
     joint::SPINE,
     joint::HEAD,
     joint::SHOULDER_LEFT,
@@ -29,6 +25,31 @@ const BODY: [usize; 7] = [
     joint::HIP_LEFT,
     joint::HIP_RIGHT,
 ];
+/// Numbers per frame for the human/noise classifier.
+pub const HUMAN_FEATURES: usize = 3 * BODY.len() + 1;
+/// The arm joints the gesture network reads, per arm: relative to that arm's shoulder.
+const ARM: [[usize; 4]; 2] = [
+    [
+        joint::SHOULDER_LEFT,
+        joint::ELBOW_LEFT,
+        joint::WRIST_LEFT,
+        joint::HAND_LEFT,
+    ],
+    [
+        joint::SHOULDER_RIGHT,
+        joint::ELBOW_RIGHT,
+        joint::WRIST_RIGHT,
+        joint::HAND_RIGHT,
+    ],
+];
+/// Arm coordinates per frame: 2 arms × 3 joints × 3.
+const ARM_COORDS: usize = 18;
+/// Samples of the window the network sees in time order (each the mean of 3 frames).
+pub const TIME_SAMPLES: usize = 10;
+/// Per-coordinate window statistics: mean, SD, minimum, maximum, mean speed.
+const STATS: usize = 5;
+/// Inputs of the gesture network.
+pub const GESTURE_FEATURES: usize = ARM_COORDS * (TIME_SAMPLES + STATS);
 
 pub type Joints = [Vector3<f64>; JOINTS];
 
@@ -80,77 +101,129 @@ pub fn level(frame: &SkeletonFrame, body_to_ned: &Matrix3<f64>) -> SkeletonFrame
     out
 }
 
-/// Torso length the human/noise features are divided by, m (shoulder centre to hip
-/// centre of an average adult).
-pub const NOMINAL_TORSO_M: f64 = 0.5;
+/// Torso length of an average adult as the Kinect reports it (shoulder centre to hip
+/// centre, m; the MSRC-12 median): the human/noise features carry the torso length
+/// divided by it.
+pub const NOMINAL_TORSO_M: f64 = 0.418;
 
-/// One frame's human/noise features: the body parts relative to the centre shoulder
-/// (thesis §4.3.1), scaled to a [`NOMINAL_TORSO_M`] torso so that a tall or a short
-/// operator looks like the people the kernel was trained on (docs/GESTURES.md,
-/// "Preprocessing"). A torso shorter than 5 cm (collapsed clutter) is not scaled up.
+/// Body axes from one frame's joints (rows: right, up, back) and the torso length;
+/// `None` for a degenerate body (collapsed clutter).
+fn body_axes(j: &Joints) -> Option<(Matrix3<f64>, f64)> {
+    axes(
+        j[joint::SHOULDER_RIGHT] - j[joint::SHOULDER_LEFT],
+        j[joint::SHOULDER_CENTER] - j[joint::HIP_CENTER],
+    )
+}
+
+fn axes(across: Vector3<f64>, up: Vector3<f64>) -> Option<(Matrix3<f64>, f64)> {
+    let length = up.norm();
+    let right = across.try_normalize(1e-3)?;
+    let up_axis = (up - right * right.dot(&up)).try_normalize(1e-3)?;
+    let back = right.cross(&up_axis);
+    (length > 0.05).then(|| {
+        (
+            Matrix3::from_rows(&[right.transpose(), up_axis.transpose(), back.transpose()]),
+            length,
+        )
+    })
+}
+
+/// One frame's human/noise features: the torso's joints relative to the centre shoulder
+/// in that frame's own body axes (right along the shoulders, up along the torso),
+/// divided by the torso length, and the torso length over [`NOMINAL_TORSO_M`] — a
+/// person's shape whoever they are, however they lean or turn and however the sensor
+/// is tilted. A body with no axes (collapsed clutter) reads as the sensor's axes at its
+/// own tiny scale: nothing a person looks like.
 pub fn human_features(j: &Joints) -> [f64; HUMAN_FEATURES] {
     let origin = j[joint::SHOULDER_CENTER];
     let torso = (j[joint::SHOULDER_CENTER] - j[joint::HIP_CENTER]).norm();
-    let k = NOMINAL_TORSO_M / torso.max(0.05).max(NOMINAL_TORSO_M * 0.1);
+    let (r, scale) = body_axes(j).unwrap_or((Matrix3::identity(), NOMINAL_TORSO_M));
     let mut x = [0.0; HUMAN_FEATURES];
     for (i, &b) in BODY.iter().enumerate() {
-        let d = (j[b] - origin) * k;
+        let d = r * (j[b] - origin) / scale;
         x[3 * i..3 * i + 3].copy_from_slice(d.as_slice());
     }
+    x[HUMAN_FEATURES - 1] = torso / NOMINAL_TORSO_M;
     x
 }
 
 /// The operator's torso axes over the window (rows: right, up, back) and torso
 /// length (centre shoulder to centre hip), m. Falls back to the sensor's axes and
-/// 0.5 m for a degenerate body (only noise is that small).
+/// the nominal torso for a degenerate body (only noise is that small).
 fn torso(frames: &[Joints]) -> (Matrix3<f64>, f64) {
     let n = frames.len().max(1) as f64;
     let mean = |a: usize, b: usize| frames.iter().map(|j| j[a] - j[b]).sum::<Vector3<f64>>() / n;
-    let across = mean(joint::SHOULDER_RIGHT, joint::SHOULDER_LEFT);
-    let up = mean(joint::SHOULDER_CENTER, joint::HIP_CENTER);
-    let length = up.norm();
-    let right = across.try_normalize(1e-3);
-    let up_axis = right.and_then(|r| (up - r * r.dot(&up)).try_normalize(1e-3));
-    match (right, up_axis) {
-        (Some(r), Some(u)) if length > 0.05 => {
-            let back = r.cross(&u);
-            (
-                Matrix3::from_rows(&[r.transpose(), u.transpose(), back.transpose()]),
-                length,
-            )
-        }
-        _ => (Matrix3::identity(), 0.5),
-    }
+    axes(
+        mean(joint::SHOULDER_RIGHT, joint::SHOULDER_LEFT),
+        mean(joint::SHOULDER_CENTER, joint::HIP_CENTER),
+    )
+    .unwrap_or((Matrix3::identity(), NOMINAL_TORSO_M))
 }
 
-/// The gesture network's 180 inputs for one window ([`WINDOW`] filled frames).
+/// The gesture network's inputs for one window ([`WINDOW`] filled frames): per frame
+/// the elbows, wrists and hands relative to their shoulders in the window's torso axes
+/// over the torso length, the more active arm first and mirrored if it is the left;
+/// then [`TIME_SAMPLES`] means of consecutive frames in time order, and per coordinate
+/// the window's mean, SD, minimum, maximum and mean speed (torso lengths a second).
 pub fn gesture_features(frames: &[Joints]) -> [f64; GESTURE_FEATURES] {
     let (axes, length) = torso(frames);
-    let rel = |j: &Joints, hand: usize| axes * (j[hand] - j[joint::SPINE]) / length;
-    let energy = |hand: usize| {
+    let energy = |side: usize| {
         frames
             .windows(2)
-            .map(|w| (w[1][hand] - w[0][hand]).norm_squared())
+            .map(|w| (w[1][ARM[side][3]] - w[0][ARM[side][3]]).norm_squared())
             .sum::<f64>()
     };
-    let left_leads = energy(joint::HAND_LEFT) > energy(joint::HAND_RIGHT);
-    let (first, second) = if left_leads {
-        (joint::HAND_LEFT, joint::HAND_RIGHT)
-    } else {
-        (joint::HAND_RIGHT, joint::HAND_LEFT)
-    };
-    // Mirrored (x negated) when the left hand leads: a left-handed beckon reads as a
+    let left_leads = energy(0) > energy(1);
+    let (first, second) = if left_leads { (0, 1) } else { (1, 0) };
+    // Mirrored (x negated) when the left arm leads: a left-handed beckon reads as a
     // right-handed one.
     let sign = if left_leads { -1.0 } else { 1.0 };
+    let coords: Vec<[f64; ARM_COORDS]> = frames
+        .iter()
+        .take(WINDOW)
+        .map(|j| {
+            let mut c = [0.0; ARM_COORDS];
+            for (a, side) in [first, second].into_iter().enumerate() {
+                let [shoulder, rest @ ..] = ARM[side];
+                for (k, &joint) in rest.iter().enumerate() {
+                    let d = axes * (j[joint] - j[shoulder]) / length;
+                    let i = 9 * a + 3 * k;
+                    c[i..i + 3].copy_from_slice(&[sign * d.x, d.y, d.z]);
+                }
+            }
+            c
+        })
+        .collect();
     let mut x = [0.0; GESTURE_FEATURES];
-    for (k, j) in frames.iter().take(WINDOW).enumerate() {
-        let a = rel(j, first);
-        let b = rel(j, second);
-        x[6 * k..6 * k + 6].copy_from_slice(&[sign * a.x, a.y, a.z, sign * b.x, b.y, b.z]);
+    let n = coords.len().max(1);
+    let per_sample = n.div_ceil(TIME_SAMPLES).max(1);
+    for (s, chunk) in coords.chunks(per_sample).take(TIME_SAMPLES).enumerate() {
+        for i in 0..ARM_COORDS {
+            x[s * ARM_COORDS + i] = chunk.iter().map(|c| c[i]).sum::<f64>() / chunk.len() as f64;
+        }
+    }
+    let stats = &mut x[TIME_SAMPLES * ARM_COORDS..];
+    for i in 0..ARM_COORDS {
+        let v = coords.iter().map(|c| c[i]);
+        let mean = v.clone().sum::<f64>() / n as f64;
+        let sd = (v.clone().map(|y| (y - mean) * (y - mean)).sum::<f64>() / n as f64).sqrt();
+        let lo = v.clone().fold(f64::INFINITY, f64::min);
+        let hi = v.fold(f64::NEG_INFINITY, f64::max);
+        let speed = coords
+            .windows(2)
+            .map(|w| (w[1][i] - w[0][i]).abs())
+            .sum::<f64>()
+            * crate::hal::SKELETON_RATE_HZ
+            / (n.max(2) - 1) as f64;
+        let (lo, hi) = if coords.is_empty() {
+            (0.0, 0.0)
+        } else {
+            (lo, hi)
+        };
+        stats[i * STATS..i * STATS + STATS].copy_from_slice(&[mean, sd, lo, hi, speed]);
     }
     x
 }
-
 #[cfg(test)]
 mod tests {
     use super::*;

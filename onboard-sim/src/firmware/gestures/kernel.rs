@@ -1,8 +1,8 @@
 //! Human/noise classifier (thesis §4.3.1): Gaussian-kernel regularised least squares,
 //! α = (K + λnI)⁻¹y (eq 4.10) by Cholesky, labels +1 human / −1 noise; σ and λ by
 //! k-fold cross-validation (Table A.1); a frame is human when its score lies in the
-//! 99 % band μ ± 2.575 s of human scores (eq 4.11), μ and s from the held-out folds'
-//! scores (the training points' own scores are near +1 by construction).
+//! band around the human label +1 that the held-out folds place (eq 4.11's band, made
+//! for people the fit has not seen: see [`human_band`]).
 
 use nalgebra::{DMatrix, DVector};
 use rand::Rng;
@@ -62,8 +62,35 @@ impl CvTable {
 pub const SIGMAS: [f64; 5] = [0.1, 0.2, 0.4, 0.8, 1.6];
 pub const LAMBDAS: [f64; 5] = [1e-2, 1e-4, 1e-6, 1e-8, 1e-10];
 pub const FOLDS: usize = 5;
-/// Half-width of the eq 4.11 band in standard deviations (99 %).
-pub const BAND_Z: f64 = 2.575;
+/// The held-out human scores' tail the band's low end stays below, and the held-out noise
+/// scores' tail it stays above.
+pub const BAND_TAIL: f64 = 0.005;
+
+fn quantile(xs: &[f64], q: f64) -> f64 {
+    let mut v = xs.to_vec();
+    v.sort_by(f64::total_cmp);
+    v.get(((v.len().max(1) - 1) as f64 * q).round() as usize)
+        .copied()
+        .unwrap_or(0.0)
+}
+
+/// The human band from the held-out scores of the cross-validation folds, people and
+/// clutter the fit had not seen. The thesis's eq 4.11 takes μ ± 2.575 s of human scores:
+/// 99 % of the people like those in training, but a real body the generator never made
+/// scores lower (the kernel decays away from every centre it knows) and falls out of so
+/// narrow a band, while noise scores near −1. So the low end sits halfway between the
+/// humans' low tail and the noise's high tail (the widest margin to both), and the band
+/// is symmetric about +1: a score above the label is no less human than one below.
+pub fn human_band(human: &[f64], noise: &[f64]) -> [f64; 2] {
+    let h = quantile(human, BAND_TAIL);
+    let n = if noise.is_empty() {
+        -1.0
+    } else {
+        quantile(noise, 1.0 - BAND_TAIL)
+    };
+    let lo = (0.5 * (h + n)).min(h);
+    [lo, 2.0 - lo]
+}
 
 /// A fold for every point: persons shuffled and dealt round the folds when there are
 /// at least [`FOLDS`] of them, points without a person (or all points, with fewer
@@ -146,8 +173,9 @@ impl KernelClassifier {
         let fold_of = |i: usize| folds[i];
         let order: Vec<usize> = (0..n).collect();
         let mut correct = vec![vec![Some(0usize); LAMBDAS.len()]; SIGMAS.len()];
-        // Held-out human scores per (σ, λ): the band's μ and s.
+        // Held-out human and noise scores per (σ, λ): the band.
         let mut held_human = vec![vec![Vec::new(); LAMBDAS.len()]; SIGMAS.len()];
+        let mut held_noise = vec![vec![Vec::new(); LAMBDAS.len()]; SIGMAS.len()];
         for fold in 0..FOLDS {
             let train: Vec<usize> = (0..n)
                 .filter(|&i| fold_of(i) != fold)
@@ -174,6 +202,8 @@ impl KernelClassifier {
                         }
                         if *label > 0.0 {
                             held_human[si][li].push(s);
+                        } else {
+                            held_noise[si][li].push(s);
                         }
                     }
                 }
@@ -198,16 +228,13 @@ impl KernelClassifier {
         let all: Vec<&[f64; HUMAN_FEATURES]> = points.iter().map(|p| &p.0).collect();
         let y = DVector::from_iterator(n, points.iter().map(|p| p.1));
         let alpha = solve(&gram(&all, sigma), &y, lambda)?;
-        let h = &held_human[si][li];
-        let m = h.len().max(1) as f64;
-        let mu = h.iter().sum::<f64>() / m;
-        let sd = (h.iter().map(|s| (s - mu) * (s - mu)).sum::<f64>() / m).sqrt();
+        let band = human_band(&held_human[si][li], &held_noise[si][li]);
         let model = KernelClassifier {
             sigma,
             lambda,
             centres: points.iter().map(|p| p.0).collect(),
             alpha: alpha.iter().copied().collect(),
-            band: [mu - BAND_Z * sd, mu + BAND_Z * sd],
+            band,
         };
         let table = CvTable {
             folds: FOLDS,

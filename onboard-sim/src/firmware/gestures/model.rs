@@ -17,7 +17,7 @@ use super::network::{Network, TrainSettings};
 use crate::hal::SkeletonFrame;
 
 pub const MODEL_FORMAT: &str = "hexa-gesture-model";
-pub const MODEL_VERSION: u32 = 1;
+pub const MODEL_VERSION: u32 = 2;
 
 /// The human check reads every `HUMAN_STRIDE`-th frame of a window (10 of 30) ...
 pub const HUMAN_STRIDE: usize = 3;

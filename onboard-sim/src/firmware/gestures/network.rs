@@ -35,17 +35,22 @@ pub struct TrainSettings {
     pub momentum: f64,
     /// L2 penalty on the weights (not the biases).
     pub weight_decay: f64,
+    /// Label smoothing ε: each target is 1 − ε on its class and ε / classes spread over
+    /// all, so the network does not learn to be certain — its probability then means
+    /// more on a motion it was never shown.
+    pub label_smoothing: f64,
 }
 
 impl Default for TrainSettings {
     fn default() -> TrainSettings {
         TrainSettings {
-            hidden: 24,
+            hidden: 32,
             epochs: 120,
             batch: 32,
             learning_rate: 0.05,
             momentum: 0.9,
             weight_decay: 1e-4,
+            label_smoothing: 0.1,
         }
     }
 }
@@ -152,9 +157,12 @@ impl Network {
                     softmax_in_place(&mut z);
                     row.copy_from_slice(&z);
                 }
-                // Cross-entropy's gradient at the softmax input: P − Y, per sample.
+                // Cross-entropy's gradient at the softmax input: P − Y, per sample, Y the
+                // smoothed target.
+                let eps = settings.label_smoothing;
+                p.add_scalar_mut(-eps / c as f64);
                 for (r, &k) in chunk.iter().enumerate() {
-                    p[(r, ys[k])] -= 1.0;
+                    p[(r, ys[k])] -= 1.0 - eps;
                 }
                 p /= b as f64;
                 let gw2 = p.transpose() * &h + &w2 * settings.weight_decay;

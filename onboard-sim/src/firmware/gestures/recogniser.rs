@@ -22,9 +22,17 @@ pub const STRIDE: usize = 10;
 /// 3 s an operator holds one — so a single misclassified window never fires, nor
 /// two in a row.
 pub const CONSECUTIVE: usize = 3;
-/// Softmax probability each of those windows needs. On held-out synthetic people the
-/// network's correct windows have a median confidence above 0.99.
-pub const MIN_CONFIDENCE: f64 = 0.9;
+/// Softmax probability each of those windows needs. The network is trained with label
+/// smoothing 0.1 (its most certain answer is about 0.92 with five classes), and 99 % of
+/// the correctly classified flight-gesture windows of held-out people reach 0.855: the
+/// threshold is that figure rounded down, so three agreeing windows of a real gesture
+/// pass it about 97 % of the time, while a motion the network is unsure of does not
+/// (docs/GESTURES.md, "Wrong commands").
+pub const MIN_CONFIDENCE: f64 = 0.85;
+/// A longer pause between two frames than this (the tracker lost the person, or a
+/// recording left frames out) starts the window afresh: a window is 30 consecutive
+/// frames, never one spliced across a gap. s.
+pub const MAX_FRAME_GAP_S: f64 = 0.1;
 
 /// The state-machine input a gesture label asks for in `state`, if any: the flight
 /// classes as the contract maps them ([`GestureClass::input`]: takeoff_landing takes
@@ -83,6 +91,8 @@ impl Debounce {
 pub struct Recogniser {
     model: GestureModel,
     frames: VecDeque<SkeletonFrame>,
+    /// When the newest frame was taken, s.
+    last_frame_s: Option<f64>,
     since_verdict: usize,
     debounce: Debounce,
     pub last: Option<Verdict>,
@@ -96,6 +106,7 @@ impl Recogniser {
         Recogniser {
             model,
             frames: VecDeque::with_capacity(WINDOW),
+            last_frame_s: None,
             since_verdict: 0,
             debounce: Debounce::default(),
             last: None,
@@ -108,8 +119,20 @@ impl Recogniser {
         &self.model
     }
 
-    /// One frame in; the class label that should become an input now, if any.
-    pub fn on_frame(&mut self, frame: SkeletonFrame) -> Option<&str> {
+    /// One frame in, taken at `t_s`; the class label that should become an input now,
+    /// if any. After a gap of more than [`MAX_FRAME_GAP_S`] the window starts afresh
+    /// and the run of agreeing windows with it (the latch stays: a gesture that fired
+    /// before the gap does not fire again for being seen again).
+    pub fn on_frame(&mut self, t_s: f64, frame: SkeletonFrame) -> Option<&str> {
+        if self
+            .last_frame_s
+            .is_some_and(|last| t_s - last > MAX_FRAME_GAP_S)
+        {
+            self.frames.clear();
+            self.since_verdict = 0;
+            self.debounce.run = None;
+        }
+        self.last_frame_s = Some(t_s);
         if self.frames.len() == WINDOW {
             self.frames.pop_front();
         }

@@ -1,101 +1,179 @@
-//! The four flight gestures as motions of the arms (docs/GESTURES.md defines them).
-//! Person frame: x to the person's right, y up, −z towards the sensor.
+//! The flight gestures as motions of the arms (docs/GESTURES.md defines them), each
+//! person making them in their own style. Person frame: x to the person's right, y up,
+//! −z towards the sensor.
 
 use std::f64::consts::TAU;
 
 use nalgebra::Vector3;
 
-use super::person::{ArmPose, Person, Pose};
+use super::person::{ArmPose, IdleStyle, Person, Pose};
 
-/// What the operator is doing: one of the flight classes both sides name
+/// What the operator is doing: one of the classes both sides name
 /// (`hexa_protocol::gesture`), so the plant's motions and the labels the model learns
-/// are one list.
+/// are one list. `Other` is any motion outside the vocabulary ([`super::other`],
+/// [`super::everyday`]).
 pub use hexa_protocol::gesture::GestureClass as Gesture;
 
-fn unit(x: f64, y: f64, z: f64) -> Vector3<f64> {
-    Vector3::new(x, y, z).normalize()
+type V3 = Vector3<f64>;
+
+pub(super) fn unit(x: f64, y: f64, z: f64) -> V3 {
+    V3::new(x, y, z).normalize()
 }
 
-/// The right arm's direction mirrored onto the left arm.
-fn mirror(a: ArmPose) -> ArmPose {
-    let m = |v: Vector3<f64>| Vector3::new(-v.x, v.y, v.z);
-    ArmPose {
-        upper: m(a.upper),
-        fore: m(a.fore),
-    }
+pub(super) fn lerp(a: V3, b: V3, c: f64) -> V3 {
+    (a + (b - a) * c).try_normalize(1e-9).unwrap_or(b)
 }
 
-/// Arm hanging at the side, elbow slightly bent, `breath` (−1 … 1) swinging it a little.
-fn hanging(breath: f64) -> ArmPose {
-    ArmPose {
-        upper: unit(0.12 + 0.02 * breath, -1.0, 0.02 * breath),
-        fore: unit(0.08, -1.0, -0.15),
-    }
+/// `fore` bent from `upper` by `rad` towards `towards` (any vector not along `upper`).
+pub(super) fn bent(upper: V3, towards: V3, rad: f64) -> V3 {
+    let perp = (towards - upper * upper.dot(&towards))
+        .try_normalize(1e-6)
+        .unwrap_or_else(|| {
+            let alt = -V3::z();
+            (alt - upper * upper.dot(&alt)).normalize()
+        });
+    upper * rad.cos() + perp * rad.sin()
 }
 
-/// Straight arm raised sideways in the frontal plane, `deg` from hanging.
-fn raised_sideways(deg: f64) -> ArmPose {
-    let (s, c) = deg.to_radians().sin_cos();
-    let d = unit(s, -c, -0.12);
-    ArmPose { upper: d, fore: d }
+/// Scale of a hand target for this person (the targets are for a 0.418 m torso).
+pub(super) fn size(p: &Person) -> f64 {
+    p.torso_m / super::kinect_figures::TORSO_M
 }
 
-fn lerp(a: Vector3<f64>, b: Vector3<f64>, c: f64) -> Vector3<f64> {
-    (a + (b - a) * c).normalize()
+/// The right arm reaching for `target` (relative to its shoulder, person frame, m), the
+/// elbow towards `pole`: two-bone inverse kinematics, the hand continuing the forearm.
+pub(super) fn reach(p: &Person, target: V3, pole: V3) -> ArmPose {
+    let a = p.upper_arm_m;
+    let b = p.forearm_m + p.hand_m;
+    let d = target.try_normalize(1e-9).unwrap_or(-V3::y());
+    let l = target.norm().clamp((a - b).abs() + 1e-3, a + b - 1e-3);
+    let cos = ((a * a + l * l - b * b) / (2.0 * a * l)).clamp(-1.0, 1.0);
+    let n = (pole - d * d.dot(&pole))
+        .try_normalize(1e-6)
+        .unwrap_or_else(|| V3::x());
+    let upper = d * cos + n * (1.0 - cos * cos).sqrt();
+    let fore = (d * l - upper * a).try_normalize(1e-9).unwrap_or(upper);
+    ArmPose { upper, fore }
 }
 
-/// The pose at `phase` (cycles, any real: the motion repeats every 1.0).
-pub fn pose(p: &Person, g: Gesture, phase: f64) -> Pose {
-    let cycle = phase.rem_euclid(1.0);
-    // 0 → 1 → 0 over one period, smooth at both ends.
-    let c = 0.5 * (1.0 - (TAU * cycle).cos());
+/// The right arm at rest for this person, `breath` (−1 … 1) swinging it a little.
+pub(super) fn rest_arm(p: &Person, side: usize, breath: f64) -> ArmPose {
+    let r = p.rest[side];
+    let k = size(p);
+    // Hand targets relative to the right shoulder, and where the elbow points.
+    let (target, pole) = match p.idle_style {
+        IdleStyle::Hanging => {
+            return ArmPose {
+                upper: (r.upper + V3::new(0.02 * breath, 0.0, 0.02 * breath)).normalize(),
+                fore: r.fore,
+            };
+        }
+        IdleStyle::ClaspedFront => (V3::new(-0.13, -0.36, -0.15), V3::new(0.6, -0.6, 0.4)),
+        IdleStyle::HandsOnHips => (V3::new(-0.02, -0.38, 0.02), V3::new(1.0, 0.0, 0.3)),
+        IdleStyle::ArmsCrossed => (V3::new(-0.32, -0.12, -0.15), V3::new(0.7, -0.6, 0.3)),
+        IdleStyle::BehindBack => (V3::new(-0.12, -0.4, 0.12), V3::new(0.8, -0.2, 0.5)),
+    };
+    let sway = V3::new(0.0, 0.01 * breath, 0.0);
+    reach(p, (target + sway) * k, pole)
+}
+
+/// Both arms at rest (the left one mirrored), and the breathing sway.
+pub(super) fn rest_pose(p: &Person, phase: f64) -> Pose {
     let breath = (TAU * phase * 0.3).sin();
-    let sway = Vector3::new(0.008 * breath, 0.0, 0.006 * (TAU * phase * 0.21).cos());
+    let sway = V3::new(0.008 * breath, 0.0, 0.006 * (TAU * phase * 0.21).cos());
+    Pose::arms(
+        rest_arm(p, 1, breath),
+        rest_arm(p, 0, -breath).mirrored(),
+        sway,
+    )
+}
+
+/// 0 → 1 → 0 over one cycle, smooth at both ends.
+pub(super) fn swing(phase: f64) -> f64 {
+    0.5 * (1.0 - (TAU * phase.rem_euclid(1.0)).cos())
+}
+
+/// A straight arm raised `deg` from hanging, in the plane turned `forward_rad` from the
+/// frontal plane towards the sensor, the elbow bent `elbow_rad` upwards.
+fn lifted(deg: f64, forward_rad: f64, elbow_rad: f64) -> ArmPose {
+    let (s, c) = deg.to_radians().sin_cos();
+    let out = V3::new(forward_rad.cos(), 0.0, -forward_rad.sin());
+    let upper = (out * s - V3::y() * c + V3::new(0.0, 0.0, -0.12)).normalize();
+    ArmPose {
+        upper,
+        fore: bent(upper, V3::y() - V3::x() * 0.3, elbow_rad),
+    }
+}
+
+/// The pose of a flight gesture at `phase` (cycles, any real: the motion repeats every
+/// 1.0). `Other` has no motion of its own here (it is many: see [`super::Motion`]); it
+/// stands at rest.
+pub fn pose(p: &Person, g: Gesture, phase: f64) -> Pose {
+    let c = swing(phase);
+    let rest = rest_pose(p, phase);
     let a = p.amplitude;
-    let rest = hanging(breath);
-    let (dominant, other) = match g {
-        Gesture::Idle => (rest, rest),
-        // Both straight arms swing up sideways from the hips to over the head and back.
+    let st = &p.style;
+    // The dominant arm's pose and whether the other arm mirrors it.
+    let (dominant, both) = match g {
+        Gesture::Idle | Gesture::Other => return rest,
+        // Both straight arms swing up sideways (or a little in front) from the hips to
+        // over the head and back.
         Gesture::TakeoffLanding => {
-            let arm = raised_sideways(20.0 + (150.0 * a).min(158.0) * c);
-            (arm, arm)
+            let arm = |c: f64| {
+                lifted(
+                    20.0 + (150.0 * a).min(158.0) * c,
+                    st.lift_forward_rad,
+                    st.lift_elbow_rad,
+                )
+            };
+            let right = arm(c);
+            let left = arm(swing(phase - st.lift_lag));
+            let (r, l) = if p.right_handed {
+                (right, left)
+            } else {
+                (left, right)
+            };
+            return Pose::arms(r, l.mirrored(), rest.sway);
         }
         // Beckoning: the dominant arm reaches towards the sensor and the forearm curls
         // back towards the shoulder ("come closer").
         Gesture::Proceed => {
-            let upper = unit(0.2, -0.35, -0.9);
-            let up = Vector3::y();
-            let perp = (up - upper * upper.dot(&up)).normalize();
-            let flex = (10.0 + 110.0 * a * c).to_radians();
-            let fore = upper * flex.cos() + perp * flex.sin();
-            (ArmPose { upper, fore }, rest)
+            let upper = unit(0.2 + st.beckon_reach[0], -0.35 + st.beckon_reach[1], -0.9);
+            let flex = 0.17 + st.beckon_curl_rad * a * c;
+            (
+                ArmPose {
+                    upper,
+                    fore: bent(upper, V3::y(), flex),
+                },
+                false,
+            )
         }
         // Pushing away: both hands go from in front of the chest to straight arms
         // towards the sensor ("back off").
         Gesture::Retreat => {
             let k = (c * a).min(1.0);
             let upper = lerp(
-                Vector3::new(0.35, -0.75, -0.3),
-                Vector3::new(0.1, -0.12, -1.0),
+                V3::new(0.35 + st.push_width, -0.75, -0.3),
+                V3::new(0.1 + st.push_width, -0.12 + st.push_height, -1.0),
                 k,
             );
             let fore = lerp(
-                Vector3::new(-0.35, 0.5, -0.8),
-                Vector3::new(0.02, -0.08, -1.0),
+                V3::new(-0.35, 0.5, -0.8),
+                V3::new(0.02, -0.08 + st.push_height, -1.0),
                 k,
             );
-            let arm = ArmPose { upper, fore };
-            (arm, arm)
+            (ArmPose { upper, fore }, true)
         }
+    };
+    let other = if both {
+        dominant
+    } else {
+        rest_arm(p, usize::from(!p.right_handed), 0.0)
     };
     let (right, left) = if p.right_handed {
         (dominant, other)
     } else {
         (other, dominant)
     };
-    Pose {
-        right,
-        left: mirror(left),
-        sway,
-    }
+    Pose::arms(right, left.mirrored(), rest.sway)
 }

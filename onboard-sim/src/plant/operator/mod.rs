@@ -1,11 +1,17 @@
 //! The synthetic operator in front of the Kinect, and what the SDK's body tracker
-//! reports of them: [`SkeletonFrame`]s at 30 Hz with joint noise, lost joints and the
-//! vehicle's own motion moving the whole skeleton in the frame; and the noise
-//! skeletons clutter makes. docs/GESTURES.md defines the motions.
+//! reports of them: [`SkeletonFrame`]s at 30 Hz from a body drawn from real people's
+//! figures ([`person`], [`kinect_figures`]), with the tracker's habits ([`tracker`]) and
+//! the vehicle's own motion moving the whole skeleton in the frame; motions outside the
+//! vocabulary in two separate families ([`other`] for training, [`everyday`] held out);
+//! and the noise skeletons clutter makes. docs/GESTURES.md defines the motions.
 
+pub mod everyday;
 pub mod gesture;
+pub mod kinect_figures;
 pub mod noise;
+pub mod other;
 pub mod person;
+pub mod tracker;
 
 use std::f64::consts::TAU;
 
@@ -13,9 +19,12 @@ use nalgebra::{Rotation3, UnitQuaternion, Vector3};
 use rand::Rng;
 use rand_distr::StandardNormal;
 
+pub use everyday::Everyday;
 pub use gesture::Gesture;
 pub use noise::NoiseKind;
+pub use other::Wander;
 pub use person::Person;
+pub use tracker::Tracker;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -24,12 +33,7 @@ use crate::hal::{JOINTS, SKELETON_RATE_HZ, SkeletonFrame, body_to_kinect, kinect
 use crate::skeleton_csv::{NOISE_LABEL, SkeletonWindow, WINDOW_ROWS};
 
 /// Frames in one classification window (1 s at 30 Hz, SPEC §9).
-pub const WINDOW_FRAMES: usize = 30;
-
-/// Tracker noise on every joint, m (1σ per axis; the SDK's jitter on a still person).
-pub const JOINT_NOISE_M: f64 = 0.01;
-/// Chance that a joint is lost in a frame (reads 0, 0, 0).
-pub const JOINT_DROP_PROBABILITY: f64 = 0.02;
+pub const WINDOW_FRAMES: usize = hexa_protocol::gesture::WINDOW_FRAMES;
 
 /// Three independent normals of deviation `s`.
 pub fn gaussian3(rng: &mut (impl Rng + ?Sized), s: f64) -> Vector3<f64> {
@@ -113,7 +117,7 @@ pub enum CameraView {
 }
 
 impl CameraView {
-    fn apply(&self, t_s: f64, p: &Vector3<f64>) -> Vector3<f64> {
+    pub(crate) fn apply(&self, t_s: f64, p: &Vector3<f64>) -> Vector3<f64> {
         match self {
             CameraView::Wobble(m) => m.apply(t_s, p),
             CameraView::Vehicle { reference, now } => reference.reproject(now, p),
@@ -121,46 +125,81 @@ impl CameraView {
     }
 }
 
-/// What the tracker reports of true joint positions at `t_s`: the camera's motion,
-/// joint noise, lost joints.
-pub fn observe(
-    rng: &mut impl Rng,
-    joints: &[Vector3<f64>; JOINTS],
-    t_s: f64,
-    camera: &CameraView,
-) -> SkeletonFrame {
-    let mut frame = SkeletonFrame {
-        joints: [[0.0; 3]; JOINTS],
-    };
-    for (out, p) in frame.joints.iter_mut().zip(joints) {
-        let seen = camera.apply(t_s, p) + gaussian3(rng, JOINT_NOISE_M);
-        if !rng.random_bool(JOINT_DROP_PROBABILITY) {
-            *out = [seen.x as f32, seen.y as f32, seen.z as f32];
-        }
-    }
-    frame
+/// What a body does over time: a flight gesture at the person's own period, or a
+/// motion outside the vocabulary from one of the two families.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Motion {
+    /// A flight gesture (`Other` stands at rest: use a family instead).
+    Gesture(Gesture),
+    /// Family A, what training calls "other".
+    Wander(Wander),
+    /// Family B, held out from training.
+    Everyday(Everyday),
 }
 
-/// True joint positions of `person` making `gesture` at `phase` (cycles).
+impl Motion {
+    /// The motion a class is made of: for `Other`, a fresh wander of `duration_s`.
+    pub fn of(rng: &mut impl Rng, g: Gesture, duration_s: f64) -> Motion {
+        match g {
+            Gesture::Other => Motion::Wander(Wander::random(rng, duration_s)),
+            g => Motion::Gesture(g),
+        }
+    }
+
+    /// The class a window of this motion is labelled with.
+    pub fn class(&self) -> Gesture {
+        match self {
+            Motion::Gesture(g) => *g,
+            Motion::Wander(_) | Motion::Everyday(_) => Gesture::Other,
+        }
+    }
+
+    /// The pose `t_s` into the motion, its periodic gestures at `period_s`.
+    pub fn pose(&self, p: &Person, t_s: f64, period_s: f64) -> person::Pose {
+        match self {
+            Motion::Gesture(g) => gesture::pose(p, *g, t_s / period_s),
+            Motion::Wander(w) => w.pose(p, t_s),
+            Motion::Everyday(e) => e.pose(p, t_s),
+        }
+    }
+}
+
+/// True joint positions of `person` making `g` at `phase` (cycles), at time 0 of their
+/// slow turn.
 pub fn body_at(person: &Person, g: Gesture, phase: f64) -> [Vector3<f64>; JOINTS] {
     person::to_sensor(
         person,
         &person::joints_local(person, &gesture::pose(person, g, phase)),
+        0.0,
     )
 }
 
-/// One window of `person` making `g`: starting at a random point of the cycle, the
-/// period varied ±10 % from the person's, a new camera wobble.
+/// One window of `person` making `g`: starting at a random point of the motion, the
+/// period varied ±10 % from the person's, a new camera wobble, a fresh tracker.
 pub fn gesture_window(rng: &mut impl Rng, person: &Person, g: Gesture) -> Vec<SkeletonFrame> {
-    let period = person.period_s * rng.random_range(0.9..1.1);
-    let phase0: f64 = rng.random();
+    let motion = Motion::of(rng, g, 4.0);
     let camera = CameraView::Wobble(CameraMotion::random(rng));
+    let mut tracker = Tracker::new(rng, person.jitter_scale);
+    motion_window(rng, person, &motion, &camera, &mut tracker)
+}
+
+/// One window of `motion` seen from `camera` through `tracker`, from a random start.
+pub fn motion_window(
+    rng: &mut impl Rng,
+    person: &Person,
+    motion: &Motion,
+    camera: &CameraView,
+    tracker: &mut Tracker,
+) -> Vec<SkeletonFrame> {
+    let period = person.period_s * rng.random_range(0.9..1.1);
+    let start = rng.random_range(0.0..period.max(2.0));
     let t0 = rng.random_range(0.0..10.0);
     (0..WINDOW_FRAMES)
         .map(|k| {
-            let t = t0 + k as f64 / SKELETON_RATE_HZ;
-            let body = body_at(person, g, phase0 + (t - t0) / period);
-            observe(rng, &body, t, &camera)
+            let dt = k as f64 / SKELETON_RATE_HZ;
+            let local = person::joints_local(person, &motion.pose(person, start + dt, period));
+            let body = person::to_sensor(person, &local, t0 + dt);
+            tracker.observe(rng, &body, t0 + dt, camera)
         })
         .collect()
 }
@@ -168,15 +207,20 @@ pub fn gesture_window(rng: &mut impl Rng, person: &Person, g: Gesture) -> Vec<Sk
 /// One window of noise skeletons of `kind`.
 pub fn noise_window(rng: &mut impl Rng, kind: NoiseKind) -> Vec<SkeletonFrame> {
     let camera = CameraView::Wobble(CameraMotion::random(rng));
+    let mut tracker = Tracker::new(rng, 1.0);
+    tracker.extra_noise_m = 0.01;
     noise::noise_track(rng, kind, WINDOW_FRAMES)
         .iter()
         .enumerate()
-        .map(|(k, body)| observe(rng, body, k as f64 / SKELETON_RATE_HZ, &camera))
+        .map(|(k, body)| tracker.observe(rng, body, k as f64 / SKELETON_RATE_HZ, &camera))
         .collect()
 }
 
-/// Windows per gesture class per synthetic person (and noise windows with each).
+/// Windows per flight class per synthetic person (and noise windows with each) ...
 pub const WINDOWS_PER_CLASS: usize = 25;
+/// ... and of "other" motions, twice as many: the family is wide, and a wrong command
+/// costs more than a missed one.
+pub const OTHER_WINDOWS: usize = 2 * WINDOWS_PER_CLASS;
 
 fn window(id: usize, person: String, label: &str, frames: Vec<SkeletonFrame>) -> SkeletonWindow {
     SkeletonWindow {
@@ -190,22 +234,60 @@ fn window(id: usize, person: String, label: &str, frames: Vec<SkeletonFrame>) ->
     }
 }
 
-/// `persons` synthetic people, every gesture and noise, in a seeded order.
+/// `persons` synthetic people, every class (other from family A) and noise, in a
+/// seeded order.
 pub fn synth_windows(persons: u32, seed: u64) -> Vec<SkeletonWindow> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut out = Vec::new();
     for p in 0..persons {
         let person = Person::random(&mut rng);
         let name = format!("s{seed}p{p}");
-        for k in 0..WINDOWS_PER_CLASS {
+        for k in 0..OTHER_WINDOWS {
             for g in Gesture::ALL {
+                if g != Gesture::Other && k >= WINDOWS_PER_CLASS {
+                    continue;
+                }
                 let frames = gesture_window(&mut rng, &person, g);
                 out.push(window(out.len(), name.clone(), g.label(), frames));
             }
-            let kind = NoiseKind::ALL[k % NoiseKind::ALL.len()];
-            let frames = noise_window(&mut rng, kind);
-            out.push(window(out.len(), "clutter".into(), NOISE_LABEL, frames));
+            if k < WINDOWS_PER_CLASS {
+                let kind = NoiseKind::ALL[k % NoiseKind::ALL.len()];
+                let frames = noise_window(&mut rng, kind);
+                out.push(window(out.len(), "clutter".into(), NOISE_LABEL, frames));
+            }
         }
+    }
+    out
+}
+
+/// A continuous recording of one person: `acts` performed one after the other (each a
+/// motion and how long, s), every frame at 30 Hz with its time, one tracker throughout,
+/// the camera still. What a user records before flying, and what `gestures stream`
+/// reads.
+pub fn session(
+    rng: &mut impl Rng,
+    person: &Person,
+    acts: &[(Motion, f64)],
+    tracker: &mut Tracker,
+) -> Vec<(f64, SkeletonFrame)> {
+    let camera = CameraView::Wobble(CameraMotion::still());
+    let mut out = Vec::new();
+    let mut start = 0.0;
+    let mut k = 0usize;
+    for (motion, duration) in acts {
+        let end = start + duration;
+        loop {
+            let t = k as f64 / SKELETON_RATE_HZ;
+            if t >= end {
+                break;
+            }
+            let local =
+                person::joints_local(person, &motion.pose(person, t - start, person.period_s));
+            let body = person::to_sensor(person, &local, t);
+            out.push((t, tracker.observe(rng, &body, t, &camera)));
+            k += 1;
+        }
+        start = end;
     }
     out
 }
@@ -215,34 +297,49 @@ pub fn synth_windows(persons: u32, seed: u64) -> Vec<SkeletonWindow> {
 pub const PERFORM_S: f64 = 3.0;
 
 /// The operator in a running simulation: idle unless a script line asks for a
-/// gesture; with the noise fault on, the tracker sees clutter instead.
+/// gesture (`Other`: an everyday motion, family B); with the noise fault on, the
+/// tracker sees clutter instead.
 #[derive(Debug, Clone)]
 pub struct Operator {
     pub person: Person,
     gesture: Gesture,
-    /// Idle again from this time, s.
+    motion: Motion,
+    /// The gesture's start and the time it ends (idle again), s.
+    since_s: f64,
     until_s: f64,
     /// The tracker reports noise skeletons instead of the person.
     pub noise: bool,
     noise_kind: usize,
     noise_track: Vec<[Vector3<f64>; JOINTS]>,
+    tracker: Tracker,
 }
 
 impl Operator {
     pub fn new(rng: &mut impl Rng) -> Operator {
+        let person = Person::random(rng);
+        let tracker = Tracker::new(rng, person.jitter_scale);
         Operator {
-            person: Person::random(rng),
+            person,
             gesture: Gesture::Idle,
+            motion: Motion::Gesture(Gesture::Idle),
+            since_s: 0.0,
             until_s: 0.0,
             noise: false,
             noise_kind: 0,
             noise_track: Vec::new(),
+            tracker,
         }
     }
 
-    /// Start performing `g` at `t_s` for [`PERFORM_S`].
-    pub fn perform(&mut self, g: Gesture, t_s: f64) {
+    /// Start performing `g` at `t_s` for [`PERFORM_S`]; `Other` is an everyday motion
+    /// drawn from `rng`.
+    pub fn perform(&mut self, rng: &mut impl Rng, g: Gesture, t_s: f64) {
         self.gesture = g;
+        self.motion = match g {
+            Gesture::Other => Motion::Everyday(Everyday::random(rng)),
+            g => Motion::Gesture(g),
+        };
+        self.since_s = t_s;
         self.until_s = t_s + PERFORM_S;
     }
 
@@ -265,12 +362,21 @@ impl Operator {
                 self.noise_track.reverse();
             }
             if let Some(body) = self.noise_track.pop() {
-                return observe(rng, &body, t_s, camera);
+                return self.tracker.observe(rng, &body, t_s, camera);
             }
         }
-        let g = self.gesture_at(t_s);
-        let body = body_at(&self.person, g, t_s / self.person.period_s);
-        observe(rng, &body, t_s, camera)
+        let pose = if t_s < self.until_s {
+            self.motion
+                .pose(&self.person, t_s - self.since_s, self.person.period_s)
+        } else {
+            gesture::pose(&self.person, Gesture::Idle, t_s / self.person.period_s)
+        };
+        let body = person::to_sensor(
+            &self.person,
+            &person::joints_local(&self.person, &pose),
+            t_s,
+        );
+        self.tracker.observe(rng, &body, t_s, camera)
     }
 }
 
@@ -295,9 +401,9 @@ mod tests {
             assert!(b[joint::HIP_CENTER].y > b[joint::FOOT_LEFT].y);
             let head_to_foot = b[joint::HEAD].y - b[joint::FOOT_RIGHT].y;
             assert!((1.3..1.9).contains(&head_to_foot), "{head_to_foot}");
-            // Facing the sensor within ±15°: the right shoulder is on the sensor's left.
+            // Facing the sensor: the right shoulder is on the sensor's left.
             assert!(b[joint::SHOULDER_RIGHT].x > b[joint::SHOULDER_LEFT].x);
-            assert!(b[joint::SPINE].z > 1.5 && b[joint::SPINE].z < 3.7);
+            assert!(b[joint::SPINE].z > 1.2 && b[joint::SPINE].z < 4.4);
         }
     }
 
@@ -327,9 +433,10 @@ mod tests {
         assert!(curl[joint::HAND_LEFT].y < curl[joint::HIP_CENTER].y + 0.1);
     }
 
-    /// Same seed, same frames; lost joints read zero at about the stated rate.
+    /// Same seed, same frames; the SDK infers joints (none reads zero) unless a
+    /// lost-joint rate is asked for, and then about that many do.
     #[test]
-    fn windows_are_seeded_and_lose_joints() {
+    fn windows_are_seeded_and_joints_are_inferred() {
         let make = |seed| {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let p = Person::random(&mut rng);
@@ -339,16 +446,51 @@ mod tests {
         assert_ne!(make(7), make(8));
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let p = Person::random(&mut rng);
-        let frames: Vec<_> = (0..100)
-            .flat_map(|_| gesture_window(&mut rng, &p, Gesture::Idle))
-            .collect();
-        let lost = frames
-            .iter()
-            .flat_map(|f| (0..JOINTS).map(move |j| !f.tracked(j)))
-            .filter(|&l| l)
-            .count();
-        let rate = lost as f64 / (frames.len() * JOINTS) as f64;
+        let lost_rate = |tracker: &mut Tracker, rng: &mut ChaCha8Rng| {
+            let camera = CameraView::Wobble(CameraMotion::still());
+            let frames: Vec<_> = (0..100)
+                .flat_map(|_| {
+                    motion_window(rng, &p, &Motion::Gesture(Gesture::Idle), &camera, tracker)
+                })
+                .collect();
+            let lost = frames
+                .iter()
+                .flat_map(|f| (0..JOINTS).map(move |j| !f.tracked(j)))
+                .filter(|&l| l)
+                .count();
+            lost as f64 / (frames.len() * JOINTS) as f64
+        };
+        let mut t = Tracker::new(&mut rng, 1.0);
+        assert_eq!(lost_rate(&mut t, &mut rng), 0.0);
+        t.drop_probability = 0.02;
+        let rate = lost_rate(&mut t, &mut rng);
         assert!((0.015..0.025).contains(&rate), "{rate}");
+    }
+
+    /// Other motions of both families move the arms; none is a flight gesture's label.
+    #[test]
+    fn other_motions_move_and_are_labelled_other() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let p = Person::random(&mut rng);
+        let hand_travel = |m: &Motion| {
+            let at = |t: f64| {
+                person::joints_local(&p, &m.pose(&p, t, p.period_s))[crate::hal::joint::HAND_RIGHT]
+            };
+            (0..60)
+                .map(|k| (at((k + 1) as f64 / 30.0) - at(k as f64 / 30.0)).norm())
+                .sum::<f64>()
+        };
+        let mut moving = 0;
+        for e in Everyday::ALL {
+            let m = Motion::Everyday(e);
+            assert_eq!(m.class(), Gesture::Other);
+            moving += usize::from(hand_travel(&m) > 0.05);
+        }
+        // Ducking, bowing and kicking move the body, not the hand relative to it much.
+        assert!(moving >= Everyday::ALL.len() - 4, "{moving}");
+        let w = Motion::of(&mut rng, Gesture::Other, 4.0);
+        assert!(matches!(w, Motion::Wander(_)));
+        assert!(hand_travel(&w) > 0.1);
     }
 
     /// The camera pitched nose-up by 10° sees a point straight ahead lower in the
@@ -388,7 +530,7 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(4);
         let mut op = Operator::new(&mut rng);
         assert_eq!(op.gesture_at(1.0), Gesture::Idle);
-        op.perform(Gesture::Retreat, 2.0);
+        op.perform(&mut rng, Gesture::Retreat, 2.0);
         assert_eq!(op.gesture_at(2.5), Gesture::Retreat);
         assert_eq!(op.gesture_at(2.0 + PERFORM_S + 0.01), Gesture::Idle);
     }

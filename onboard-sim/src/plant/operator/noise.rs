@@ -66,7 +66,11 @@ pub fn noise_track(
             (0..frames)
                 .map(|k| {
                     let phase = phase0 + k as f64 / 30.0 / person.period_s;
-                    let body = to_sensor(&person, &joints_local(&person, &pose(&person, g, phase)));
+                    let body = to_sensor(
+                        &person,
+                        &joints_local(&person, &pose(&person, g, phase)),
+                        k as f64 / 30.0,
+                    );
                     let mut out = [Vector3::zeros(); JOINTS];
                     for (o, &src) in out.iter_mut().zip(&order) {
                         *o = body[src] + jitter(rng, 0.02);

@@ -1,0 +1,191 @@
+//! Skeleton recording CSV (SPEC §9): a whole session from a sensor, one frame a row in
+//! time order at its own rate (about 30 Hz): `t_s,` then x, y, z of the 20 joints in
+//! the SDK's order; a lost joint reads 0,0,0; a frame with no skeleton is left out.
+
+use std::io::{Read, Write};
+
+use crate::hal::{JOINT_NAMES, JOINTS, SkeletonFrame};
+use crate::skeleton_csv::{CsvError, number};
+
+/// The header, exactly.
+pub fn header() -> Vec<String> {
+    let mut h = vec!["t_s".to_string()];
+    for name in JOINT_NAMES {
+        for axis in ["x", "y", "z"] {
+            h.push(format!("{name}_{axis}"));
+        }
+    }
+    h
+}
+
+const COLUMNS: usize = 1 + 3 * JOINTS;
+
+/// Write frames with their times, s.
+pub fn write(out: impl Write, frames: &[(f64, SkeletonFrame)]) -> Result<(), CsvError> {
+    let mut w = csv::Writer::from_writer(out);
+    w.write_record(header())?;
+    let mut row: Vec<String> = Vec::with_capacity(COLUMNS);
+    for (t, f) in frames {
+        row.clear();
+        row.push(format!("{t}"));
+        for p in &f.joints {
+            row.extend(p.iter().map(|c| format!("{c}")));
+        }
+        w.write_record(&row)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// Read a recording, checking the header, every number (finite) and the time order.
+pub fn read(input: impl Read) -> Result<Vec<(f64, SkeletonFrame)>, CsvError> {
+    let mut r = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(input);
+    let expected = header();
+    let mut records = r.records();
+    let found = match records.next() {
+        Some(h) => h?,
+        None => csv::StringRecord::new(),
+    };
+    if found.iter().ne(expected.iter().map(String::as_str)) {
+        return Err(CsvError::Header {
+            expected: expected[..4].join(","),
+            found: found.iter().take(4).collect::<Vec<_>>().join(","),
+        });
+    }
+    let mut out: Vec<(f64, SkeletonFrame)> = Vec::new();
+    for (i, rec) in records.enumerate() {
+        let rec = rec?;
+        let line = i as u64 + 2;
+        if rec.len() != COLUMNS {
+            return Err(CsvError::FieldCount {
+                line,
+                found: rec.len(),
+                expected: COLUMNS,
+            });
+        }
+        let t: f64 = number(&rec[0], line, "t_s")?;
+        let not_a_number = |k: usize| CsvError::NotANumber {
+            line,
+            column: expected[k].clone(),
+            value: rec[k].to_string(),
+        };
+        if !t.is_finite() {
+            return Err(not_a_number(0));
+        }
+        if let Some(&(previous, _)) = out.last()
+            && t <= previous
+        {
+            return Err(CsvError::TimeOrder { line, t, previous });
+        }
+        let mut frame = SkeletonFrame {
+            joints: [[0.0; 3]; JOINTS],
+        };
+        for (k, c) in frame.joints.iter_mut().flatten().enumerate() {
+            let v: f32 = number(&rec[1 + k], line, &expected[1 + k])?;
+            if !v.is_finite() {
+                return Err(not_a_number(1 + k));
+            }
+            *c = v;
+        }
+        out.push((t, frame));
+    }
+    if out.is_empty() {
+        return Err(CsvError::NoFrames);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn frames(n: usize) -> Vec<(f64, SkeletonFrame)> {
+        (0..n)
+            .map(|k| {
+                (
+                    k as f64 / 30.0,
+                    SkeletonFrame {
+                        joints: [[0.1 * k as f32, -0.5, 2.25]; JOINTS],
+                    },
+                )
+            })
+            .collect()
+    }
+
+    fn text(f: &[(f64, SkeletonFrame)]) -> String {
+        let mut buf = Vec::new();
+        write(&mut buf, f).unwrap();
+        String::from_utf8(buf).unwrap()
+    }
+
+    #[test]
+    fn errors_say_what_is_wrong() {
+        let good = text(&frames(5));
+        assert_eq!(read(good.as_bytes()).unwrap().len(), 5);
+        assert_eq!(header().len(), 61);
+        let bad_header = good.replacen("t_s,", "time,", 1);
+        assert!(matches!(
+            read(bad_header.as_bytes()),
+            Err(CsvError::Header { .. })
+        ));
+        let windows = crate::skeleton_csv::header().join(",");
+        assert!(matches!(
+            read(windows.as_bytes()),
+            Err(CsvError::Header { .. })
+        ));
+        assert!(matches!(read("".as_bytes()), Err(CsvError::Header { .. })));
+        let only_header = good.lines().next().unwrap().to_string();
+        assert!(matches!(
+            read(only_header.as_bytes()),
+            Err(CsvError::NoFrames)
+        ));
+        let lines: Vec<&str> = good.lines().collect();
+        let swapped = [lines[0], lines[1], lines[3], lines[2]].join("\n");
+        assert!(matches!(
+            read(swapped.as_bytes()),
+            Err(CsvError::TimeOrder { line: 4, .. })
+        ));
+        let inf = good.replacen(",-0.5,", ",inf,", 1);
+        assert!(matches!(
+            read(inf.as_bytes()),
+            Err(CsvError::NotANumber { line: 2, .. })
+        ));
+        let short = good.replacen(",-0.5,", ",", 1);
+        assert!(matches!(
+            read(short.as_bytes()),
+            Err(CsvError::FieldCount { line: 2, .. })
+        ));
+        let truncated = &good[..good.len() - 7];
+        assert!(matches!(
+            read(truncated.as_bytes()),
+            Err(CsvError::FieldCount { .. })
+        ));
+    }
+
+    proptest! {
+        /// Whatever is written reads back the same; any bytes give frames or an error.
+        #[test]
+        fn round_trip_and_no_panic(
+            coords in proptest::collection::vec(-5.0f32..5.0, 60),
+            t0 in -1e6f64..1e6,
+            junk in proptest::collection::vec(any::<u8>(), 0..400),
+        ) {
+            let mut f = frames(3);
+            for (k, (t, fr)) in f.iter_mut().enumerate() {
+                *t = t0 + k as f64 / 30.0;
+                for (c, v) in fr.joints.iter_mut().flatten().zip(&coords) {
+                    *c = *v + k as f32;
+                }
+            }
+            prop_assert_eq!(read(text(&f).as_bytes()).unwrap(), f);
+            let mut bytes = header().join(",").into_bytes();
+            bytes.push(b'\n');
+            bytes.extend(junk);
+            let _ = read(bytes.as_slice());
+        }
+    }
+}

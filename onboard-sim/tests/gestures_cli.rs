@@ -65,8 +65,8 @@ fn the_shipped_model_is_rebuilt_byte_for_byte_by_its_command() {
     let took = started.elapsed().as_secs_f64();
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("5-fold cross-validation, 800 points"), "{out}");
-    assert!(out.contains("σ=0.8") && out.contains("λ=1e-4"), "{out}");
-    assert!(out.contains("4000 gesture and 1000 noise windows"), "{out}");
+    assert!(out.contains("σ = 1.6 m, λ = 1e-4"), "{out}");
+    assert!(out.contains("6000 gesture and 1000 noise windows"), "{out}");
     assert!(took < 300.0, "train took {took:.0} s");
     let built = std::fs::read(&model).expect("model written");
     let shipped = std::fs::read(SHIPPED).expect("shipped model");
@@ -108,6 +108,7 @@ fn same_seed_same_bytes_and_any_label_set() {
             "idle" => "rest",
             "proceed" => "come",
             "retreat" => "go",
+            "other" => "else",
             _ => "wave",
         };
         f[2] = label;
@@ -142,7 +143,7 @@ fn same_seed_same_bytes_and_any_label_set() {
     assert!(read(&a) != read(&c), "another seed, the same model");
     let model = String::from_utf8(read(&a)).expect("utf-8");
     assert!(
-        model.contains(r#""classes":["come","go","rest","wave"]"#),
+        model.contains(r#""classes":["come","else","go","rest","wave"]"#),
         "classes"
     );
     // Classify the same windows: one row per window, the header of SPEC §9.
@@ -161,7 +162,7 @@ fn same_seed_same_bytes_and_any_label_set() {
     let mut lines = rows.lines();
     assert_eq!(lines.next(), Some("window,predicted,confidence,human"));
     let body: Vec<&str> = lines.collect();
-    assert_eq!(body.len(), 2 * 25 * 4);
+    assert_eq!(body.len(), 2 * (25 * 4 + 50));
     let right = body
         .iter()
         .zip(custom_labels(&custom))
@@ -278,12 +279,12 @@ fn bad_files_exit_2_with_a_message() {
         ),
         (
             "version.json",
-            shipped.replacen(r#""version":1"#, r#""version":7"#, 1),
+            shipped.replacen(r#""version":2"#, r#""version":7"#, 1),
             "model version 7",
         ),
         (
             "shape.json",
-            shipped.replacen(r#""inputs":180"#, r#""inputs":170"#, 1),
+            shipped.replacen(r#""inputs":270"#, r#""inputs":170"#, 1),
             "inconsistent model",
         ),
         (
@@ -382,5 +383,136 @@ fn run_with_gestures_and_the_noise_fault_stays_on_the_ground() {
         s(&out),
     ]));
     assert!(!stderr(&o).contains("final mode Ground"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// A recording of one held-out person: idle, then take off/land, proceed and retreat
+/// for 3 s each with idle between, then an everyday motion; and the spans of the three
+/// gestures.
+fn recording(path: &Path) -> Vec<(&'static str, f64, f64)> {
+    use hexa_sim::plant::operator::{self, Everyday, Gesture, Motion, Person, Tracker};
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2105);
+    let person = Person::random(&mut rng);
+    let idle = || (Motion::Gesture(Gesture::Idle), 3.0);
+    let acts = [
+        idle(),
+        (Motion::Gesture(Gesture::TakeoffLanding), 3.0),
+        idle(),
+        (Motion::Gesture(Gesture::Proceed), 3.0),
+        idle(),
+        (Motion::Gesture(Gesture::Retreat), 3.0),
+        idle(),
+        (Motion::Everyday(Everyday::HandsOnHead), 6.0),
+        idle(),
+    ];
+    let mut tracker = Tracker::new(&mut rng, person.jitter_scale);
+    let frames = operator::session(&mut rng, &person, &acts, &mut tracker);
+    let file = std::fs::File::create(path).expect("create");
+    hexa_sim::skeleton_recording::write(file, &frames).expect("write");
+    vec![
+        ("takeoff_landing", 3.0, 6.0),
+        ("proceed", 9.0, 12.0),
+        ("retreat", 15.0, 18.0),
+    ]
+}
+
+/// `gestures stream` on a generated recording: it fires what was performed, each once,
+/// within the gesture (the debounce needs 1.7 s of it), and nothing for the idle
+/// spells or the everyday motion; to stdout without `--out`, the same rows.
+#[test]
+fn stream_fires_what_was_performed_at_the_right_time() {
+    let d = tempdir("stream");
+    let rec = d.join("session.csv");
+    let spans = recording(&rec);
+    let events = d.join("events.csv");
+    let o = ok(hexa(&["gestures", "stream", "--data", s(&rec), "--out", s(&events)]));
+    assert!(stderr(&o).contains("3 inputs fired"), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&events).expect("events");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t_s,input,confidence"));
+    let rows: Vec<(f64, String, f64)> = lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (
+                f[0].parse().expect("t"),
+                f[1].to_string(),
+                f[2].parse().expect("p"),
+            )
+        })
+        .collect();
+    assert_eq!(rows.len(), spans.len(), "{text}");
+    for ((t, input, p), (want, from, to)) in rows.iter().zip(&spans) {
+        assert_eq!(input, want, "{text}");
+        assert!(*t >= from + 1.6 && *t <= *to + 0.4, "{input} at {t}: {text}");
+        assert!(*p >= 0.85 && *p <= 1.0, "{text}");
+    }
+    let o = ok(hexa(&["gestures", "stream", "--data", s(&rec)]));
+    assert_eq!(String::from_utf8_lossy(&o.stdout), text);
+    // The same recording seen from a sensor pitched 10° nose down and told so: the
+    // recogniser levels it and fires the same inputs.
+    let o = ok(hexa(&[
+        "gestures",
+        "stream",
+        "--data",
+        s(&rec),
+        "--sensor-pitch-deg",
+        "-10",
+        "--sensor-roll-deg",
+        "4",
+    ]));
+    let again: Vec<String> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap_or("").to_string())
+        .collect();
+    assert_eq!(again, ["takeoff_landing", "proceed", "retreat"]);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Bad input to `gestures stream`: exit 2 and a message naming the file and what is
+/// wrong — a missing file, a skeleton-window CSV instead of a recording, frames out of
+/// time order, a value that is not a number, a truncated last row, a header alone, a bad
+/// model, a tilt out of range.
+#[test]
+fn stream_bad_files_exit_2_with_a_message() {
+    let d = tempdir("stream-bad");
+    let rec = d.join("session.csv");
+    recording(&rec);
+    let good = std::fs::read_to_string(&rec).expect("rec");
+    let lines: Vec<&str> = good.lines().collect();
+    let stream = |path: &Path| hexa(&["gestures", "stream", "--data", s(path)]);
+    fails_with(stream(&d.join("missing.csv")), "cannot open");
+    let windows = d.join("windows.csv");
+    ok(hexa(&["gestures", "synth", "--persons", "1", "--out", s(&windows)]));
+    fails_with(stream(&windows), "wrong header");
+    let bad_value = {
+        let mut f: Vec<&str> = lines[5].split(',').collect();
+        f[7] = "abc";
+        let mut all: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+        all[5] = f.join(",");
+        all.join("\n")
+    };
+    let cases = [
+        ("order.csv", [lines[0], lines[2], lines[1]].join("\n"), "not after the row before"),
+        ("nan.csv", bad_value, "is not a number"),
+        ("cut.csv", good[..good.len() - 40].to_string(), "fields, expected 61"),
+        ("header.csv", lines[0].to_string(), "no skeleton frame"),
+    ];
+    for (name, body, what) in cases {
+        let path = d.join(name);
+        std::fs::write(&path, body).expect("w");
+        fails_with(stream(&path), what);
+        fails_with(stream(&path), name);
+    }
+    let model = d.join("model.json");
+    std::fs::write(&model, "{}").expect("w");
+    fails_with(
+        hexa(&["gestures", "stream", "--data", s(&rec), "--model", s(&model)]),
+        "model.json",
+    );
+    let o = hexa(&["gestures", "stream", "--data", s(&rec), "--sensor-pitch-deg", "75"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("outside −60 … 60"), "{}", stderr(&o));
     std::fs::remove_dir_all(&d).ok();
 }

@@ -32,7 +32,7 @@ pub fn events(
         let fired = r.on_frame(*t, level(frame, &attitude)).map(str::to_owned);
         let class = fired.as_deref().and_then(GestureClass::from_label);
         // Idle and other fire too (they re-arm the latch); they are no input.
-        if let Some(c) = class.filter(|c| !matches!(c, GestureClass::Idle | GestureClass::Other)) {
+        if let Some(c) = class.filter(|c| c.commands()) {
             events.push(StreamEvent {
                 t_s: *t,
                 input: c.label(),

@@ -143,7 +143,7 @@ fn train(data: &[PathBuf], out: &Path, seed: u64) -> anyhow::Result<()> {
     let model = GestureModel::train(&gestures, &noise, seed)?;
     println!("{}", model.cross_validation.render());
     println!(
-        "σ = {} m, λ = {:e}, human band [{:.4}, {:.4}]; classes {}; {} gesture and {} noise windows; {:.1} s",
+        "σ = {} torso lengths, λ = {:e}, human band [{:.4}, {:.4}]; classes {}; {} gesture and {} noise windows; {:.1} s",
         model.kernel.sigma,
         model.kernel.lambda,
         model.kernel.band[0],

@@ -89,6 +89,10 @@ pub enum CsvError {
     TimeOrder { line: u64, t: f64, previous: f64 },
     #[error("the recording holds no skeleton frame")]
     NoFrames,
+    #[error(
+        "frames come at {hz:.1} Hz (median interval); the recogniser reads a {expected} Hz tracker"
+    )]
+    Rate { hz: f64, expected: f64 },
 }
 
 /// The header, exactly.
@@ -97,12 +101,49 @@ pub fn header() -> Vec<String> {
         .iter()
         .map(|s| s.to_string())
         .collect();
-    for name in JOINT_NAMES {
-        for axis in ["x", "y", "z"] {
-            h.push(format!("{name}_{axis}"));
-        }
-    }
+    h.extend(joint_columns());
     h
+}
+
+/// The 60 joint columns, x y z of each joint in the SDK's order: the skeleton-window and
+/// the recording CSV both end with them.
+pub(crate) fn joint_columns() -> impl Iterator<Item = String> {
+    JOINT_NAMES
+        .iter()
+        .flat_map(|name| ["x", "y", "z"].map(|axis| format!("{name}_{axis}")))
+}
+
+/// The joints of a row whose joint columns start at `first`, every value finite; the
+/// caller has checked the row's length against `header`.
+pub(crate) fn parse_joints(
+    rec: &csv::StringRecord,
+    first: usize,
+    header: &[String],
+    line: u64,
+) -> Result<SkeletonFrame, CsvError> {
+    let mut frame = SkeletonFrame {
+        joints: [[0.0; 3]; JOINTS],
+    };
+    for (k, c) in frame.joints.iter_mut().flatten().enumerate() {
+        let i = first + k;
+        let v: f32 = number(&rec[i], line, &header[i])?;
+        if !v.is_finite() {
+            return Err(CsvError::NotANumber {
+                line,
+                column: header[i].clone(),
+                value: rec[i].to_string(),
+            });
+        }
+        *c = v;
+    }
+    Ok(frame)
+}
+
+/// A frame's 60 joint values as the CSV prints them (exactly: f32 prints round-trip).
+pub(crate) fn push_joints(row: &mut Vec<String>, frame: &SkeletonFrame) {
+    for p in &frame.joints {
+        row.extend(p.iter().map(|c| format!("{c}")));
+    }
 }
 
 const COLUMNS: usize = 4 + 3 * JOINTS;
@@ -122,9 +163,7 @@ pub fn write_windows(out: impl Write, windows: &[SkeletonWindow]) -> Result<(), 
             row.push(win.person.clone());
             row.push(win.label.clone().unwrap_or_default());
             row.push(format!("{t}"));
-            for p in &f.joints {
-                row.extend(p.iter().map(|c| format!("{c}")));
-            }
+            push_joints(&mut row, f);
             w.write_record(&row)?;
         }
     }
@@ -177,20 +216,7 @@ pub fn read_windows(input: impl Read) -> Result<Vec<SkeletonWindow>, CsvError> {
         let id: u64 = number(&rec[0], line, "window")?;
         let label = Some(rec[2].to_string()).filter(|l| !l.is_empty());
         let t: f64 = number(&rec[3], line, "t_s")?;
-        let mut frame = SkeletonFrame {
-            joints: [[0.0; 3]; JOINTS],
-        };
-        for (k, c) in frame.joints.iter_mut().flatten().enumerate() {
-            let v: f32 = number(&rec[4 + k], line, &expected[4 + k])?;
-            if !v.is_finite() {
-                return Err(CsvError::NotANumber {
-                    line,
-                    column: expected[4 + k].clone(),
-                    value: rec[4 + k].to_string(),
-                });
-            }
-            *c = v;
-        }
+        let frame = parse_joints(&rec, 4, &expected, line)?;
         let same = windows.last().is_some_and(|w| w.window == id);
         if !same {
             if let Some(w) = windows.last() {

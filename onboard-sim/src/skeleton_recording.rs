@@ -4,18 +4,14 @@
 
 use std::io::{Read, Write};
 
-use crate::hal::{JOINT_NAMES, JOINTS, SkeletonFrame};
-use crate::skeleton_csv::{CsvError, number};
+use crate::hal::{JOINTS, SkeletonFrame};
+use crate::skeleton_csv::{CsvError, joint_columns, number, parse_joints, push_joints};
 
 /// The header, exactly.
 pub fn header() -> Vec<String> {
-    let mut h = vec!["t_s".to_string()];
-    for name in JOINT_NAMES {
-        for axis in ["x", "y", "z"] {
-            h.push(format!("{name}_{axis}"));
-        }
-    }
-    h
+    std::iter::once("t_s".to_string())
+        .chain(joint_columns())
+        .collect()
 }
 
 const COLUMNS: usize = 1 + 3 * JOINTS;
@@ -28,9 +24,7 @@ pub fn write(out: impl Write, frames: &[(f64, SkeletonFrame)]) -> Result<(), Csv
     for (t, f) in frames {
         row.clear();
         row.push(format!("{t}"));
-        for p in &f.joints {
-            row.extend(p.iter().map(|c| format!("{c}")));
-        }
+        push_joints(&mut row, f);
         w.write_record(&row)?;
     }
     w.flush()?;
@@ -67,35 +61,45 @@ pub fn read(input: impl Read) -> Result<Vec<(f64, SkeletonFrame)>, CsvError> {
             });
         }
         let t: f64 = number(&rec[0], line, "t_s")?;
-        let not_a_number = |k: usize| CsvError::NotANumber {
-            line,
-            column: expected[k].clone(),
-            value: rec[k].to_string(),
-        };
         if !t.is_finite() {
-            return Err(not_a_number(0));
+            return Err(CsvError::NotANumber {
+                line,
+                column: expected[0].clone(),
+                value: rec[0].to_string(),
+            });
         }
         if let Some(&(previous, _)) = out.last()
             && t <= previous
         {
             return Err(CsvError::TimeOrder { line, t, previous });
         }
-        let mut frame = SkeletonFrame {
-            joints: [[0.0; 3]; JOINTS],
-        };
-        for (k, c) in frame.joints.iter_mut().flatten().enumerate() {
-            let v: f32 = number(&rec[1 + k], line, &expected[1 + k])?;
-            if !v.is_finite() {
-                return Err(not_a_number(1 + k));
-            }
-            *c = v;
-        }
-        out.push((t, frame));
+        out.push((t, parse_joints(&rec, 1, &expected, line)?));
     }
     if out.is_empty() {
         return Err(CsvError::NoFrames);
     }
+    check_rate(&out)?;
     Ok(out)
+}
+
+/// The recogniser's windows are 30 frames of a 30 Hz tracker: a recording at another
+/// rate would give windows of another length and speeds off by as much, so its median
+/// frame interval must be within 20 % of 1/30 s.
+fn check_rate(frames: &[(f64, SkeletonFrame)]) -> Result<(), CsvError> {
+    let mut dt: Vec<f64> = frames.windows(2).map(|w| w[1].0 - w[0].0).collect();
+    if dt.is_empty() {
+        return Ok(());
+    }
+    dt.sort_by(f64::total_cmp);
+    let median = dt[dt.len() / 2];
+    let nominal = 1.0 / crate::hal::SKELETON_RATE_HZ;
+    if (median - nominal).abs() > 0.2 * nominal {
+        return Err(CsvError::Rate {
+            hz: 1.0 / median,
+            expected: crate::hal::SKELETON_RATE_HZ,
+        });
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -160,6 +164,11 @@ mod tests {
             Err(CsvError::FieldCount { line: 2, .. })
         ));
         let truncated = &good[..good.len() - 7];
+        let slow: Vec<_> = frames(5).into_iter().map(|(t, f)| (2.0 * t, f)).collect();
+        assert!(matches!(
+            read(text(&slow).as_bytes()),
+            Err(CsvError::Rate { .. })
+        ));
         assert!(matches!(
             read(truncated.as_bytes()),
             Err(CsvError::FieldCount { .. })

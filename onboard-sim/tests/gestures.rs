@@ -142,7 +142,8 @@ fn record(
     acts: &[(Motion, f64)],
 ) -> Vec<(f64, SkeletonFrame)> {
     let mut tracker = Tracker::new(&mut *rng, person.jitter_scale);
-    operator::session(rng, person, acts, &mut tracker)
+    let camera = CameraView::Wobble(CameraMotion::still());
+    operator::session(rng, person, acts, &camera, &mut tracker)
 }
 
 /// Family B — everyday motions the model never saw in training (hands to the head,
@@ -200,8 +201,8 @@ fn other_motions_of_a_family_never_trained_on_rarely_command() {
 }
 
 /// Each flight gesture performed for 3 s between idle spells, as an operator does,
-/// fires its input — once, within the gesture — for held-out people; a gesture held
-/// on for 10 s fires once.
+/// fires its input — once, within the gesture, and nothing else fires — for held-out
+/// people; a gesture held on for 10 s fires once.
 #[test]
 fn performed_gestures_fire_once_at_the_right_time() {
     let m = model();
@@ -233,6 +234,8 @@ fn performed_gestures_fire_once_at_the_right_time() {
                 .filter(|e| e.t_s >= from && e.t_s <= to + 0.5)
                 .collect::<Vec<_>>();
             fired_right += usize::from(hits.len() == 1 && hits[0].input == g.label());
+            // A wrong command fired during a gesture is as bad as one outside.
+            extra += hits.iter().filter(|e| e.input != g.label()).count();
         }
         extra += events
             .iter()
@@ -244,11 +247,22 @@ fn performed_gestures_fire_once_at_the_right_time() {
             .count();
     }
     let rate = fired_right as f64 / performed as f64;
-    println!(
-        "{fired_right} of {performed} performed gestures fired once and right; {extra} fired outside a gesture"
-    );
+    println!("{fired_right} of {performed} performed gestures fired once and right; {extra} wrong");
     assert!(rate >= 0.9, "{fired_right} of {performed}");
     assert_eq!(extra, 0);
+    // Held on for 10 s, a gesture fires once.
+    for g in [Gesture::TakeoffLanding, Gesture::Proceed, Gesture::Retreat] {
+        let person = Person::random(&mut rng);
+        let acts = [
+            (Motion::Gesture(Gesture::Idle), 2.0),
+            (Motion::Gesture(g), 10.0),
+            (Motion::Gesture(Gesture::Idle), 2.0),
+        ];
+        let frames = record(&mut rng, &person, &acts);
+        let events = gesture_stream::events(m.clone(), &frames, [0.0, 0.0]);
+        let inputs: Vec<&str> = events.iter().map(|e| e.input).collect();
+        assert_eq!(inputs, [g.label()], "held on");
+    }
 }
 
 /// A flick of a gesture, half a second in a stream of idle — no more than one window's
@@ -335,7 +349,8 @@ fn measure(m: &GestureModel, c: &Condition, seed: u64) -> (f64, f64) {
 /// The robustness table of docs/GESTURES.md: sensor tilt (frames not levelled), body
 /// turn, distance, sensor height, jitter, occluded hands — human rate and accuracy on
 /// held-out people for each. Each row must keep ≥ 95 % human and ≥ 90 % right, except
-/// the rows marked as beyond what the operator is asked to do (turned 60°, jitter ×4).
+/// the rows marked as beyond what the operator or the sensor is asked to do, which show
+/// where it gives way.
 #[test]
 fn robustness_table() {
     let m = model();
@@ -422,6 +437,30 @@ fn robustness_table() {
             name: "2 % of joints lost (read 0, 0, 0)",
             person: unchanged_person,
             tracker: |t| t.drop_probability = 0.02,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "body turned 90°, side on (beyond)",
+            person: |p| p.facing_rad = 90f64.to_radians(),
+            tracker: unchanged_tracker,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "3 cm extra noise on every joint (beyond)",
+            person: unchanged_person,
+            tracker: |t| t.extra_noise_m = 0.03,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "hands jump 30× as often (beyond)",
+            person: unchanged_person,
+            tracker: |t| t.hand_jumps = 30.0,
+            tilt_deg: [0.0, 0.0],
+        },
+        Condition {
+            name: "20 % of joints lost (beyond)",
+            person: unchanged_person,
+            tracker: |t| t.drop_probability = 0.2,
             tilt_deg: [0.0, 0.0],
         },
     ];

@@ -65,7 +65,7 @@ fn the_shipped_model_is_rebuilt_byte_for_byte_by_its_command() {
     let took = started.elapsed().as_secs_f64();
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("5-fold cross-validation, 800 points"), "{out}");
-    assert!(out.contains("σ = 1.6 m, λ = 1e-4"), "{out}");
+    assert!(out.contains("σ = 1.6 torso lengths, λ = 1e-4"), "{out}");
     assert!(out.contains("6000 gesture and 1000 noise windows"), "{out}");
     assert!(took < 300.0, "train took {took:.0} s");
     let built = std::fs::read(&model).expect("model written");
@@ -389,8 +389,11 @@ fn run_with_gestures_and_the_noise_fault_stays_on_the_ground() {
 /// A recording of one held-out person: idle, then take off/land, proceed and retreat
 /// for 3 s each with idle between, then an everyday motion; and the spans of the three
 /// gestures.
-fn recording(path: &Path) -> Vec<(&'static str, f64, f64)> {
-    use hexa_sim::plant::operator::{self, Everyday, Gesture, Motion, Person, Tracker};
+fn recording(path: &Path, pitch_deg: f64) -> Vec<(&'static str, f64, f64)> {
+    use hexa_sim::plant::operator::{
+        self, CameraPose, CameraView, Everyday, Gesture, Motion, Person, Tracker,
+    };
+    use nalgebra::{UnitQuaternion, Vector3};
     use rand::SeedableRng;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2105);
     let person = Person::random(&mut rng);
@@ -407,7 +410,19 @@ fn recording(path: &Path) -> Vec<(&'static str, f64, f64)> {
         idle(),
     ];
     let mut tracker = Tracker::new(&mut rng, person.jitter_scale);
-    let frames = operator::session(&mut rng, &person, &acts, &mut tracker);
+    // The sensor pitched by `pitch_deg` (nose up positive) as the recording is made.
+    let level = CameraPose {
+        position: Vector3::zeros(),
+        attitude: UnitQuaternion::identity(),
+    };
+    let camera = CameraView::Vehicle {
+        reference: level,
+        now: CameraPose {
+            attitude: UnitQuaternion::from_euler_angles(0.0, pitch_deg.to_radians(), 0.0),
+            ..level
+        },
+    };
+    let frames = operator::session(&mut rng, &person, &acts, &camera, &mut tracker);
     let file = std::fs::File::create(path).expect("create");
     hexa_sim::skeleton_recording::write(file, &frames).expect("write");
     vec![
@@ -424,9 +439,16 @@ fn recording(path: &Path) -> Vec<(&'static str, f64, f64)> {
 fn stream_fires_what_was_performed_at_the_right_time() {
     let d = tempdir("stream");
     let rec = d.join("session.csv");
-    let spans = recording(&rec);
+    let spans = recording(&rec, 0.0);
     let events = d.join("events.csv");
-    let o = ok(hexa(&["gestures", "stream", "--data", s(&rec), "--out", s(&events)]));
+    let o = ok(hexa(&[
+        "gestures",
+        "stream",
+        "--data",
+        s(&rec),
+        "--out",
+        s(&events),
+    ]));
     assert!(stderr(&o).contains("3 inputs fired"), "{}", stderr(&o));
     let text = std::fs::read_to_string(&events).expect("events");
     let mut lines = text.lines();
@@ -444,22 +466,27 @@ fn stream_fires_what_was_performed_at_the_right_time() {
     assert_eq!(rows.len(), spans.len(), "{text}");
     for ((t, input, p), (want, from, to)) in rows.iter().zip(&spans) {
         assert_eq!(input, want, "{text}");
-        assert!(*t >= from + 1.6 && *t <= *to + 0.4, "{input} at {t}: {text}");
+        assert!(
+            *t >= from + 1.6 && *t <= *to + 0.4,
+            "{input} at {t}: {text}"
+        );
         assert!(*p >= 0.85 && *p <= 1.0, "{text}");
     }
     let o = ok(hexa(&["gestures", "stream", "--data", s(&rec)]));
     assert_eq!(String::from_utf8_lossy(&o.stdout), text);
-    // The same recording seen from a sensor pitched 10° nose down and told so: the
-    // recogniser levels it and fires the same inputs.
+    // The same session recorded from a sensor pitched 10° nose down, and stream told
+    // so: it levels the frames and fires the same inputs. (The classifiers
+    // read the body's own axes, so the tilt would not fool them either way; the
+    // levelling's sign is tested in `features::tests`.)
+    let tilted = d.join("tilted.csv");
+    recording(&tilted, -10.0);
     let o = ok(hexa(&[
         "gestures",
         "stream",
         "--data",
-        s(&rec),
+        s(&tilted),
         "--sensor-pitch-deg",
         "-10",
-        "--sensor-roll-deg",
-        "4",
     ]));
     let again: Vec<String> = String::from_utf8_lossy(&o.stdout)
         .lines()
@@ -472,19 +499,26 @@ fn stream_fires_what_was_performed_at_the_right_time() {
 
 /// Bad input to `gestures stream`: exit 2 and a message naming the file and what is
 /// wrong — a missing file, a skeleton-window CSV instead of a recording, frames out of
-/// time order, a value that is not a number, a truncated last row, a header alone, a bad
-/// model, a tilt out of range.
+/// time order, a value that is not a number, a truncated last row, a header alone, frames
+/// at 15 Hz, a bad model, a tilt out of range.
 #[test]
 fn stream_bad_files_exit_2_with_a_message() {
     let d = tempdir("stream-bad");
     let rec = d.join("session.csv");
-    recording(&rec);
+    recording(&rec, 0.0);
     let good = std::fs::read_to_string(&rec).expect("rec");
     let lines: Vec<&str> = good.lines().collect();
     let stream = |path: &Path| hexa(&["gestures", "stream", "--data", s(path)]);
     fails_with(stream(&d.join("missing.csv")), "cannot open");
     let windows = d.join("windows.csv");
-    ok(hexa(&["gestures", "synth", "--persons", "1", "--out", s(&windows)]));
+    ok(hexa(&[
+        "gestures",
+        "synth",
+        "--persons",
+        "1",
+        "--out",
+        s(&windows),
+    ]));
     fails_with(stream(&windows), "wrong header");
     let bad_value = {
         let mut f: Vec<&str> = lines[5].split(',').collect();
@@ -494,9 +528,17 @@ fn stream_bad_files_exit_2_with_a_message() {
         all.join("\n")
     };
     let cases = [
-        ("order.csv", [lines[0], lines[2], lines[1]].join("\n"), "not after the row before"),
+        (
+            "order.csv",
+            [lines[0], lines[2], lines[1]].join("\n"),
+            "not after the row before",
+        ),
         ("nan.csv", bad_value, "is not a number"),
-        ("cut.csv", good[..good.len() - 40].to_string(), "fields, expected 61"),
+        (
+            "cut.csv",
+            good[..good.len() - 40].to_string(),
+            "fields, expected 61",
+        ),
         ("header.csv", lines[0].to_string(), "no skeleton frame"),
     ];
     for (name, body, what) in cases {
@@ -508,10 +550,37 @@ fn stream_bad_files_exit_2_with_a_message() {
     let model = d.join("model.json");
     std::fs::write(&model, "{}").expect("w");
     fails_with(
-        hexa(&["gestures", "stream", "--data", s(&rec), "--model", s(&model)]),
+        hexa(&[
+            "gestures",
+            "stream",
+            "--data",
+            s(&rec),
+            "--model",
+            s(&model),
+        ]),
         "model.json",
     );
-    let o = hexa(&["gestures", "stream", "--data", s(&rec), "--sensor-pitch-deg", "75"]);
+    let slow = d.join("slow.csv");
+    let halved: Vec<String> = lines
+        .iter()
+        .enumerate()
+        .map(|(i, l)| match (i, l.split_once(',')) {
+            (0, _) | (_, None) => l.to_string(),
+            (_, Some((t, rest))) => {
+                format!("{},{rest}", 2.0 * t.parse::<f64>().expect("t"))
+            }
+        })
+        .collect();
+    std::fs::write(&slow, halved.join("\n")).expect("w");
+    fails_with(stream(&slow), "15.0 Hz");
+    let o = hexa(&[
+        "gestures",
+        "stream",
+        "--data",
+        s(&rec),
+        "--sensor-pitch-deg",
+        "75",
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("outside −60 … 60"), "{}", stderr(&o));
     std::fs::remove_dir_all(&d).ok();

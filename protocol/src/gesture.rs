@@ -59,6 +59,12 @@ impl GestureClass {
             .and_then(|i| GestureClass::ALL.get(i).copied())
     }
 
+    /// Whether the class is a command: it asks for an input in some state (idle and
+    /// other never do).
+    pub const fn commands(self) -> bool {
+        !matches!(self, GestureClass::Idle | GestureClass::Other)
+    }
+
     /// The input this class asks for in `state` (thesis §4.3.3): takeoff_landing is
     /// take off in Ground and landing anywhere else, proceed and retreat as named,
     /// idle and other nothing. The table then decides as for any input; kill is never a
@@ -145,6 +151,9 @@ mod tests {
         for m in [Ground, Preflight, Tracking, Landing, Manual] {
             assert_eq!(GestureClass::Idle.input(m), None);
             assert_eq!(GestureClass::Other.input(m), None);
+            for c in GestureClass::ALL {
+                assert_eq!(c.input(m).is_some(), c.commands());
+            }
             assert_eq!(GestureClass::Proceed.input(m), Some(Input::Proceed));
             assert_eq!(GestureClass::Retreat.input(m), Some(Input::Retreat));
             for c in GestureClass::ALL {

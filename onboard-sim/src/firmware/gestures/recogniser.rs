@@ -23,16 +23,19 @@ pub const STRIDE: usize = 10;
 /// two in a row.
 pub const CONSECUTIVE: usize = 3;
 /// Softmax probability each of those windows needs. The network is trained with label
-/// smoothing 0.1 (its most certain answer is about 0.92 with five classes), and 99 % of
-/// the correctly classified flight-gesture windows of held-out people reach 0.855: the
-/// threshold is that figure rounded down, so three agreeing windows of a real gesture
-/// pass it about 97 % of the time, while a motion the network is unsure of does not
-/// (docs/GESTURES.md, "Wrong commands").
+/// smoothing 0.1 (its most certain answer is about 0.92 with five classes). The rule that
+/// set it, on held-out people of the training families, never on the held-out motions:
+/// the 5th percentile of the confidence of correctly classified flight-gesture windows
+/// (0.866 for the shipped model), rounded down to 0.05. A wrong command costs more than
+/// a missed one, so the doubtful windows a stray motion gives are left out, while a 3 s
+/// gesture, about seven windows, still holds three in a row above it (docs/GESTURES.md,
+/// "Wrong commands").
 pub const MIN_CONFIDENCE: f64 = 0.85;
-/// A longer pause between two frames than this (the tracker lost the person, or a
-/// recording left frames out) starts the window afresh: a window is 30 consecutive
-/// frames, never one spliced across a gap. s.
-pub const MAX_FRAME_GAP_S: f64 = 0.1;
+/// A longer pause between two frames than this — more than two frames missing at 30 Hz:
+/// the tracker lost the person, or a recording left frames out — or a time that goes
+/// backwards starts the window afresh: a window is 30 consecutive frames, never one
+/// spliced across a gap. s.
+pub const MAX_FRAME_GAP_S: f64 = 0.12;
 
 /// The state-machine input a gesture label asks for in `state`, if any: the flight
 /// classes as the contract maps them ([`GestureClass::input`]: takeoff_landing takes
@@ -120,17 +123,19 @@ impl Recogniser {
     }
 
     /// One frame in, taken at `t_s`; the class label that should become an input now,
-    /// if any. After a gap of more than [`MAX_FRAME_GAP_S`] the window starts afresh
-    /// and the run of agreeing windows with it (the latch stays: a gesture that fired
-    /// before the gap does not fire again for being seen again).
+    /// if any. After a gap of more than [`MAX_FRAME_GAP_S`] (or a step back in time) the
+    /// window starts afresh and the run of agreeing windows with it (the latch stays: a
+    /// gesture that fired before the gap does not fire again for being seen again).
     pub fn on_frame(&mut self, t_s: f64, frame: SkeletonFrame) -> Option<&str> {
         if self
             .last_frame_s
-            .is_some_and(|last| t_s - last > MAX_FRAME_GAP_S)
+            .is_some_and(|last| !(0.0..=MAX_FRAME_GAP_S).contains(&(t_s - last)))
         {
             self.frames.clear();
             self.since_verdict = 0;
             self.debounce.run = None;
+            // The last verdict was of frames before the gap: no longer what is seen.
+            self.last = None;
         }
         self.last_frame_s = Some(t_s);
         if self.frames.len() == WINDOW {
@@ -211,6 +216,40 @@ mod tests {
         assert_eq!(d.on_verdict(&take), None);
         assert_eq!(d.on_verdict(&take), None);
         assert_eq!(d.on_verdict(&take), Some(3));
+    }
+
+    /// A gap in the frames starts the window again: 29 frames, a pause, 29 frames give
+    /// no verdict; 30 consecutive ones do. Two frames missing are tolerated; a time
+    /// that goes backwards is a gap.
+    #[test]
+    fn a_gap_in_the_frames_starts_the_window_afresh() {
+        let model = GestureModel::shipped().expect("shipped model");
+        let frame = SkeletonFrame {
+            joints: [[0.0, 0.0, 2.0]; crate::hal::JOINTS],
+        };
+        let dt = 1.0 / 30.0;
+        let mut r = Recogniser::new(model.clone());
+        for k in 0..29 {
+            r.on_frame(k as f64 * dt, frame);
+        }
+        for k in 0..29 {
+            r.on_frame(10.0 + k as f64 * dt, frame);
+        }
+        assert_eq!(r.counters.windows, 0);
+        r.on_frame(10.0 + 29.0 * dt, frame);
+        assert_eq!(r.counters.windows, 1);
+        assert!(r.last.is_some());
+        // A step back in time: afresh, and the old verdict is gone.
+        r.on_frame(5.0, frame);
+        assert!(r.last.is_none());
+        let mut r = Recogniser::new(model);
+        let mut t = 0.0;
+        for k in 0..30 {
+            // Every tenth frame comes after two missing ones.
+            t += if k % 10 == 9 { 3.0 * dt } else { dt };
+            r.on_frame(t, frame);
+        }
+        assert_eq!(r.counters.windows, 1);
     }
 
     proptest! {

@@ -262,15 +262,15 @@ pub fn synth_windows(persons: u32, seed: u64) -> Vec<SkeletonWindow> {
 
 /// A continuous recording of one person: `acts` performed one after the other (each a
 /// motion and how long, s), every frame at 30 Hz with its time, one tracker throughout,
-/// the camera still. What a user records before flying, and what `gestures stream`
+/// seen from `camera`. What a user records before flying, and what `gestures stream`
 /// reads.
 pub fn session(
     rng: &mut impl Rng,
     person: &Person,
     acts: &[(Motion, f64)],
+    camera: &CameraView,
     tracker: &mut Tracker,
 ) -> Vec<(f64, SkeletonFrame)> {
-    let camera = CameraView::Wobble(CameraMotion::still());
     let mut out = Vec::new();
     let mut start = 0.0;
     let mut k = 0usize;
@@ -284,7 +284,7 @@ pub fn session(
             let local =
                 person::joints_local(person, &motion.pose(person, t - start, person.period_s));
             let body = person::to_sensor(person, &local, t);
-            out.push((t, tracker.observe(rng, &body, t, &camera)));
+            out.push((t, tracker.observe(rng, &body, t, camera)));
             k += 1;
         }
         start = end;

@@ -313,9 +313,10 @@ impl Person {
             let [thigh, shank, foot] = self.legs[side];
             // Knee bend: the thigh swings forward by the crouch (and the kick), the shank
             // back by the crouch, so the foot stays under the body.
+            // About x, +θ turns −y (down) towards −z (in front of the person).
             let hip_swing =
-                Rotation3::from_axis_angle(&V3::x_axis(), -(pose.crouch_rad + pose.kick_rad[side]));
-            let knee_bend = Rotation3::from_axis_angle(&V3::x_axis(), pose.crouch_rad);
+                Rotation3::from_axis_angle(&V3::x_axis(), pose.crouch_rad + pose.kick_rad[side]);
+            let knee_bend = Rotation3::from_axis_angle(&V3::x_axis(), -pose.crouch_rad);
             let hip = hc + self.hips[side];
             let knee = hip + hip_swing * thigh * self.thigh_m;
             let ankle = knee + knee_bend * shank * self.shank_m;

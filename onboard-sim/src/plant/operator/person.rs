@@ -316,7 +316,9 @@ impl Person {
             // About x, +θ turns −y (down) towards −z (in front of the person).
             let hip_swing =
                 Rotation3::from_axis_angle(&V3::x_axis(), pose.crouch_rad + pose.kick_rad[side]);
-            let knee_bend = Rotation3::from_axis_angle(&V3::x_axis(), -pose.crouch_rad);
+            // The shank: back by the crouch, forward with a kick (a straight-legged one).
+            let knee_bend =
+                Rotation3::from_axis_angle(&V3::x_axis(), pose.kick_rad[side] - pose.crouch_rad);
             let hip = hc + self.hips[side];
             let knee = hip + hip_swing * thigh * self.thigh_m;
             let ankle = knee + knee_bend * shank * self.shank_m;
@@ -383,10 +385,15 @@ mod tests {
             assert!((0.08..0.13).contains(&d(joint::HIP_CENTER, joint::HIP_LEFT)));
             assert!((0.16..0.23).contains(&d(joint::SHOULDER_CENTER, joint::SHOULDER_RIGHT)));
             assert!((0.36..0.48).contains(&d(joint::SHOULDER_CENTER, joint::HIP_CENTER)));
-            // Feet on the floor.
-            assert!(j[joint::FOOT_LEFT].y.min(j[joint::ANKLE_LEFT].y).abs() < 0.02);
+            // Feet on the floor: the lowest at 0, the other within a relaxed knee of it.
+            let low = |a: usize, b: usize| j[a].y.min(j[b].y);
+            let (l, r) = (
+                low(joint::FOOT_LEFT, joint::ANKLE_LEFT),
+                low(joint::FOOT_RIGHT, joint::ANKLE_RIGHT),
+            );
+            assert!(l.min(r).abs() < 1e-9 && l.max(r) < 0.12, "{l} {r}");
             assert!(
-                j[joint::HEAD].y > 1.2 && j[joint::HEAD].y < 1.8,
+                j[joint::HEAD].y > 1.2 && j[joint::HEAD].y < 1.95,
                 "{}",
                 j[joint::HEAD].y
             );

@@ -2,7 +2,7 @@
 //!
 //! `cargo bench -p hexa-sim --bench gestures`:
 //! - `classify_window_shipped_model`: one 30-frame window through the shipped model —
-//!   lost joints filled, the human/noise kernel on 10 frames against its 800 points in
+//!   lost joints filled, the human/noise kernel on 10 frames against its 600 points in
 //!   the flight computer's blocked single-precision layout (`KernelScorer`), the 270
 //!   features, the network. Goal ≤ 0.1 ms.
 //! - `classify_window_reference_kernel`: the same model and window with the kernel

@@ -112,6 +112,39 @@ fn held_out_people_are_recognised_per_class_with_the_confusion_matrix() {
     );
 }
 
+/// The recogniser's confidence threshold is its rule's (recogniser::MIN_CONFIDENCE): the
+/// 5th percentile of the confidence of correctly classified flight-gesture windows of
+/// held-out people, rounded down to 0.05 — so a retrained model that moves it fails here
+/// until the constant follows.
+#[test]
+fn the_confidence_threshold_follows_its_rule() {
+    let m = model();
+    let mut right = Vec::new();
+    for seed in HELD_OUT_SEEDS {
+        for w in operator::synth_windows(HELD_OUT_PERSONS, seed) {
+            let label = w.label.as_deref().unwrap_or("");
+            if !GestureClass::from_label(label).is_some_and(GestureClass::commands) {
+                continue;
+            }
+            let v = m.classify(&w.frames).expect("30 frames");
+            if m.label(v.class) == label {
+                right.push(v.confidence);
+            }
+        }
+    }
+    right.sort_by(f64::total_cmp);
+    let p5 = right[right.len() / 20];
+    let rule = (p5 * 20.0).floor() / 20.0;
+    println!(
+        "5th percentile of {} correct windows: {p5:.3} → {rule:.2}",
+        right.len()
+    );
+    assert!(
+        (rule - hexa_sim::firmware::gestures::recogniser::MIN_CONFIDENCE).abs() < 1e-9,
+        "the rule gives {rule:.2}"
+    );
+}
+
 /// Noise skeletons of every kind are rejected by the human/noise classifier.
 #[test]
 fn noise_skeletons_are_rejected() {

@@ -64,8 +64,8 @@ fn the_shipped_model_is_rebuilt_byte_for_byte_by_its_command() {
     ]));
     let took = started.elapsed().as_secs_f64();
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("5-fold cross-validation, 800 points"), "{out}");
-    assert!(out.contains("σ = 1.6 torso lengths, λ = 1e-4"), "{out}");
+    assert!(out.contains("5-fold cross-validation, 600 points"), "{out}");
+    assert!(out.contains("σ = 1.6 torso lengths, λ = 1e-6"), "{out}");
     assert!(out.contains("6000 gesture and 1000 noise windows"), "{out}");
     assert!(took < 300.0, "train took {took:.0} s");
     let built = std::fs::read(&model).expect("model written");
@@ -470,7 +470,7 @@ fn stream_fires_what_was_performed_at_the_right_time() {
             *t >= from + 1.6 && *t <= *to + 0.4,
             "{input} at {t}: {text}"
         );
-        assert!(*p >= 0.85 && *p <= 1.0, "{text}");
+        assert!(*p >= 0.8 && *p <= 1.0, "{text}");
     }
     let o = ok(hexa(&["gestures", "stream", "--data", s(&rec)]));
     assert_eq!(String::from_utf8_lossy(&o.stdout), text);

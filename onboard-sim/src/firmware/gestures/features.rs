@@ -4,7 +4,7 @@
 //!
 //! - Human/noise (thesis §4.3.1): head, spine, shoulders and hips relative to the
 //!   centre shoulder, in the frame's own body axes, divided by its torso length, and the
-//!   torso length itself: 19 numbers per frame.
+//!   torso length itself: 17 numbers per frame.
 //! - Gesture (§4.3.2): elbows, wrists and hands relative to their shoulders, in the
 //!   torso axes over the window, divided by the torso length, the more active arm
 //!   first (mirrored if it is the left): ten samples of the window, and per coordinate
@@ -16,17 +16,19 @@ use crate::hal::{JOINTS, SkeletonFrame, body_to_kinect, joint, kinect_to_body};
 
 /// Frames in a window (the contract's one number).
 pub const WINDOW: usize = hexa_protocol::gesture::WINDOW_FRAMES;
-/// Torso joints the human/noise classifier reads, relative to the centre shoulder.
-const BODY: [usize; 6] = [
+/// Torso joints the human/noise classifier reads, relative to the centre shoulder: all
+/// three coordinates of each, but only x of the right shoulder — the body's right axis
+/// runs along the shoulder line, so the two shoulders' y and z are the same number.
+const BODY: [usize; 5] = [
     joint::SPINE,
     joint::HEAD,
     joint::SHOULDER_LEFT,
-    joint::SHOULDER_RIGHT,
     joint::HIP_LEFT,
     joint::HIP_RIGHT,
 ];
-/// Numbers per frame for the human/noise classifier.
-pub const HUMAN_FEATURES: usize = 3 * BODY.len() + 1;
+/// Numbers per frame for the human/noise classifier: the torso joints, the right
+/// shoulder's x, the torso length.
+pub const HUMAN_FEATURES: usize = 3 * BODY.len() + 2;
 /// The arm joints the gesture network reads, per arm: relative to that arm's shoulder.
 const ARM: [[usize; 4]; 2] = [
     [
@@ -143,6 +145,7 @@ pub fn human_features(j: &Joints) -> [f64; HUMAN_FEATURES] {
         let d = r * (j[b] - origin) / scale;
         x[3 * i..3 * i + 3].copy_from_slice(d.as_slice());
     }
+    x[HUMAN_FEATURES - 2] = (r * (j[joint::SHOULDER_RIGHT] - origin) / scale).x;
     x[HUMAN_FEATURES - 1] = torso / NOMINAL_TORSO_M;
     x
 }

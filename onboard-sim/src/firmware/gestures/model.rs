@@ -25,7 +25,7 @@ pub const HUMAN_STRIDE: usize = 3;
 /// a lost torso joint or a tracker glitch may spoil a frame or two.
 pub const HUMAN_FRAMES_REQUIRED: usize = 8;
 /// Kernel points per class (human, noise): see docs/GESTURES.md, "Kernel points".
-pub const KERNEL_POINTS_PER_CLASS: usize = 400;
+pub const KERNEL_POINTS_PER_CLASS: usize = 300;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GestureModel {

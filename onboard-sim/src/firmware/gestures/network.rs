@@ -76,6 +76,23 @@ fn softmax_in_place(z: &mut [f64]) {
     }
 }
 
+/// Σ aᵢbᵢ in eight independent partial sums: one running sum is a chain of dependent
+/// additions the compiler may not reorder (a float's sum depends on its order), eight
+/// are lanes it can fill — 270 × 32 products a window went from about 25 µs to a few
+/// (docs/PERFORMANCE.md).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let (a8, a_rest) = a.split_at(a.len() - a.len() % 8);
+    let (b8, b_rest) = b.split_at(a8.len().min(b.len()));
+    for (x, y) in a8.chunks_exact(8).zip(b8.chunks_exact(8)) {
+        for i in 0..8 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    let rest: f64 = a_rest.iter().zip(b_rest).map(|(x, y)| x * y).sum();
+    acc.iter().sum::<f64>() + rest
+}
+
 impl Network {
     /// Class probabilities for one raw input vector (length [`Network::inputs`]).
     pub fn probabilities(&self, x: &[f64]) -> Vec<f64> {
@@ -86,11 +103,7 @@ impl Network {
         let mut h = self.b1.clone();
         for (r, hr) in h.iter_mut().enumerate() {
             let row = &self.w1[r * self.inputs..(r + 1) * self.inputs];
-            let mut acc = *hr;
-            for (w, v) in row.iter().zip(&scaled) {
-                acc += w * v;
-            }
-            *hr = acc.tanh();
+            *hr = (*hr + dot(row, &scaled)).tanh();
         }
         let mut z = self.b2.clone();
         for (c, zc) in z.iter_mut().enumerate() {
@@ -249,6 +262,16 @@ mod tests {
         assert_eq!(right, 200);
         let p = net.probabilities(&xs[0]);
         assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_lane_sum_is_the_plain_sum() {
+        for n in [0, 1, 7, 8, 9, 270] {
+            let a: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.11).cos()).collect();
+            let plain: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+            assert!((dot(&a, &b) - plain).abs() < 1e-12, "{n}");
+        }
     }
 
     #[test]

@@ -26,11 +26,11 @@ pub const CONSECUTIVE: usize = 3;
 /// smoothing 0.1 (its most certain answer is about 0.92 with five classes). The rule that
 /// set it, on held-out people of the training families, never on the held-out motions:
 /// the 5th percentile of the confidence of correctly classified flight-gesture windows
-/// (0.866 for the shipped model), rounded down to 0.05. A wrong command costs more than
+/// (0.845 for the shipped model), rounded down to 0.05. A wrong command costs more than
 /// a missed one, so the doubtful windows a stray motion gives are left out, while a 3 s
 /// gesture, about seven windows, still holds three in a row above it (docs/GESTURES.md,
 /// "Wrong commands").
-pub const MIN_CONFIDENCE: f64 = 0.85;
+pub const MIN_CONFIDENCE: f64 = 0.80;
 /// A longer pause between two frames than this — more than two frames missing at 30 Hz:
 /// the tracker lost the person, or a recording left frames out — or a time that goes
 /// backwards starts the window afresh: a window is 30 consecutive frames, never one

@@ -110,6 +110,18 @@ fn bad_files_are_errors_for_that_file() {
             .to_string()
             .contains("NaN")
     );
+    // An infinite sample as well: the row and the column are named, exit 2 below.
+    let inf = dir.join("inf.csv");
+    std::fs::write(
+        &inf,
+        format!("{header}0,0,0,0,0,0,9.8,20,0,-40,1,0,0,0,1\n0.0035,0,inf,0,0,0,9.8,20,0,-40,1,0,0,0,1\n"),
+    )
+    .expect("write");
+    let e = hexa_sim::imu_eval::load(&inf).expect_err("inf").to_string();
+    assert!(
+        e.contains("line 3") && e.contains("gyr_y") && e.contains("inf"),
+        "{e}"
+    );
     let still = dir.join("still.csv");
     std::fs::write(
         &still,
@@ -130,28 +142,59 @@ fn bad_files_are_errors_for_that_file() {
     assert_eq!(out.status.code(), Some(2));
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("\"error\""), "{text}");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_hexa-sim"))
+        .args(["imu-eval"])
+        .arg(&inf)
+        .output()
+        .expect("run");
+    assert_eq!(out.status.code(), Some(2));
+    let all = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(all.contains("line 3") && !all.contains("NaN"), "{all}");
 }
 
-/// The eight BROAD trials in `shared/` beside the repository (CI puts a copy there).
-/// Data: BROAD, Laidig et al. 2021, CC BY 4.0. Missing data fail the test: an
+/// The full BROAD set: `HEXA_BROAD_DIR`, or `shared/data/broad` beside the repository
+/// (CI puts a copy there). Data: BROAD, Laidig et al. 2021, CC BY 4.0. A clone with
+/// nothing beside it has only the excerpt the repository ships (`assets/data/broad/`,
+/// tested below): the full-set tests say so and pass — except under `CI=true`, where an
 /// evaluation that did not run is no pass.
-fn broad_trials() -> Vec<(String, Trial)> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/broad");
+fn broad_trials() -> Option<Vec<(String, Trial)>> {
+    let dir = std::env::var_os("HEXA_BROAD_DIR").map_or_else(
+        || std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/broad"),
+        std::path::PathBuf::from,
+    );
     let entries = match std::fs::read_dir(&dir) {
         Ok(entries) => entries,
-        Err(e) => panic!(
-            "BROAD data not found at {} ({e}): put the eight trials' CSV files of shared/data/broad \
-             beside the repository",
-            dir.display()
-        ),
+        Err(e) => {
+            let msg = format!(
+                "the full BROAD set is not at {} ({e}); set HEXA_BROAD_DIR to the eight trials' \
+                 CSV files: only the shipped excerpt was checked",
+                dir.display()
+            );
+            assert!(std::env::var("CI").as_deref() != Ok("true"), "{msg}");
+            // Past the harness's capture (it takes only the print macros): a user
+            // running `cargo test` sees what did not run.
+            use std::io::Write;
+            let _ = writeln!(std::io::stderr(), "SKIPPED: {msg}");
+            return None;
+        }
     };
-    let mut files: Vec<_> = entries
-        .flatten()
-        .map(|e| e.path())
+    Some(load_all(entries.flatten().map(|e| e.path()), 8))
+}
+
+/// Every CSV among `paths`, sorted, loaded; `expected` of them.
+fn load_all(
+    paths: impl Iterator<Item = std::path::PathBuf>,
+    expected: usize,
+) -> Vec<(String, Trial)> {
+    let mut files: Vec<_> = paths
         .filter(|p| p.extension().is_some_and(|x| x == "csv"))
         .collect();
     files.sort();
-    assert_eq!(files.len(), 8, "the eight trials");
+    assert_eq!(files.len(), expected, "the trials: {files:?}");
     files
         .iter()
         .map(|f| {
@@ -164,12 +207,49 @@ fn broad_trials() -> Vec<(String, Trial)> {
         .collect()
 }
 
+/// The excerpt of two BROAD trials the repository ships (45 s each: 10 s at rest, then
+/// the movement; assets/data/broad/README.md), so that a clone with nothing beside it
+/// still checks the filter on real data.
+fn shipped_excerpt() -> Vec<(String, Trial)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/data/broad");
+    let entries = std::fs::read_dir(&dir).expect("the shipped BROAD excerpt");
+    load_all(entries.flatten().map(|e| e.path()), 2)
+}
+
+/// On the shipped excerpt of real data: below Madgwick and Mahony on each trial, the
+/// mean inclination within 1.4× of what was measured when it was cut (0.44°; Madgwick
+/// 1.08°, Mahony 0.82°, VQF 0.44°), and the DCM mode worse than the default.
+#[test]
+fn on_the_shipped_excerpt_the_filter_beats_madgwick_and_mahony() {
+    let mut ours = Vec::new();
+    for (name, tr) in shipped_excerpt() {
+        let s = score(&run_hexa(&tr, &FirmwareParams::default(), true), &tr).inclination_deg;
+        let peer = |p| score(&run_peer(&tr, p, true).expect("peer built in"), &tr).inclination_deg;
+        let (mg, mh) = (peer(Peer::Madgwick), peer(Peer::Mahony));
+        let dcm = FirmwareParams {
+            attitude_estimator: AttitudeEstimator::Dcm,
+            ..FirmwareParams::default()
+        };
+        let d = score(&run_hexa(&tr, &dcm, true), &tr).inclination_deg;
+        println!("{name}: incl {s:.2}° (DCM {d:.2}°, Madgwick {mg:.2}°, Mahony {mh:.2}°)");
+        assert!(
+            s < mg && s < mh,
+            "{name}: {s:.2}° against {mg:.2}°, {mh:.2}°"
+        );
+        assert!(s < d, "{name}: the default {s:.2}° against DCM {d:.2}°");
+        ours.push(s);
+    }
+    let mean = ours.iter().sum::<f64>() / ours.len() as f64;
+    assert!(mean <= 0.62, "mean inclination {mean:.3}°");
+}
+
 /// VQF class on the shared trials: mean inclination ≤ 0.8°, below Madgwick and Mahony
 /// on every trial, and no worse than VQF itself run beside it.
 #[test]
 fn reaches_vqf_accuracy_on_the_broad_trials() {
     let (mut ours, mut vqf) = (Vec::new(), Vec::new());
-    for (name, tr) in broad_trials() {
+    let Some(trials) = broad_trials() else { return };
+    for (name, tr) in trials {
         let s = score(&run_hexa(&tr, &FirmwareParams::default(), true), &tr);
         let peer = |p| score(&run_peer(&tr, p, true).expect("peer built in"), &tr).inclination_deg;
         let (mg, mh, vq) = (peer(Peer::Madgwick), peer(Peer::Mahony), peer(Peer::Vqf));
@@ -202,7 +282,7 @@ fn the_dcm_mode_still_runs_and_stays_below_the_published_madgwick_mean() {
         attitude_estimator: AttitudeEstimator::Dcm,
         ..FirmwareParams::default()
     };
-    let trials = broad_trials();
+    let Some(trials) = broad_trials() else { return };
     let mean = trials
         .iter()
         .map(|(_, tr)| score(&run_hexa(tr, &p, true), tr).inclination_deg)
@@ -216,7 +296,8 @@ fn the_dcm_mode_still_runs_and_stays_below_the_published_madgwick_mean() {
 /// held-out mean equals the in-sample one within 0.05°.
 #[test]
 fn held_out_figures_match_in_sample_ones() {
-    let trials: Vec<Trial> = broad_trials().into_iter().map(|(_, t)| t).collect();
+    let Some(trials) = broad_trials() else { return };
+    let trials: Vec<Trial> = trials.into_iter().map(|(_, t)| t).collect();
     let loo = leave_one_out(&trials, &FirmwareParams::default(), true);
     let in_sample: f64 = trials
         .iter()
@@ -236,7 +317,7 @@ fn held_out_figures_match_in_sample_ones() {
 /// (docs/IMU.md has the table).
 #[test]
 fn faults_stay_within_their_bounds() {
-    let trials = broad_trials();
+    let Some(trials) = broad_trials() else { return };
     let params = FirmwareParams::default();
     for fault in Fault::ALL {
         let (mut incl, mut head, mut late, mut rmse, mut recovery) =
@@ -281,10 +362,10 @@ fn faults_stay_within_their_bounds() {
 /// wrong estimator refused with exit 2.
 #[test]
 fn the_cli_reports_every_section_and_refuses_a_wrong_estimator() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/broad");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/data/broad");
     let files = [
-        dir.join("02_undisturbed_slow_rotation_B.csv"),
-        dir.join("24_disturbed_tapping_A.csv"),
+        dir.join("02_undisturbed_slow_rotation_B_excerpt.csv"),
+        dir.join("24_disturbed_tapping_A_excerpt.csv"),
     ];
     let run = |extra: &[&str]| {
         std::process::Command::new(env!("CARGO_BIN_EXE_hexa-sim"))
@@ -324,7 +405,7 @@ fn the_cli_reports_every_section_and_refuses_a_wrong_estimator() {
     let inertial = incl(&run(&["--json"]));
     let dcm = incl(&run(&["--json", "--estimator", "dcm"]));
     assert!(
-        inertial < 0.9 && dcm > 1.5,
+        inertial < 0.7 && dcm > inertial + 0.1,
         "tapping: inertial {inertial}°, dcm {dcm}°"
     );
     let bad = run(&["--estimator", "kalman"]);

@@ -37,7 +37,10 @@ fn stats_file() -> Option<Value> {
                 path.display()
             );
             assert!(std::env::var("CI").as_deref() != Ok("true"), "{msg}");
-            eprintln!("SKIPPED: {msg}");
+            // Past the harness's capture (it takes only the print macros): a user
+            // running `cargo test` sees what did not run.
+            use std::io::Write;
+            let _ = writeln!(std::io::stderr(), "SKIPPED: {msg}");
             None
         }
     }

@@ -53,8 +53,12 @@ pub enum EvalError {
         column: &'static str,
         value: String,
     },
-    #[error("line {line}: NaN in the IMU data ({column})")]
-    NaN { line: usize, column: &'static str },
+    #[error("line {line}: `{value}` in the IMU data ({column}): not a finite number")]
+    NotFinite {
+        line: usize,
+        column: &'static str,
+        value: String,
+    },
     #[error("no movement phase (no row with movement = 1 and an optical reference)")]
     NoMovement,
     #[error("no samples")]
@@ -99,10 +103,13 @@ pub fn load(path: &Path) -> Result<Trial, EvalError> {
                 column: IMU_COLUMNS[k],
                 value: s.to_owned(),
             })?;
-            if x.is_nan() {
-                return Err(EvalError::NaN {
+            // NaN and ±inf alike: one infinite sample turns every estimate after it
+            // into NaN.
+            if !x.is_finite() {
+                return Err(EvalError::NotFinite {
                     line,
                     column: IMU_COLUMNS[k],
+                    value: s.to_owned(),
                 });
             }
             v[k] = x;

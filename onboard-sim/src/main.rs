@@ -24,8 +24,9 @@ use hexa_sim::{Vehicle, VehicleConfig, script};
     name = "hexa-sim",
     version,
     about = "The simulated Hexa hexacopter: firmware and plant",
-    long_about = "The simulated Hexa hexacopter. Its firmware (DCM filter, PID cascade, flight \
-                  state machine, failsafes, telemetry) flies a simulated airframe and talks the \
+    long_about = "The simulated Hexa hexacopter. Its firmware (inertial attitude filter, or the \
+                  thesis's DCM filter with --estimator dcm; PID cascade, flight state machine, \
+                  failsafes, telemetry) flies a simulated airframe and talks the \
                   Hexa token protocol on a serial device, on a pty it opens itself, or headless \
                   from a script.",
     after_help = "Examples:\n  hexa-sim pty                                  # then: hexa-gcs --port <printed path>\n  hexa-sim serve --port /dev/ttyUSB0 --baud 57600\n  hexa-sim run --script assets/scenarios/mission.txt --out mission.csv --seed 1"
@@ -100,12 +101,6 @@ enum Command {
         /// CSV output.
         #[arg(long, value_name = "FILE.csv")]
         out: PathBuf,
-    },
-    /// Moved: step metrics are the station's (`hexa-gcs stepinfo`, same flags and output).
-    #[command(hide = true, disable_help_flag = true)]
-    Stepinfo {
-        #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
-        args: Vec<String>,
     },
     /// The Kinect colour-target pipeline on frames from disk, and the plant's camera.
     Vision {
@@ -229,10 +224,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             std::io::stdout().flush().context("stdout")?;
             serve(v, &mut host, common.speed, &stop)
         }
-        Command::Stepinfo { args } => anyhow::bail!(
-            "stepinfo moved to the station: run `hexa-gcs stepinfo {}`",
-            args.join(" ")
-        ),
         Command::Vision { command } => vision_cli::run(command, common.seed, &common.faults),
         Command::Gestures { command } => gestures_cli::run(command, common.seed),
         Command::ImuEval {

@@ -183,24 +183,35 @@ pub(crate) fn number<T: std::str::FromStr>(
     })
 }
 
-/// Read windows, checking the header, the numbers and the window structure.
-pub fn read_windows(input: impl Read) -> Result<Vec<SkeletonWindow>, CsvError> {
-    let mut r = csv::ReaderBuilder::new()
+/// The rows of a CSV whose first row must be `expected` exactly (a mismatch shows the
+/// first `shown` columns of both).
+pub(crate) fn records_after_header<R: Read>(
+    input: R,
+    expected: &[String],
+    shown: usize,
+) -> Result<csv::StringRecordsIntoIter<R>, CsvError> {
+    let mut records = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
-        .from_reader(input);
-    let expected = header();
-    let mut records = r.records();
+        .from_reader(input)
+        .into_records();
     let found = match records.next() {
         Some(h) => h?,
         None => csv::StringRecord::new(),
     };
     if found.iter().ne(expected.iter().map(String::as_str)) {
         return Err(CsvError::Header {
-            expected: expected[..5].join(","),
-            found: found.iter().take(5).collect::<Vec<_>>().join(","),
+            expected: expected[..shown.min(expected.len())].join(","),
+            found: found.iter().take(shown).collect::<Vec<_>>().join(","),
         });
     }
+    Ok(records)
+}
+
+/// Read windows, checking the header, the numbers and the window structure.
+pub fn read_windows(input: impl Read) -> Result<Vec<SkeletonWindow>, CsvError> {
+    let expected = header();
+    let records = records_after_header(input, &expected, 5)?;
     let mut windows: Vec<SkeletonWindow> = Vec::new();
     let mut seen = std::collections::HashSet::new();
     for (i, rec) in records.enumerate() {

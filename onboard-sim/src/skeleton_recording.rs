@@ -5,7 +5,9 @@
 use std::io::{Read, Write};
 
 use crate::hal::{JOINTS, SkeletonFrame};
-use crate::skeleton_csv::{CsvError, joint_columns, number, parse_joints, push_joints};
+use crate::skeleton_csv::{
+    CsvError, joint_columns, number, parse_joints, push_joints, records_after_header,
+};
 
 /// The header, exactly.
 pub fn header() -> Vec<String> {
@@ -33,22 +35,8 @@ pub fn write(out: impl Write, frames: &[(f64, SkeletonFrame)]) -> Result<(), Csv
 
 /// Read a recording, checking the header, every number (finite) and the time order.
 pub fn read(input: impl Read) -> Result<Vec<(f64, SkeletonFrame)>, CsvError> {
-    let mut r = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .flexible(true)
-        .from_reader(input);
     let expected = header();
-    let mut records = r.records();
-    let found = match records.next() {
-        Some(h) => h?,
-        None => csv::StringRecord::new(),
-    };
-    if found.iter().ne(expected.iter().map(String::as_str)) {
-        return Err(CsvError::Header {
-            expected: expected[..4].join(","),
-            found: found.iter().take(4).collect::<Vec<_>>().join(","),
-        });
-    }
+    let records = records_after_header(input, &expected, 4)?;
     let mut out: Vec<(f64, SkeletonFrame)> = Vec::new();
     for (i, rec) in records.enumerate() {
         let rec = rec?;

@@ -311,16 +311,15 @@ fn sigterm_stops_the_pty_server_cleanly() {
     }
 }
 
+/// The step metrics are the station's (`hexa-gcs stepinfo`); the vehicle's old hidden
+/// `stepinfo` pointer is gone, and the subcommand is refused as any unknown one is.
 #[test]
-fn stepinfo_points_to_the_station() {
+fn stepinfo_is_the_station_s_not_the_vehicle_s() {
     let o = Command::new(BIN)
         .args(["stepinfo", "--num", "101", "--den", "1,6.848,95.52"])
         .output()
         .expect("run");
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("hexa-gcs stepinfo --num 101 --den 1,6.848,95.52"),
-        "{err}"
-    );
+    assert!(err.contains("unrecognized subcommand 'stepinfo'"), "{err}");
 }

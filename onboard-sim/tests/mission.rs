@@ -283,6 +283,42 @@ fn battery_low_refuses_take_off_and_lands_when_airborne() {
     assert!(b.run_until(15.0, |b| b.mode() == FlightMode::Ground));
 }
 
+/// Issue 24, item 5: the battery failsafe latches. Flying on a pack that goes flat lands
+/// the vehicle, the flag holding all the way down; resting, the pack recovers to 3.57 V a
+/// cell and take-off is still refused (precondition), for as long as it stays; a fresh
+/// pack, recognised at rest after 3 s, clears the flag and take-off is accepted.
+#[test]
+fn a_battery_failsafe_latches_until_a_fresh_pack() {
+    let mut b = Bench::new(VehicleConfig::default());
+    takeoff_to_tracking(&mut b);
+    b.v.apply_fault(Fault::Battery(20.7)); // 3.45 V a cell under load
+    assert!(b.run_until(3.0, |b| b.mode() == FlightMode::Landing));
+    let mut flag_dropped = false;
+    assert!(b.run_until(20.0, |b| {
+        flag_dropped |= !b.v.firmware().failsafe().contains(Failsafe::BATTERY_LOW);
+        b.mode() == FlightMode::Ground
+    }));
+    assert!(!flag_dropped, "the flag went off during the landing");
+    // At rest the pack recovers above the threshold: the flag and the refusal stay.
+    b.v.apply_fault(Fault::Battery(21.42));
+    b.run(40.0);
+    assert!(b.v.firmware().failsafe().contains(Failsafe::BATTERY_LOW));
+    b.send(TokenId::TakeOff, 1);
+    b.run(0.1);
+    assert_eq!(b.mode(), FlightMode::Ground);
+    assert_eq!(
+        b.v.firmware().commands().last_reason,
+        RejectReason::Precondition as u8
+    );
+    // A fresh pack: 25.0 V, 4.17 V a cell, on the floor for 3 s.
+    b.v.apply_fault(Fault::Battery(25.0));
+    b.run(4.0);
+    assert!(!b.v.firmware().failsafe().contains(Failsafe::BATTERY_LOW));
+    b.send(TokenId::TakeOff, 1);
+    b.run(0.1);
+    assert_eq!(b.mode(), FlightMode::Preflight);
+}
+
 #[test]
 fn vision_lost_holds_then_lands() {
     let mut b = Bench::new(VehicleConfig {

@@ -14,6 +14,13 @@ pub const MANUAL_LAND_S: f64 = 2.0;
 pub const CELL_LOW_V: f64 = 3.5;
 pub const CELL_CRITICAL_V: f64 = 3.3;
 pub const BATTERY_DEBOUNCE_S: f64 = 2.0;
+/// Once raised, the battery flags latch, as ArduPilot's and PX4's battery failsafes do: a
+/// pack that recovers at rest (a 6S landed at 3.5 V reads 3.57 V a cell minutes later) is
+/// still a flat pack. They clear only on a pack the vehicle can tell is fresh — on the
+/// ground, every cell at least this, V, for this long, s — or on a reboot. The gap from
+/// 3.5 V up to 4.0 V is the flag's hysteresis: no sag or recovery can toggle it.
+pub const FRESH_PACK_CELL_V: f64 = 4.0;
+pub const FRESH_PACK_S: f64 = 3.0;
 /// Vision lost in Tracking: hold level after this (the flag), s…
 pub const VISION_HOLD_S: f64 = 1.0;
 /// …and land after this, s.
@@ -54,6 +61,9 @@ pub struct Verdict {
 pub struct Monitor {
     low_since: Option<Micros>,
     critical_since: Option<Micros>,
+    /// The battery flags raised since boot or the last fresh pack.
+    battery_latched: Failsafe,
+    fresh_since: Option<Micros>,
     vision_lost_since: Option<Micros>,
 }
 
@@ -87,15 +97,31 @@ impl Monitor {
             .low_since
             .is_some_and(|t| i.now.secs_since(t) >= BATTERY_DEBOUNCE_S)
         {
-            v.flags.set(Failsafe::BATTERY_LOW, true);
-            v.land |= airborne;
+            self.battery_latched.set(Failsafe::BATTERY_LOW, true);
         }
         if self
             .critical_since
             .is_some_and(|t| i.now.secs_since(t) >= BATTERY_DEBOUNCE_S / 2.0)
         {
-            v.flags.set(Failsafe::BATTERY_CRITICAL, true);
-            v.land |= airborne;
+            self.battery_latched.set(Failsafe::BATTERY_CRITICAL, true);
+        }
+        // A fresh pack, at rest: measured, every cell well above the low threshold.
+        let fresh =
+            i.state == FlightMode::Ground && i.min_cell_v.is_some_and(|c| c >= FRESH_PACK_CELL_V);
+        if !self.battery_latched.is_empty() && fresh {
+            let since = *self.fresh_since.get_or_insert(i.now);
+            if i.now.secs_since(since) >= FRESH_PACK_S {
+                log::info!("battery failsafe cleared: a fresh pack at rest");
+                self.battery_latched = Failsafe::empty();
+            }
+        } else {
+            self.fresh_since = None;
+        }
+        for flag in [Failsafe::BATTERY_LOW, Failsafe::BATTERY_CRITICAL] {
+            if self.battery_latched.contains(flag) {
+                v.flags.set(flag, true);
+                v.land |= airborne;
+            }
         }
 
         if i.state == FlightMode::Manual {
@@ -121,5 +147,89 @@ impl Monitor {
             v.land |= airborne;
         }
         v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn inputs(t_s: f64, state: FlightMode, cell: f64) -> Inputs {
+        let now = Micros((t_s * 1e6) as u64);
+        Inputs {
+            now,
+            state,
+            last_uplink: Some(now),
+            last_manual_ref: None,
+            min_cell_v: Some(cell),
+            vision_valid: true,
+            vision_expected: false,
+            last_imu: Some(now),
+        }
+    }
+
+    /// Raised after 2 s below 3.5 V; then neither a pack that recovers at rest (3.57 V)
+    /// nor one near the threshold clears it — only a fresh pack held 3 s on the ground.
+    #[test]
+    fn the_battery_flag_latches_until_a_fresh_pack() {
+        let mut m = Monitor::default();
+        let mut t = 0.0;
+        let mut run = |m: &mut Monitor, secs: f64, state, cell| {
+            let mut last = Verdict::default();
+            let end = t + secs;
+            while t < end {
+                last = m.evaluate(&inputs(t, state, cell));
+                t += 0.01;
+            }
+            last
+        };
+        use FlightMode::*;
+        assert!(
+            !run(&mut m, 1.0, Tracking, 3.9)
+                .flags
+                .contains(Failsafe::BATTERY_LOW)
+        );
+        let v = run(&mut m, 2.1, Tracking, 3.45);
+        assert!(v.flags.contains(Failsafe::BATTERY_LOW) && v.land);
+        // Landing: the sag eases, the flag holds.
+        assert!(
+            run(&mut m, 5.0, Landing, 3.52)
+                .flags
+                .contains(Failsafe::BATTERY_LOW)
+        );
+        // On the floor the pack recovers: still latched, for minutes.
+        let v = run(&mut m, 120.0, Ground, 3.57);
+        assert!(v.flags.contains(Failsafe::BATTERY_LOW) && !v.land);
+        // A fresh pack for less than 3 s, or a charged one in the air: not enough.
+        assert!(
+            run(&mut m, 2.5, Ground, 4.1)
+                .flags
+                .contains(Failsafe::BATTERY_LOW)
+        );
+        assert!(
+            run(&mut m, 0.5, Ground, 3.9)
+                .flags
+                .contains(Failsafe::BATTERY_LOW)
+        );
+        assert!(
+            run(&mut m, 3.5, Preflight, 4.1)
+                .flags
+                .contains(Failsafe::BATTERY_LOW)
+        );
+        // 3 s of it on the ground clear the flag.
+        assert!(
+            !run(&mut m, 3.1, Ground, 4.1)
+                .flags
+                .contains(Failsafe::BATTERY_LOW)
+        );
+        // An unknown pack (no reading) is no fresh pack.
+        let mut m = Monitor::default();
+        run(&mut m, 2.1, Ground, 3.4);
+        let mut i = inputs(10.0, Ground, 4.2);
+        i.min_cell_v = None;
+        for k in 0..400 {
+            i.now = Micros(10_000_000 + k * 10_000);
+            assert!(m.evaluate(&i).flags.contains(Failsafe::BATTERY_LOW));
+        }
     }
 }

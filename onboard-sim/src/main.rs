@@ -68,6 +68,11 @@ struct Common {
     /// and distance (no pixels; for long headless runs, thousands × real time).
     #[arg(long, global = true, value_enum, default_value = "rendered")]
     camera: hexa_sim::params::CameraMode,
+    /// The room's floor plan for the rendered camera, XMIN,YMIN,XMAX,YMAX in metres NED
+    /// (default −3,−3,5,3; the take-off point is the origin). A scripted target must stay
+    /// inside it: `run` refuses a path that leaves it.
+    #[arg(long, global = true, value_name = "XMIN,YMIN,XMAX,YMAX", allow_hyphen_values = true, value_parser = parse_room)]
+    room: Option<[f64; 4]>,
     /// The operator's gestures on from the start (`serve`, `pty`, `run`): a synthetic
     /// operator in front of the Kinect and the recogniser in the firmware, with the
     /// shipped model unless `--gesture-model` names another. A script's first
@@ -164,6 +169,7 @@ fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
     };
     config.firmware.attitude_estimator = common.estimator;
     config.sensors.camera = common.camera;
+    config.sensors.camera_scene = camera_scene(common);
     let mut v = Vehicle::new(&config).context("vehicle parameters")?;
     if let Some(path) = &common.gesture_model {
         let model = GestureModel::load(path)
@@ -177,6 +183,76 @@ fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
         v.apply_fault(*f);
     }
     Ok(v)
+}
+
+/// The rendered camera sees the target only inside the room: a script that walks it
+/// through a wall would fly a vehicle that loses vision and lands, silently. Refuse it at
+/// load, saying where and when, and how to make the room bigger.
+fn check_target_path(
+    path: &std::path::Path,
+    lines: &[script::Line],
+    v: &Vehicle,
+    common: &Common,
+) -> anyhow::Result<()> {
+    if common.camera != hexa_sim::params::CameraMode::Rendered {
+        return Ok(());
+    }
+    let scene = camera_scene(common);
+    let (lo, hi) = (scene.room_min, scene.room_max);
+    let Some((t, p)) = script::target_leaves_room(
+        lines,
+        v.truth().target,
+        lo,
+        hi,
+        scene.target_radius_m,
+        script::end_time(lines),
+    ) else {
+        return Ok(());
+    };
+    anyhow::bail!(
+        "{}: the target leaves the room at t = {t:.2} s, at ({:.2}, {:.2}, {:.2}) m NED; the \
+         room spans x {}…{} m, y {}…{} m, height 0…{} m, and the rendered camera cannot see \
+         through its walls. Make the room bigger with --room XMIN,YMIN,XMAX,YMAX (metres, \
+         NED), keep the path inside it, or fly on --camera model",
+        path.display(),
+        p.x,
+        p.y,
+        p.z,
+        lo[0],
+        hi[0],
+        lo[1],
+        hi[1],
+        -lo[2]
+    )
+}
+
+/// The camera's scene: the default one, with `--room`'s floor plan if given.
+fn camera_scene(common: &Common) -> hexa_sim::plant::camera::CameraSceneParams {
+    let mut scene = hexa_sim::plant::camera::CameraSceneParams::default();
+    if let Some([x0, y0, x1, y1]) = common.room {
+        (scene.room_min[0], scene.room_min[1]) = (x0, y0);
+        (scene.room_max[0], scene.room_max[1]) = (x1, y1);
+    }
+    scene
+}
+
+/// `--room XMIN,YMIN,XMAX,YMAX`: the room's floor plan, m NED.
+fn parse_room(s: &str) -> Result<[f64; 4], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| {
+            x.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("`{x}` is not a number"))
+        })
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [x0, y0, x1, y1] if v.iter().all(|x| x.is_finite()) && x0 < x1 && y0 < y1 => {
+            Ok([x0, y0, x1, y1])
+        }
+        [_, _, _, _] => Err(format!("`{s}`: need XMIN < XMAX and YMIN < YMAX, finite")),
+        _ => Err(format!("`{s}`: four numbers, XMIN,YMIN,XMAX,YMAX")),
+    }
 }
 
 fn parse_speed(s: &str) -> Result<f64, String> {
@@ -247,6 +323,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Run { script, out } => {
             let lines = script::parse_file(&script)?;
             let mut v = vehicle(&common)?;
+            check_target_path(&script, &lines, &v, &common)?;
             let file = std::fs::File::create(&out)
                 .with_context(|| format!("cannot create {}", out.display()))?;
             // 256 KiB a write: the 9 MB of a 600 s run in 35 system calls, not 1100.

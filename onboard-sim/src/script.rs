@@ -190,10 +190,7 @@ pub fn run<W: Write>(
     }
     row.push_byte(b'\n');
     out.write_all(row.as_bytes())?;
-    let end_s = script
-        .iter()
-        .find(|l| l.action == Action::End)
-        .map_or(DEFAULT_DURATION_S, |l| l.t_s);
+    let end_s = end_time(script);
     let mut next = 0;
     let mut hb_seq: i32 = 0;
     let mut hb = Vec::new();
@@ -248,6 +245,51 @@ pub fn run<W: Write>(
     summary.duration_s = vehicle.now().as_secs_f64();
     summary.max_impact_mps = vehicle.plant().max_impact_mps;
     Ok(summary)
+}
+
+/// Where a script's target path first leaves a room (the box `room_min`…`room_max`,
+/// NED, m, floor at z = 0) by more than the target's radius would let it stay inside:
+/// the time and the position. The target starts at `start`, at rest, and moves as the
+/// `target` lines say (each a position and a velocity from its time on) until `end_s`,
+/// sampled every 0.05 s.
+pub fn target_leaves_room(
+    script: &[Line],
+    start: Vector3<f64>,
+    room_min: [f64; 3],
+    room_max: [f64; 3],
+    radius_m: f64,
+    end_s: f64,
+) -> Option<(f64, Vector3<f64>)> {
+    let inside = |p: &Vector3<f64>| {
+        (0..3).all(|k| p[k] >= room_min[k] + radius_m && p[k] <= room_max[k] - radius_m)
+    };
+    let (mut from_t, mut from_p, mut vel) = (0.0, start, Vector3::zeros());
+    let mut lines = script.iter().filter_map(|l| match &l.action {
+        Action::Target { position, velocity } => Some((l.t_s, *position, *velocity)),
+        _ => None,
+    });
+    let mut next = lines.next();
+    let steps = (end_s.max(0.0) / 0.05).ceil() as u64;
+    for k in 0..=steps {
+        let t = (k as f64 * 0.05).min(end_s);
+        while let Some((tl, p, v)) = next.filter(|n| n.0 <= t + 1e-9) {
+            (from_t, from_p, vel) = (tl, p, v);
+            next = lines.next();
+        }
+        let p = from_p + vel * (t - from_t);
+        if !inside(&p) {
+            return Some((t, p));
+        }
+    }
+    None
+}
+
+/// The time a script ends: its `end` line, or the default duration.
+pub fn end_time(script: &[Line]) -> f64 {
+    script
+        .iter()
+        .find(|l| l.action == Action::End)
+        .map_or(DEFAULT_DURATION_S, |l| l.t_s)
 }
 
 /// What a run did, for the command line's last line.

@@ -323,3 +323,49 @@ fn stepinfo_is_the_station_s_not_the_vehicle_s() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("unrecognized subcommand 'stepinfo'"), "{err}");
 }
+
+/// Issue 24, item 3: a scripted target walked to x = 6.5 m leaves the default room
+/// (x −3…5 m) through its wall, where the rendered camera cannot see it. `run` refuses
+/// the script at load, saying when and where, and how to make the room bigger; with
+/// `--room` big enough, or the model camera, the same script runs. Bad `--room` values
+/// are refused by name.
+#[test]
+fn a_target_path_through_the_wall_is_refused_at_load() {
+    let dir = tempdir();
+    let out = dir.join("wall.csv");
+    let script = "0 send Ct1;\n3 target 1.5 0 -1.0 0.5 0 0\n16 end\n";
+    let o = run_script(script, &out, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    // 1.5 m + 0.5 m/s · t reaches 4.9 m (the wall less the target's radius) at t = 9.8 s.
+    assert!(
+        err.contains("the target leaves the room at t = 9.85 s")
+            && err.contains("x -3…5 m")
+            && err.contains("--room XMIN,YMIN,XMAX,YMAX"),
+        "{err}"
+    );
+    assert!(!out.exists() || std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0) == 0);
+    let o = run_script(script, &out, &["--room", "-3,-3,9,3"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let o = run_script(script, &out, &["--camera", "model"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for bad in ["-3,-3,9", "5,-3,-3,3", "a,b,c,d"] {
+        let o = run_script(script, &out, &["--room", bad]);
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("--room"),
+            "{bad}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

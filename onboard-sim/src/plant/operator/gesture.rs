@@ -50,7 +50,7 @@ pub(super) fn reach(p: &Person, target: V3, pole: V3) -> ArmPose {
     let cos = ((a * a + l * l - b * b) / (2.0 * a * l)).clamp(-1.0, 1.0);
     let n = (pole - d * d.dot(&pole))
         .try_normalize(1e-6)
-        .unwrap_or_else(|| V3::x());
+        .unwrap_or_else(V3::x);
     let upper = d * cos + n * (1.0 - cos * cos).sqrt();
     let fore = (d * l - upper * a).try_normalize(1e-9).unwrap_or(upper);
     ArmPose { upper, fore }

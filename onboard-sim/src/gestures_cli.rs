@@ -16,12 +16,12 @@ use hexa_sim::{gesture_stream, skeleton_recording};
 
 #[derive(Debug, clap::Subcommand)]
 pub enum GesturesCommand {
-    /// Synthetic operators' skeleton windows to a CSV (every gesture, and noise).
+    /// Synthetic operators' skeleton windows to a CSV (every class, other motions, noise).
     Synth {
         #[arg(long, value_name = "FILE.csv")]
         out: PathBuf,
-        /// People; each makes every gesture 25 times, and 25 noise windows go with
-        /// each person.
+        /// People; each makes every flight gesture 25 times and 50 windows of other
+        /// motions (family A), and 25 noise windows go with each person.
         #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=10_000))]
         persons: u32,
     },

@@ -18,7 +18,8 @@ pub struct KernelClassifier {
     pub lambda: f64,
     pub centres: Vec<[f64; HUMAN_FEATURES]>,
     pub alpha: Vec<f64>,
-    /// The eq 4.11 band: a score in [lo, hi] is human.
+    /// The human band (eq 4.11's, placed by held-out scores: [`human_band`]): a score in
+    /// [lo, hi] is human.
     pub band: [f64; 2],
 }
 

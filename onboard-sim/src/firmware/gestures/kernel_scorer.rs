@@ -1,9 +1,9 @@
 //! The human/noise kernel as the flight computer evaluates it: the model's centres in
 //! single precision, eight to a block and feature-major inside it, so that one vector
 //! holds one feature of eight centres; eˣ by a branch-free polynomial in the same
-//! lanes. Scoring a window's ten sampled frames is then 100 blocks × 10 frames of
-//! straight vector arithmetic, against 8 000 calls of the C library's `exp` and as many
-//! 21-term distance loops in double precision ([`KernelClassifier::score`], which stays
+//! lanes. Scoring a window's ten sampled frames is then 75 blocks × 10 frames of
+//! straight vector arithmetic, against 6 000 calls of the C library's `exp` and as many
+//! 17-term distance loops in double precision ([`KernelClassifier::score`], which stays
 //! the reference and what training uses).
 //!
 //! Precision: features are within a few units and σ ≥ 0.1, so the f32 distances and

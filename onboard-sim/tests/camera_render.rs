@@ -144,6 +144,9 @@ fn a_red_distractor_below_500_px_alone_is_no_target() {
     };
     let (f, _) = render(&mut cam, &pose, [-2.0, 0.0, -1.0], 0.0);
     let r = detect(&f);
+    // In view (a blob of it survives the opening), and below the area a target needs:
+    // a distractor out of view would pass the second check for nothing.
+    assert!(r.area_px > 0, "the distractor is not in view: {r:?}");
     assert!(r.area_px < 500, "{r:?}");
     assert_eq!(r.detection, None);
 }

@@ -164,16 +164,6 @@ impl Motion {
     }
 }
 
-/// True joint positions of `person` making `g` at `phase` (cycles), at time 0 of their
-/// slow turn.
-pub fn body_at(person: &Person, g: Gesture, phase: f64) -> [Vector3<f64>; JOINTS] {
-    person::to_sensor(
-        person,
-        &person::joints_local(person, &gesture::pose(person, g, phase)),
-        0.0,
-    )
-}
-
 /// One window of `person` making `g`: starting at a random point of the motion, the
 /// period varied ±10 % from the person's, a new camera wobble, a fresh tracker.
 pub fn gesture_window(rng: &mut impl Rng, person: &Person, g: Gesture) -> Vec<SkeletonFrame> {
@@ -386,6 +376,16 @@ mod tests {
     use crate::hal::joint;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
+
+    /// True joint positions of `person` making `g` at `phase` (cycles), at time 0 of their
+    /// slow turn.
+    fn body_at(person: &Person, g: Gesture, phase: f64) -> [Vector3<f64>; JOINTS] {
+        person::to_sensor(
+            person,
+            &person::joints_local(person, &gesture::pose(person, g, phase)),
+            0.0,
+        )
+    }
 
     /// The skeleton stands upright in front of the sensor, right side on the sensor's
     /// left, with lengths a person has.

@@ -326,6 +326,9 @@ impl StationApp {
                 }
             }
         });
+        if let Some(b) = &core.bridge {
+            ui::connection_bar::mavlink_line_ui(ui, b, now);
+        }
         if let Some(session) = self.replay.as_mut() {
             ui::replay::replay_controls_ui(ui, session, &mut core.station);
             ui.separator();

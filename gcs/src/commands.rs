@@ -80,32 +80,84 @@ pub fn enabled(store: &TelemetryStore, link: LinkState, input: Input) -> bool {
     mode(store).is_some_and(|m| fsm::transition(m, input, &preconditions(store, link)).is_ok())
 }
 
-/// Why a start command is not offered, for the button's hover text (`None`: it is).
-pub fn refusal(store: &TelemetryStore, link: LinkState, input: Input) -> Option<&'static str> {
+/// Why the vehicle would not accept a command now.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Refusal {
+    NoMode,
+    WrongMode,
+    NoReadiness,
+    NotHeard,
+    Battery,
+    Sensors,
+    NoHeartbeat,
+    MotorTest,
+    /// Refused on a fact the station cannot name (it was not refused on a flag it knows).
+    NotNow,
+}
+
+impl Refusal {
+    pub const fn describe(self) -> &'static str {
+        match self {
+            Refusal::NoMode => "no flight mode reported yet",
+            Refusal::WrongMode => "not accepted in this flight mode",
+            Refusal::NoReadiness => "the vehicle has not reported its preconditions (fp) yet",
+            Refusal::NotHeard => "the vehicle is not heard",
+            Refusal::Battery => "battery not measured or low",
+            Refusal::Sensors => "sensors not ready",
+            Refusal::NoHeartbeat => "the vehicle has no heartbeat",
+            Refusal::MotorTest => "motor test is on",
+            Refusal::NotNow => "not accepted now",
+        }
+    }
+
+    /// Whether the same command may be accepted soon without anyone acting (the vehicle
+    /// still starting, a link hiccup), as against a refusal that needs a change (a flat
+    /// battery, another flight mode, the motor test off).
+    pub const fn is_temporary(self) -> bool {
+        matches!(
+            self,
+            Refusal::NoMode
+                | Refusal::NoReadiness
+                | Refusal::NotHeard
+                | Refusal::Sensors
+                | Refusal::NoHeartbeat
+        )
+    }
+}
+
+/// Why `input` is not accepted now (`None`: it is).
+pub fn refusal_of(store: &TelemetryStore, link: LinkState, input: Input) -> Option<Refusal> {
     if enabled(store, link, input) {
         return None;
     }
     let Some(m) = mode(store) else {
-        return Some("no flight mode reported yet");
+        return Some(Refusal::NoMode);
     };
     if fsm::transition(m, input, &Preconditions::MET).is_err() {
-        return Some("not accepted in this flight mode");
+        return Some(Refusal::WrongMode);
     }
     let Some(r) = readiness(store) else {
-        return Some("the vehicle has not reported its preconditions (fp) yet");
+        return Some(Refusal::NoReadiness);
     };
     if link != LinkState::Connected {
-        return Some("the vehicle is not heard");
+        return Some(Refusal::NotHeard);
     }
-    Readiness::NAMED
-        .into_iter()
-        .find(|(flag, _)| *flag != Readiness::TARGET && !r.contains(*flag))
-        .map(|(flag, _)| match flag {
-            Readiness::BATTERY_OK => "battery not measured or low",
-            Readiness::SENSORS_OK => "sensors not ready",
-            Readiness::HEARTBEAT => "the vehicle has no heartbeat",
-            _ => "motor test is on",
-        })
+    Some(
+        Readiness::NAMED
+            .into_iter()
+            .find(|(flag, _)| *flag != Readiness::TARGET && !r.contains(*flag))
+            .map_or(Refusal::NotNow, |(flag, _)| match flag {
+                Readiness::BATTERY_OK => Refusal::Battery,
+                Readiness::SENSORS_OK => Refusal::Sensors,
+                Readiness::HEARTBEAT => Refusal::NoHeartbeat,
+                _ => Refusal::MotorTest,
+            }),
+    )
+}
+
+/// Why a start command is not offered, for the button's hover text (`None`: it is).
+pub fn refusal(store: &TelemetryStore, link: LinkState, input: Input) -> Option<&'static str> {
+    refusal_of(store, link, input).map(Refusal::describe)
 }
 
 /// Whether telemetry shows the state the button asks for.

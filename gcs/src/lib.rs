@@ -3,6 +3,7 @@
 //! [`replay`], [`export`], [`monitor`]), and [`ui`], which only draws them.
 
 pub mod app;
+pub mod bridge;
 pub mod camera;
 pub mod capture;
 pub mod commands;

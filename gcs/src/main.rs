@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use hexa_gcs::app::{StationApp, run_window};
+use hexa_gcs::bridge::{Bridge, BridgeConfig, Endpoint};
 use hexa_gcs::recording::{self, Recording};
 use hexa_gcs::station::{LinkTarget, Station};
 
@@ -17,7 +18,7 @@ use hexa_gcs::station::{LinkTarget, Station};
     long_about = "Hexa ground control station. With no arguments the window opens on the embedded \
                   simulated vehicle (when built with the `simulator` feature, the default). Every session is recorded (both directions, raw bytes with time \
                   stamps) under the platform's data directory, or $HEXA_GCS_DATA_DIR.",
-    after_help = "Examples:\n  hexa-gcs                                  # the embedded simulator\n  hexa-gcs --port /dev/ttyUSB0 --baud 57600\n  hexa-gcs --port /dev/pts/5                # what `hexa-sim pty` printed\n  hexa-gcs --replay ~/.local/share/hexa-gcs/recordings/hexa-….hexarec\n  hexa-gcs export flight.hexarec flight.csv\n  hexa-gcs monitor --port /dev/pts/5\n  hexa-gcs stepinfo --num 101 --den 1,6.848,95.52\n  hexa-gcs stepinfo --csv mission.csv --column pitch_deg --t0 2 --json"
+    after_help = "Examples:\n  hexa-gcs                                  # the embedded simulator\n  hexa-gcs --port /dev/ttyUSB0 --baud 57600\n  hexa-gcs --port /dev/pts/5                # what `hexa-sim pty` printed\n  hexa-gcs --replay ~/.local/share/hexa-gcs/recordings/hexa-….hexarec\n  hexa-gcs export flight.hexarec flight.csv\n  hexa-gcs --mavlink udpout:127.0.0.1:14550  # QGroundControl watches (add --mavlink-commands to fly)\n  hexa-gcs monitor --port /dev/pts/5\n  hexa-gcs stepinfo --num 101 --den 1,6.848,95.52\n  hexa-gcs stepinfo --csv mission.csv --column pitch_deg --t0 2 --json"
 )]
 struct Cli {
     /// Serial device of a vehicle (a pty path works).
@@ -37,8 +38,54 @@ struct Cli {
     /// what drawing a long session costs on this machine.
     #[arg(long, value_name = "SECONDS", hide = true, value_parser = clap::value_parser!(u32).range(1..=86_400))]
     diag_history: Option<u32>,
+    #[command(flatten)]
+    mavlink: MavlinkArgs,
     #[command(subcommand)]
     command: Option<Command>,
+}
+
+/// The MAVLink bridge's flags (SPEC §10), on the window and on `monitor`.
+#[derive(Debug, clap::Args)]
+struct MavlinkArgs {
+    /// Bridge the vehicle to MAVLink (QGroundControl, MAVProxy, pymavlink); repeatable.
+    /// ENDPOINT as MAVProxy writes it: udpout:HOST:PORT (send to a ground station
+    /// listening there, e.g. udpout:127.0.0.1:14550 for QGroundControl), udpin:HOST:PORT
+    /// (listen; answer whoever sent last), tcpin:HOST:PORT. A left-out HOST is 127.0.0.1.
+    #[arg(long = "mavlink", value_name = "ENDPOINT")]
+    endpoints: Vec<Endpoint>,
+    /// Let MAVLink clients command the vehicle (take-off, land, mode, kill, manual
+    /// control, gains). Without it every command is answered DENIED and nothing reaches
+    /// the vehicle.
+    #[arg(long, requires = "endpoints")]
+    mavlink_commands: bool,
+    /// The MAVLink system id the vehicle has.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=255))]
+    mavlink_sysid: u8,
+}
+
+impl MavlinkArgs {
+    /// Bind the bridge's endpoints (`None` without `--mavlink`).
+    fn open(&self) -> anyhow::Result<Option<Bridge>> {
+        if self.endpoints.is_empty() {
+            return Ok(None);
+        }
+        let bridge = Bridge::open(BridgeConfig {
+            endpoints: self.endpoints.clone(),
+            commands: self.mavlink_commands,
+            sysid: self.mavlink_sysid,
+        })?;
+        for (e, local) in bridge.config.endpoints.iter().zip(bridge.local_addrs()) {
+            eprintln!(
+                "hexa-gcs: MAVLink {e} (bound to {local}){}",
+                if self.mavlink_commands {
+                    ", commands on"
+                } else {
+                    ", read-only"
+                }
+            );
+        }
+        Ok(Some(bridge))
+    }
 }
 
 #[derive(Debug, Subcommand)]
@@ -59,6 +106,8 @@ enum Command {
         /// Do not record.
         #[arg(long)]
         no_record: bool,
+        #[command(flatten)]
+        mavlink: MavlinkArgs,
     },
     /// Step-response metrics of a transfer function (exact) or of a recorded signal,
     /// as the Tuning tab computes them.
@@ -126,11 +175,17 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             port,
             baud,
             no_record,
+            mavlink,
         }) => {
             if !std::path::Path::new(&port).exists() {
                 anyhow::bail!("{port} does not exist");
             }
-            hexa_gcs::monitor::run(station(!no_record), LinkTarget::Serial { path: port, baud })
+            let bridge = mavlink.open()?;
+            hexa_gcs::monitor::run(
+                station(!no_record),
+                LinkTarget::Serial { path: port, baud },
+                bridge,
+            )
         }
         Some(Command::Stepinfo {
             num,
@@ -154,6 +209,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 Some(file) => Some((file.clone(), Recording::open(file)?)),
                 None => None,
             };
+            // Bound before the window opens: a port in use is an error on the terminal.
+            let bridge = cli.mavlink.open()?;
             let record = !cli.no_record;
             let (port, baud, diag_history) = (cli.port, cli.baud, cli.diag_history);
             run_window("Hexa GCS", move |settings| {
@@ -165,6 +222,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 let mut app = StationApp::with_core_thread(station(record), Some(gamepads))
                     .context("cannot start the station core")?;
                 app.apply_settings(&settings);
+                app.core().bridge = bridge;
                 if let Some(secs) = diag_history {
                     synthetic_history(&mut app, f64::from(secs));
                 }

@@ -6,6 +6,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
+use crate::bridge::Bridge;
 use crate::station::{LinkTarget, Station};
 use crate::station_core::{CoreThread, SharedCore, StationCore};
 
@@ -45,7 +46,7 @@ pub fn status_line(s: &Station, now: f64) -> String {
 
 /// Run the station core on its own thread (as the window does) and print a status
 /// line per second until Ctrl-C.
-pub fn run(mut station: Station, target: LinkTarget) -> anyhow::Result<()> {
+pub fn run(mut station: Station, target: LinkTarget, bridge: Option<Bridge>) -> anyhow::Result<()> {
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
     ctrlc::set_handler(move || s.store(true, Ordering::Relaxed))?;
@@ -53,7 +54,9 @@ pub fn run(mut station: Station, target: LinkTarget) -> anyhow::Result<()> {
     if let Some(p) = &station.recording_path {
         eprintln!("recording to {}", p.display());
     }
-    let core = CoreThread::spawn(SharedCore::new(StationCore::new(station)), None)?;
+    let mut core = StationCore::new(station);
+    core.bridge = bridge;
+    let core = CoreThread::spawn(SharedCore::new(core), None)?;
     let mut next_line = 1.0;
     let out = std::io::stdout();
     while !stop.load(Ordering::Relaxed) {
@@ -62,7 +65,12 @@ pub fn run(mut station: Station, target: LinkTarget) -> anyhow::Result<()> {
             let now = c.station.clock.now();
             (now >= next_line).then(|| {
                 next_line += 1.0;
-                status_line(&c.station, now)
+                let mut line = status_line(&c.station, now);
+                if let Some(b) = &c.bridge {
+                    line.push_str(" | ");
+                    line.push_str(&b.status_line(now));
+                }
+                line
             })
         };
         if let Some(line) = line {

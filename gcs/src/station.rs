@@ -389,7 +389,8 @@ impl Station {
         }
     }
 
-    fn log(&mut self, line: ConsoleLine) {
+    /// Add a console line (the station's own, and the MAVLink bridge's).
+    pub fn log(&mut self, line: ConsoleLine) {
         if self.console.len() >= CONSOLE_LINES {
             self.console.pop_front();
         }

@@ -17,6 +17,7 @@ use std::time::{Duration, Instant};
 
 use hexa_protocol::TokenId;
 
+use crate::bridge::Bridge;
 use crate::joystick::manual::{ManualControl, VehicleView};
 use crate::joystick::{InputEvent, InputSource, Mapping};
 use crate::link::LinkState;
@@ -41,6 +42,9 @@ pub struct StationCore {
     pub gamepad_error: Option<String>,
     /// When the window last drew the motor-test panel with the focus.
     motor_test_panel_at: Option<f64>,
+    /// The MAVLink bridge (`--mavlink`), stepped with the rest: its heartbeat and its
+    /// requests do not wait for the window either.
+    pub bridge: Option<Bridge>,
 }
 
 impl StationCore {
@@ -52,6 +56,7 @@ impl StationCore {
             tuning: Tuning::default(),
             gamepad_error: None,
             motor_test_panel_at: None,
+            bridge: None,
         }
     }
 
@@ -61,6 +66,14 @@ impl StationCore {
         self.fly_joystick(now, input);
         self.motor_test_duty(now);
         self.tuning.update(&mut self.station, now);
+        if let Some(b) = self.bridge.as_mut() {
+            b.step(
+                now,
+                &mut self.station,
+                &mut self.tuning,
+                self.joystick.state(),
+            );
+        }
     }
 
     /// Sticks and buttons → `Rx Ry Rz Tc` (Manual only) and flight commands.

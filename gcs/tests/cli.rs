@@ -10,7 +10,46 @@ fn bad_input_exits_2_with_a_message() {
     std::fs::create_dir_all(&dir).expect("temp");
     let not_a_recording = dir.join("x.hexarec");
     std::fs::write(&not_a_recording, b"hello").expect("write");
+    // A port in use, for the MAVLink bridge to fail to bind.
+    let busy = std::net::UdpSocket::bind("127.0.0.1:0").expect("bind");
+    let busy = format!("udpin:{}", busy.local_addr().expect("addr"));
     let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec!["--mavlink".into(), "14550".into()],
+            "must start with udpout:, udpin: or tcpin:",
+        ),
+        (
+            vec!["--mavlink".into(), "udpout::14550".into()],
+            "udpout needs the host",
+        ),
+        (
+            vec!["--mavlink".into(), "udpin:127.0.0.1:70000".into()],
+            "port must be a number",
+        ),
+        (vec!["--mavlink-commands".into()], "--mavlink <ENDPOINT>"),
+        (
+            vec![
+                "--mavlink".into(),
+                "udpin::14550".into(),
+                "--mavlink-sysid".into(),
+                "0".into(),
+            ],
+            "invalid value",
+        ),
+        (
+            vec!["--mavlink".into(), busy.clone()],
+            "Address already in use",
+        ),
+        (
+            vec![
+                "monitor".into(),
+                "--port".into(),
+                "/dev/null".into(),
+                "--mavlink".into(),
+                busy.clone(),
+            ],
+            "Address already in use",
+        ),
         (
             vec![
                 "export".into(),

@@ -1,6 +1,7 @@
 //! The connection bar: ports (refreshed), a path field for what is not listed (ptys),
 //! baud, Simulator (when built with it), connect/disconnect, and the link's state and quality.
 
+use crate::bridge::Bridge;
 use crate::link::port::list_serial_ports;
 use crate::station::{LinkTarget, Station};
 
@@ -130,4 +131,30 @@ pub fn connection_bar_ui(
         }
     });
     action
+}
+
+/// The MAVLink bridge's line: endpoints, whether commands are allowed, clients heard,
+/// messages each way and what was dropped (hover: who the clients are).
+pub fn mavlink_line_ui(ui: &mut egui::Ui, bridge: &Bridge, now: f64) {
+    let clients: Vec<String> = bridge
+        .clients(now)
+        .map(|c| {
+            format!(
+                "system {} component {} at {}",
+                c.system, c.component, c.peer
+            )
+        })
+        .collect();
+    let t = bridge.totals();
+    let text = egui::RichText::new(bridge.status_line(now));
+    let text = if t.dropped() > 0 {
+        text.color(super::palette::WARN)
+    } else {
+        text
+    };
+    ui.label(text).on_hover_text(if clients.is_empty() {
+        "no MAVLink client heard in the last 5 s".to_owned()
+    } else {
+        clients.join("\n")
+    });
 }

@@ -1,0 +1,362 @@
+//! The vehicle's telemetry as MAVLink (SPEC §10, out): read from the telemetry store
+//! as it arrives — no second decoder — one message when its trigger token is newer
+//! than the last one translated, so each goes out at the rate the vehicle sends it.
+
+use hexa_protocol::{Failsafe, FlightMode, MotorState, Readiness, RejectReason, TokenId};
+use mavlink::dialects::common::{
+    ATTITUDE_DATA, BATTERY_STATUS_DATA, DISTANCE_SENSOR_DATA, HEARTBEAT_DATA,
+    LOCAL_POSITION_NED_DATA, MavAutopilot, MavBatteryFunction, MavBatteryType, MavDistanceSensor,
+    MavMessage, MavModeFlag, MavSensorOrientation, MavSeverity, MavState, MavSysStatusSensor,
+    MavType, SCALED_IMU_DATA, SERVO_OUTPUT_RAW_DATA, STATUSTEXT_DATA, SYS_STATUS_DATA,
+};
+
+use crate::link::quality::LinkQuality;
+use crate::store::TelemetryStore;
+
+/// The ultrasonic sensor's range as MAVLink states it, cm (the PING reads nothing below
+/// 0.3 m; the dictionary's range ends at 4 m).
+pub const SONAR_MIN_CM: u16 = 30;
+pub const SONAR_MAX_CM: u16 = 400;
+
+/// What the translator remembers between steps.
+#[derive(Debug, Default)]
+pub struct Downlink {
+    /// Trigger token → the store time of the sample last translated.
+    sent: Vec<(TokenId, f64)>,
+    mode: Option<i32>,
+    failsafe: Option<i32>,
+    rejected: Option<i32>,
+    /// The last measured position and its time, for the velocity.
+    last_pos: Option<(f64, [f64; 3])>,
+}
+
+/// One message per trigger: it goes out when the trigger is newer.
+const TRIGGERS: [TokenId; 7] = [
+    TokenId::EstRoll,
+    TokenId::AccelX,
+    TokenId::PosX,
+    TokenId::Motor1,
+    TokenId::Ultrasonic,
+    TokenId::Cell1,
+    TokenId::PackVoltage,
+];
+
+impl Downlink {
+    /// The messages that telemetry taken in since the last call makes.
+    pub fn collect(&mut self, store: &TelemetryStore, quality: &LinkQuality) -> Vec<MavMessage> {
+        let mut out = Vec::new();
+        let boot_ms = time_boot_ms(store);
+        for trigger in TRIGGERS {
+            let Some((t, _)) = store.latest(trigger) else {
+                continue;
+            };
+            let last = self.sent.iter_mut().find(|(id, _)| *id == trigger);
+            // `!=`, not `>`: a replay that seeks back still flows.
+            match last {
+                Some((_, seen)) if *seen == t => continue,
+                Some((_, seen)) => *seen = t,
+                None => self.sent.push((trigger, t)),
+            }
+            let msg = match trigger {
+                TokenId::EstRoll => Some(attitude(store, boot_ms)),
+                TokenId::AccelX => Some(scaled_imu(store, boot_ms)),
+                TokenId::PosX => self.local_position(store, t, boot_ms),
+                TokenId::Motor1 => Some(servo_outputs(store, boot_ms)),
+                TokenId::Ultrasonic => Some(distance(store, boot_ms)),
+                TokenId::Cell1 => Some(battery(store)),
+                _ => Some(sys_status(store, quality)),
+            };
+            out.extend(msg);
+        }
+        self.events(store, &mut out);
+        out
+    }
+
+    /// STATUSTEXT for a new mode, a changed failsafe flag and a vehicle refusal.
+    fn events(&mut self, store: &TelemetryStore, out: &mut Vec<MavMessage>) {
+        let mode = store.latest_value(TokenId::FlightMode);
+        if mode != self.mode {
+            if let Some(m) = mode.and_then(FlightMode::from_wire) {
+                out.extend(status_text(
+                    MavSeverity::MAV_SEVERITY_INFO,
+                    &format!("mode {}", m.name()),
+                ));
+            }
+            self.mode = mode;
+        }
+        let ff = store.latest_value(TokenId::FailsafeFlags);
+        if ff != self.failsafe {
+            let was = Failsafe(self.failsafe.unwrap_or(0) as u8);
+            let now = Failsafe(ff.unwrap_or(0) as u8);
+            for (flag, name) in Failsafe::NAMED {
+                if now.contains(flag) && !was.contains(flag) {
+                    out.extend(status_text(
+                        MavSeverity::MAV_SEVERITY_CRITICAL,
+                        &format!("failsafe: {name}"),
+                    ));
+                } else if was.contains(flag) && !now.contains(flag) && self.failsafe.is_some() {
+                    out.extend(status_text(
+                        MavSeverity::MAV_SEVERITY_NOTICE,
+                        &format!("failsafe cleared: {name}"),
+                    ));
+                }
+            }
+            self.failsafe = ff;
+        }
+        let rejected = store.latest_value(TokenId::Rejected);
+        if rejected != self.rejected {
+            // The first report is the count since boot, not a new refusal.
+            if self.rejected.is_some()
+                && let Some(r) = store
+                    .latest_value(TokenId::RejectCode)
+                    .and_then(RejectReason::from_wire)
+            {
+                out.extend(status_text(
+                    MavSeverity::MAV_SEVERITY_WARNING,
+                    &format!("vehicle refused a command: {}", r.describe()),
+                ));
+            }
+            self.rejected = rejected;
+        }
+    }
+
+    fn local_position(
+        &mut self,
+        store: &TelemetryStore,
+        t: f64,
+        boot_ms: u32,
+    ) -> Option<MavMessage> {
+        // Only while the position is measured (`pv` = 1): a held last value is no position.
+        if store.latest_value(TokenId::PosValid) != Some(1) {
+            self.last_pos = None;
+            return None;
+        }
+        let p = [TokenId::PosX, TokenId::PosY, TokenId::PosZ].map(|id| phys(store, id));
+        // The vehicle sends no velocity: the difference of two measured positions.
+        let v = match self.last_pos {
+            Some((t0, p0)) if t - t0 > 1e-3 && t - t0 < 0.5 => {
+                [0, 1, 2].map(|i| (p[i] - p0[i]) / (t - t0))
+            }
+            _ => [0.0; 3],
+        };
+        self.last_pos = Some((t, p));
+        Some(MavMessage::LOCAL_POSITION_NED(LOCAL_POSITION_NED_DATA {
+            time_boot_ms: boot_ms,
+            x: p[0] as f32,
+            y: p[1] as f32,
+            z: p[2] as f32,
+            vx: v[0] as f32,
+            vy: v[1] as f32,
+            vz: v[2] as f32,
+        }))
+    }
+}
+
+/// The 1 Hz HEARTBEAT: what the vehicle's last telemetry says (SPEC §10).
+pub fn heartbeat(store: &TelemetryStore) -> MavMessage {
+    let mode = store
+        .latest_value(TokenId::FlightMode)
+        .and_then(FlightMode::from_wire);
+    let motors = store
+        .latest_value(TokenId::MotorsArmed)
+        .and_then(MotorState::from_wire);
+    let ff = Failsafe(store.latest_value(TokenId::FailsafeFlags).unwrap_or(0) as u8);
+    let mut base_mode = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED;
+    if motors.is_some_and(|m| m != MotorState::Off) {
+        base_mode |= MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED;
+    }
+    let system_status = match mode {
+        None => MavState::MAV_STATE_UNINIT,
+        Some(_) if ff.contains(Failsafe::KILLED) => MavState::MAV_STATE_EMERGENCY,
+        Some(_) if !ff.is_empty() => MavState::MAV_STATE_CRITICAL,
+        Some(m) if m.is_airborne() || motors.is_some_and(|m| m != MotorState::Off) => {
+            MavState::MAV_STATE_ACTIVE
+        }
+        Some(_) => MavState::MAV_STATE_STANDBY,
+    };
+    MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        custom_mode: mode.map_or(0, |m| m as u32),
+        mavtype: MavType::MAV_TYPE_HEXAROTOR,
+        autopilot: MavAutopilot::MAV_AUTOPILOT_GENERIC,
+        base_mode,
+        system_status,
+        ..HEARTBEAT_DATA::DEFAULT
+    })
+}
+
+/// STATUSTEXT carries 50 characters: a longer text goes as several, split at spaces.
+pub const STATUSTEXT_CHARS: usize = 50;
+
+/// The text as STATUSTEXT messages of at most [`STATUSTEXT_CHARS`] bytes each.
+pub fn status_text(severity: MavSeverity, text: &str) -> Vec<MavMessage> {
+    let mut out = Vec::new();
+    let mut rest = text.trim();
+    while !rest.is_empty() {
+        let mut cut = rest.len().min(STATUSTEXT_CHARS);
+        while !rest.is_char_boundary(cut) {
+            cut -= 1;
+        }
+        if cut < rest.len()
+            && let Some(space) = rest[..cut].rfind(' ').filter(|s| *s > 0)
+        {
+            cut = space;
+        }
+        out.push(MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+            severity,
+            text: rest[..cut].into(),
+        }));
+        rest = rest[cut..].trim_start();
+    }
+    out
+}
+
+fn phys(store: &TelemetryStore, id: TokenId) -> f64 {
+    store.latest_physical(id).unwrap_or(0.0)
+}
+
+fn time_boot_ms(store: &TelemetryStore) -> u32 {
+    let s = phys(store, TokenId::Clock);
+    (s * 1000.0).round().clamp(0.0, f64::from(u32::MAX)) as u32
+}
+
+fn saturate_i16(v: f64) -> i16 {
+    v.round().clamp(f64::from(i16::MIN), f64::from(i16::MAX)) as i16
+}
+
+fn millivolts(store: &TelemetryStore, id: TokenId) -> u16 {
+    // UINT16_MAX: "not known", as MAVLink spells it.
+    store
+        .latest_value(id)
+        .map_or(u16::MAX, |mv| mv.clamp(0, i32::from(u16::MAX - 1)) as u16)
+}
+
+fn attitude(store: &TelemetryStore, boot_ms: u32) -> MavMessage {
+    let rad = |id| phys(store, id).to_radians() as f32;
+    MavMessage::ATTITUDE(ATTITUDE_DATA {
+        time_boot_ms: boot_ms,
+        roll: rad(TokenId::EstRoll),
+        pitch: rad(TokenId::EstPitch),
+        yaw: rad(TokenId::EstYaw),
+        rollspeed: rad(TokenId::GyroX),
+        pitchspeed: rad(TokenId::GyroY),
+        yawspeed: rad(TokenId::GyroZ),
+    })
+}
+
+fn scaled_imu(store: &TelemetryStore, boot_ms: u32) -> MavMessage {
+    let mg = |id| saturate_i16(phys(store, id) * 1000.0);
+    let mrad_s = |id| saturate_i16(phys(store, id).to_radians() * 1000.0);
+    // 1 µT = 10 mgauss.
+    let mgauss = |id| saturate_i16(phys(store, id) * 10.0);
+    MavMessage::SCALED_IMU(SCALED_IMU_DATA {
+        time_boot_ms: boot_ms,
+        xacc: mg(TokenId::AccelX),
+        yacc: mg(TokenId::AccelY),
+        zacc: mg(TokenId::AccelZ),
+        xgyro: mrad_s(TokenId::GyroX),
+        ygyro: mrad_s(TokenId::GyroY),
+        zgyro: mrad_s(TokenId::GyroZ),
+        xmag: mgauss(TokenId::FieldX),
+        ymag: mgauss(TokenId::FieldY),
+        zmag: mgauss(TokenId::FieldZ),
+    })
+}
+
+fn servo_outputs(store: &TelemetryStore, boot_ms: u32) -> MavMessage {
+    let us = |i| {
+        TokenId::motor(i)
+            .and_then(|id| store.latest_value(id))
+            .map_or(0, |v| v.clamp(0, i32::from(u16::MAX)) as u16)
+    };
+    MavMessage::SERVO_OUTPUT_RAW(SERVO_OUTPUT_RAW_DATA {
+        time_usec: boot_ms.wrapping_mul(1000),
+        servo1_raw: us(0),
+        servo2_raw: us(1),
+        servo3_raw: us(2),
+        servo4_raw: us(3),
+        servo5_raw: us(4),
+        servo6_raw: us(5),
+        ..SERVO_OUTPUT_RAW_DATA::DEFAULT
+    })
+}
+
+fn distance(store: &TelemetryStore, boot_ms: u32) -> MavMessage {
+    // 0 on the wire = no echo: UINT16_MAX, "unknown".
+    let current = match store.latest_value(TokenId::Ultrasonic) {
+        Some(mm) if mm > 0 => (mm / 10).clamp(0, i32::from(u16::MAX - 1)) as u16,
+        _ => u16::MAX,
+    };
+    MavMessage::DISTANCE_SENSOR(DISTANCE_SENSOR_DATA {
+        time_boot_ms: boot_ms,
+        min_distance: SONAR_MIN_CM,
+        max_distance: SONAR_MAX_CM,
+        current_distance: current,
+        mavtype: MavDistanceSensor::MAV_DISTANCE_SENSOR_ULTRASOUND,
+        id: 0,
+        orientation: MavSensorOrientation::MAV_SENSOR_ROTATION_PITCH_270,
+        covariance: u8::MAX,
+    })
+}
+
+fn battery(store: &TelemetryStore) -> MavMessage {
+    let mut voltages = [u16::MAX; 10];
+    for (i, v) in voltages.iter_mut().enumerate().take(6) {
+        if let Some(id) = TokenId::cell(i) {
+            *v = millivolts(store, id);
+        }
+    }
+    MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
+        current_consumed: -1,
+        energy_consumed: -1,
+        temperature: i16::MAX,
+        voltages,
+        current_battery: -1,
+        id: 0,
+        battery_function: MavBatteryFunction::MAV_BATTERY_FUNCTION_ALL,
+        mavtype: MavBatteryType::MAV_BATTERY_TYPE_LIPO,
+        battery_remaining: -1,
+    })
+}
+
+fn sys_status(store: &TelemetryStore, quality: &LinkQuality) -> MavMessage {
+    use MavSysStatusSensor as S;
+    let present = S::MAV_SYS_STATUS_SENSOR_3D_GYRO
+        | S::MAV_SYS_STATUS_SENSOR_3D_ACCEL
+        | S::MAV_SYS_STATUS_SENSOR_3D_MAG
+        | S::MAV_SYS_STATUS_SENSOR_VISION_POSITION
+        | S::MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION
+        | S::MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
+        | S::MAV_SYS_STATUS_SENSOR_BATTERY;
+    let ff = Failsafe(store.latest_value(TokenId::FailsafeFlags).unwrap_or(0) as u8);
+    let ready = Readiness(store.latest_value(TokenId::Readiness).unwrap_or(0) as u8);
+    let mut health = present;
+    if !ready.contains(Readiness::SENSORS_OK) || ff.contains(Failsafe::SENSOR_FAULT) {
+        health -= S::MAV_SYS_STATUS_SENSOR_3D_GYRO
+            | S::MAV_SYS_STATUS_SENSOR_3D_ACCEL
+            | S::MAV_SYS_STATUS_SENSOR_3D_MAG
+            | S::MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION;
+    }
+    if ff.contains(Failsafe::VISION_LOST) {
+        health -= S::MAV_SYS_STATUS_SENSOR_VISION_POSITION;
+    }
+    if ff.contains(Failsafe::BATTERY_LOW) || ff.contains(Failsafe::BATTERY_CRITICAL) {
+        health -= S::MAV_SYS_STATUS_SENSOR_BATTERY;
+    }
+    // The link's own counters: dropped tokens over all tokens, in 0.01 %.
+    let c = quality.counters;
+    let total = c.ok + c.dropped();
+    let drop_rate = (c.dropped() * 10_000)
+        .checked_div(total)
+        .map_or(0, |r| r.min(10_000) as u16);
+    MavMessage::SYS_STATUS(SYS_STATUS_DATA {
+        onboard_control_sensors_present: present,
+        onboard_control_sensors_enabled: present,
+        onboard_control_sensors_health: health,
+        voltage_battery: millivolts(store, TokenId::PackVoltage),
+        current_battery: -1,
+        battery_remaining: -1,
+        drop_rate_comm: drop_rate,
+        errors_comm: c.dropped().min(u64::from(u16::MAX)) as u16,
+        ..SYS_STATUS_DATA::DEFAULT
+    })
+}

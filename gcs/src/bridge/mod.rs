@@ -1,0 +1,261 @@
+//! The MAVLink bridge (SPEC §10): the vehicle in the MAVLink world. QGroundControl,
+//! MAVProxy and pymavlink see it through the station, which already owns the link, the
+//! command contract and the safety duties: the bridge only translates.
+//!
+//! It lives in the station core ([`crate::station_core`]) and is stepped by the core's
+//! thread, window or not: telemetry goes out as it reaches the store, HEARTBEAT at
+//! 1 Hz, and requests come in through [`uplink`] onto the station's own machinery.
+//!
+//! ```text
+//! vehicle ─tokens→ link thread → store ─(downlink.rs)→ out queue → socket thread → peer
+//! peer → socket thread → inbound queue ─(uplink.rs: contract, joystick safety, tuning)→ Station::send
+//! ```
+
+pub mod downlink;
+pub mod endpoint;
+pub mod transport;
+pub mod uplink;
+
+use std::net::SocketAddr;
+
+use crossbeam_channel::{Receiver, bounded};
+use mavlink::MavHeader;
+use mavlink::dialects::common::MavMessage;
+
+use crate::joystick::manual::StickState;
+use crate::station::Station;
+use crate::tuning::Tuning;
+pub use endpoint::{Endpoint, EndpointError, Mode};
+use transport::{EndpointStats, Inbound, Transport};
+
+/// HEARTBEAT period, s (SPEC §10: 1 Hz).
+pub const HEARTBEAT_PERIOD_S: f64 = 1.0;
+/// HEARTBEAT goes out only while the vehicle was heard within this, s: a ground station
+/// then shows "communication lost" exactly when the vehicle is lost.
+pub const VEHICLE_HEARD_S: f64 = 2.0;
+/// A MAVLink client counts as present for this long after its last message, s.
+pub const CLIENT_HEARD_S: f64 = 5.0;
+/// Parsed messages waiting for the core; past this they are dropped and counted.
+pub const INBOUND_QUEUE: usize = 1024;
+/// MAVLink's component id of an autopilot.
+pub const COMPONENT_ID: u8 = 1;
+
+/// What `--mavlink`, `--mavlink-commands` and `--mavlink-sysid` asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BridgeConfig {
+    pub endpoints: Vec<Endpoint>,
+    pub commands: bool,
+    pub sysid: u8,
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("MAVLink {endpoint}: {error}")]
+pub struct BridgeError {
+    pub endpoint: Endpoint,
+    /// Not a `#[source]`: the message already says it, and `{:#}` would say it twice.
+    pub error: std::io::Error,
+}
+
+/// A client heard on some endpoint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Client {
+    pub system: u32,
+    pub component: u8,
+    pub peer: SocketAddr,
+    pub last: f64,
+}
+
+/// The bridge's counters, summed over endpoints.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Totals {
+    pub messages_in: u64,
+    pub messages_out: u64,
+    pub garbage_in: u64,
+    pub foreign_in: u64,
+    pub overflow_in: u64,
+    pub dropped_out: u64,
+    pub refused: u64,
+}
+
+impl Totals {
+    /// Everything dropped, either way.
+    pub fn dropped(&self) -> u64 {
+        self.garbage_in + self.foreign_in + self.overflow_in + self.dropped_out
+    }
+}
+
+pub struct Bridge {
+    pub config: BridgeConfig,
+    transports: Vec<Transport>,
+    inbound: Receiver<Inbound>,
+    downlink: downlink::Downlink,
+    pub uplink: uplink::Uplink,
+    sequence: u8,
+    next_heartbeat: f64,
+    store_seen: Option<f64>,
+    vehicle_heard_at: Option<f64>,
+    clients: Vec<Client>,
+    out: Vec<MavMessage>,
+}
+
+impl Bridge {
+    /// Bind every endpoint; the first that cannot be bound is the error.
+    pub fn open(config: BridgeConfig) -> Result<Bridge, BridgeError> {
+        let (tx, inbound) = bounded(INBOUND_QUEUE);
+        let mut transports = Vec::new();
+        for (i, e) in config.endpoints.iter().enumerate() {
+            let t = Transport::open(i, e.clone(), tx.clone()).map_err(|error| BridgeError {
+                endpoint: e.clone(),
+                error,
+            })?;
+            log::info!("MAVLink {} (bound to {})", t.endpoint, t.local);
+            transports.push(t);
+        }
+        Ok(Bridge {
+            uplink: uplink::Uplink::new(config.commands, config.sysid),
+            config,
+            transports,
+            inbound,
+            downlink: downlink::Downlink::default(),
+            sequence: 0,
+            next_heartbeat: 0.0,
+            store_seen: None,
+            vehicle_heard_at: None,
+            clients: Vec::new(),
+            out: Vec::new(),
+        })
+    }
+
+    /// Where each endpoint is bound (for tests and the log: udpout's port is the OS's).
+    pub fn local_addrs(&self) -> Vec<SocketAddr> {
+        self.transports.iter().map(|t| t.local).collect()
+    }
+
+    /// One core step at `now`: requests in, telemetry and answers out.
+    pub fn step(
+        &mut self,
+        now: f64,
+        station: &mut Station,
+        tuning: &mut Tuning,
+        station_stick: StickState,
+    ) {
+        let mut out = std::mem::take(&mut self.out);
+        out.clear();
+        while let Ok(m) = self.inbound.try_recv() {
+            self.heard(now, &m);
+            let from = uplink::Sender {
+                system: m.header.system_id,
+                component: m.header.component_id,
+            };
+            self.uplink
+                .handle(now, from, &m.msg, station, tuning, &mut out);
+        }
+        self.uplink.step(now, station, station_stick, &mut out);
+        // Telemetry after the requests: an answer's effect shows in the same step.
+        let last = station.store.last_time();
+        if last.is_some() && last != self.store_seen {
+            self.store_seen = last;
+            self.vehicle_heard_at = Some(now);
+        }
+        out.extend(self.downlink.collect(&station.store, &station.quality));
+        if now >= self.next_heartbeat {
+            self.next_heartbeat =
+                crate::station::next_on_grid(self.next_heartbeat, HEARTBEAT_PERIOD_S, now);
+            if self
+                .vehicle_heard_at
+                .is_some_and(|t| now - t <= VEHICLE_HEARD_S)
+            {
+                out.push(downlink::heartbeat(&station.store));
+            }
+        }
+        for m in &out {
+            self.send(m);
+        }
+        self.out = out;
+    }
+
+    fn heard(&mut self, now: f64, m: &Inbound) {
+        let (s, c) = (m.header.system_id, m.header.component_id);
+        match self
+            .clients
+            .iter_mut()
+            .find(|k| k.system == s && k.component == c && k.peer == m.peer)
+        {
+            Some(k) => k.last = now,
+            None => self.clients.push(Client {
+                system: s,
+                component: c,
+                peer: m.peer,
+                last: now,
+            }),
+        }
+        self.clients.retain(|k| now - k.last <= CLIENT_HEARD_S);
+    }
+
+    fn send(&mut self, msg: &MavMessage) {
+        let header = MavHeader {
+            system_id: u32::from(self.config.sysid),
+            component_id: COMPONENT_ID,
+            sequence: self.sequence,
+        };
+        self.sequence = self.sequence.wrapping_add(1);
+        let mut frame = Vec::with_capacity(64);
+        if let Err(e) = mavlink::write_v2_msg(&mut frame, header, msg) {
+            log::error!("MAVLink: cannot encode {msg:?}: {e}");
+            return;
+        }
+        for t in &self.transports {
+            t.send(frame.clone());
+        }
+    }
+
+    /// Clients heard within [`CLIENT_HEARD_S`] of `now`.
+    pub fn clients(&self, now: f64) -> impl Iterator<Item = &Client> {
+        self.clients
+            .iter()
+            .filter(move |k| now - k.last <= CLIENT_HEARD_S)
+    }
+
+    pub fn totals(&self) -> Totals {
+        let mut t = Totals {
+            refused: self.uplink.refused,
+            ..Totals::default()
+        };
+        for s in self.transports.iter().map(|t| &t.stats) {
+            t.messages_in += EndpointStats::get(&s.messages_in);
+            t.messages_out += EndpointStats::get(&s.messages_out);
+            t.garbage_in += EndpointStats::get(&s.garbage_in);
+            t.foreign_in += EndpointStats::get(&s.foreign_in);
+            t.overflow_in += EndpointStats::get(&s.overflow_in);
+            t.dropped_out += EndpointStats::get(&s.dropped_out);
+        }
+        t
+    }
+
+    /// One line for the connection bar and `monitor`.
+    pub fn status_line(&self, now: f64) -> String {
+        let eps: Vec<String> = self
+            .transports
+            .iter()
+            .map(|t| t.endpoint.to_string())
+            .collect();
+        let t = self.totals();
+        let clients = self.clients(now).count();
+        format!(
+            "MAVLink {} · {} · {clients} client{} · in {} · out {} · dropped {} (garbage {}, other sender {}, queue {})",
+            eps.join(", "),
+            if self.config.commands {
+                "commands on"
+            } else {
+                "read-only"
+            },
+            if clients == 1 { "" } else { "s" },
+            t.messages_in,
+            t.messages_out,
+            t.dropped(),
+            t.garbage_in,
+            t.foreign_in,
+            t.overflow_in + t.dropped_out,
+        )
+    }
+}

@@ -1,0 +1,378 @@
+//! The bridge's sockets: one reader and one writer thread per endpoint, so that a
+//! slow or silent MAVLink peer can never hold up the station core (its heartbeats and
+//! kill repeats). Framing is the `mavlink` crate's; this file only moves datagrams and
+//! stream bytes, filters peers and counts.
+
+use std::io::{self, Write};
+use std::net::{SocketAddr, TcpListener, TcpStream, UdpSocket};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use crossbeam_channel::{Receiver, Sender, TrySendError, bounded};
+use mavlink::dialects::common::MavMessage;
+use mavlink::error::MessageReadError;
+use mavlink::{MavHeader, MavlinkReader};
+
+use super::endpoint::{Endpoint, Mode};
+
+/// Frames waiting to be written per endpoint; past this a frame is dropped and counted
+/// (a peer that stops reading must not grow the station's memory).
+pub const OUT_QUEUE: usize = 512;
+/// How often blocked threads look at the stop flag.
+const POLL: Duration = Duration::from_millis(100);
+/// A TCP client that does not take a frame within this is dropped.
+const TCP_WRITE_TIMEOUT: Duration = Duration::from_millis(200);
+
+/// A message from a peer, parsed.
+#[derive(Debug, Clone)]
+pub struct Inbound {
+    pub endpoint: usize,
+    pub peer: SocketAddr,
+    pub header: MavHeader,
+    pub msg: MavMessage,
+}
+
+/// Counters of one endpoint (shown in the connection bar and by `monitor`).
+#[derive(Debug, Default)]
+pub struct EndpointStats {
+    /// MAVLink messages parsed from the peer.
+    pub messages_in: AtomicU64,
+    /// Datagrams without one valid MAVLink message, and frames that did not parse.
+    pub garbage_in: AtomicU64,
+    /// Datagrams from an address other than the udpout peer, ignored.
+    pub foreign_in: AtomicU64,
+    /// Messages dropped because the station core did not take them in time.
+    pub overflow_in: AtomicU64,
+    pub messages_out: AtomicU64,
+    /// Frames dropped because the peer did not take them in time.
+    pub dropped_out: AtomicU64,
+    /// TCP clients connected now.
+    pub tcp_clients: AtomicU64,
+}
+
+impl EndpointStats {
+    pub fn get(c: &AtomicU64) -> u64 {
+        c.load(Ordering::Relaxed)
+    }
+    fn add(c: &AtomicU64) {
+        c.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+/// One open endpoint.
+pub struct Transport {
+    pub endpoint: Endpoint,
+    /// The address the socket is bound to (an OS-chosen port for udpout).
+    pub local: SocketAddr,
+    pub stats: Arc<EndpointStats>,
+    out: Sender<Vec<u8>>,
+    stop: Arc<AtomicBool>,
+    threads: Vec<JoinHandle<()>>,
+}
+
+impl Transport {
+    /// Bind `endpoint`; parsed messages go to `inbound` tagged with `index`.
+    pub fn open(
+        index: usize,
+        endpoint: Endpoint,
+        inbound: Sender<Inbound>,
+    ) -> io::Result<Transport> {
+        let stats = Arc::new(EndpointStats::default());
+        let stop = Arc::new(AtomicBool::new(false));
+        let (out, out_rx) = bounded::<Vec<u8>>(OUT_QUEUE);
+        let ctx = Ctx {
+            index,
+            inbound,
+            stats: stats.clone(),
+            stop: stop.clone(),
+        };
+        let (local, threads) = match endpoint.mode {
+            Mode::UdpOut | Mode::UdpIn => open_udp(&endpoint, ctx, out_rx)?,
+            Mode::TcpIn => open_tcp(&endpoint, ctx, out_rx)?,
+        };
+        Ok(Transport {
+            endpoint,
+            local,
+            stats,
+            out,
+            stop,
+            threads,
+        })
+    }
+
+    /// Queue one frame; never blocks.
+    pub fn send(&self, frame: Vec<u8>) {
+        match self.out.try_send(frame) {
+            Ok(()) => {}
+            Err(TrySendError::Full(_)) => EndpointStats::add(&self.stats.dropped_out),
+            Err(TrySendError::Disconnected(_)) => {}
+        }
+    }
+}
+
+impl Drop for Transport {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Release);
+        for t in self.threads.drain(..) {
+            if t.join().is_err() {
+                log::error!("a MAVLink socket thread panicked");
+            }
+        }
+    }
+}
+
+#[derive(Clone)]
+struct Ctx {
+    index: usize,
+    inbound: Sender<Inbound>,
+    stats: Arc<EndpointStats>,
+    stop: Arc<AtomicBool>,
+}
+
+impl Ctx {
+    fn stopped(&self) -> bool {
+        self.stop.load(Ordering::Acquire)
+    }
+
+    fn deliver(&self, peer: SocketAddr, header: MavHeader, msg: MavMessage) {
+        EndpointStats::add(&self.stats.messages_in);
+        let m = Inbound {
+            endpoint: self.index,
+            peer,
+            header,
+            msg,
+        };
+        if let Err(TrySendError::Full(_)) = self.inbound.try_send(m) {
+            EndpointStats::add(&self.stats.overflow_in);
+        }
+    }
+}
+
+/// Every message in one datagram, in order; `None` if it holds none (garbage). Frames
+/// with a bad checksum are skipped by the crate's framing; frames that pass it but do
+/// not parse count as garbage too.
+pub fn parse_datagram(bytes: &[u8]) -> (Vec<(MavHeader, MavMessage)>, u64) {
+    let mut reader = MavlinkReader::new(bytes);
+    let (mut msgs, mut bad) = (Vec::new(), 0);
+    loop {
+        match reader.read_any_message::<MavMessage>() {
+            Ok(m) => msgs.push(m),
+            Err(MessageReadError::Parse(_)) => bad += 1,
+            Err(MessageReadError::Io(_)) => break,
+        }
+    }
+    if msgs.is_empty() && bad == 0 {
+        bad = 1;
+    }
+    (msgs, bad)
+}
+
+fn open_udp(
+    endpoint: &Endpoint,
+    ctx: Ctx,
+    out_rx: Receiver<Vec<u8>>,
+) -> io::Result<(SocketAddr, Vec<JoinHandle<()>>)> {
+    let socket = match endpoint.mode {
+        // Bound where the peer can be reached from: loopback for a loopback peer.
+        Mode::UdpOut => {
+            let ip: std::net::IpAddr = match endpoint.addr {
+                SocketAddr::V4(a) if a.ip().is_loopback() => std::net::Ipv4Addr::LOCALHOST.into(),
+                SocketAddr::V4(_) => std::net::Ipv4Addr::UNSPECIFIED.into(),
+                SocketAddr::V6(a) if a.ip().is_loopback() => std::net::Ipv6Addr::LOCALHOST.into(),
+                SocketAddr::V6(_) => std::net::Ipv6Addr::UNSPECIFIED.into(),
+            };
+            UdpSocket::bind(SocketAddr::new(ip, 0))?
+        }
+        _ => UdpSocket::bind(endpoint.addr)?,
+    };
+    socket.set_read_timeout(Some(POLL))?;
+    let local = socket.local_addr()?;
+    let writer_socket = socket.try_clone()?;
+    // udpout: the peer is fixed; udpin: whoever last sent a valid message.
+    let fixed_peer = (endpoint.mode == Mode::UdpOut).then_some(endpoint.addr);
+    let peer = Arc::new(Mutex::new(fixed_peer));
+    let reader = {
+        let (ctx, peer) = (ctx.clone(), peer.clone());
+        std::thread::Builder::new()
+            .name("hexa-mavlink-rx".into())
+            .spawn(move || udp_reader(socket, fixed_peer, peer, ctx))?
+    };
+    let writer = std::thread::Builder::new()
+        .name("hexa-mavlink-tx".into())
+        .spawn(move || udp_writer(writer_socket, peer, out_rx, ctx))?;
+    Ok((local, vec![reader, writer]))
+}
+
+fn udp_reader(
+    socket: UdpSocket,
+    fixed_peer: Option<SocketAddr>,
+    peer: Arc<Mutex<Option<SocketAddr>>>,
+    ctx: Ctx,
+) {
+    let mut buf = vec![0u8; 65_536];
+    while !ctx.stopped() {
+        let (n, from) = match socket.recv_from(&mut buf) {
+            Ok(x) => x,
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                ) =>
+            {
+                continue;
+            }
+            // ICMP port unreachable from a peer not listening yet, and the like.
+            Err(e) => {
+                log::debug!("MAVLink {}: {e}", ctx.index);
+                std::thread::sleep(POLL);
+                continue;
+            }
+        };
+        if fixed_peer.is_some_and(|p| p != from) {
+            EndpointStats::add(&ctx.stats.foreign_in);
+            continue;
+        }
+        let (msgs, bad) = parse_datagram(&buf[..n]);
+        for _ in 0..bad {
+            EndpointStats::add(&ctx.stats.garbage_in);
+        }
+        if !msgs.is_empty() && fixed_peer.is_none() {
+            // Only a sender that speaks MAVLink becomes the one answered.
+            *peer.lock().unwrap_or_else(|p| p.into_inner()) = Some(from);
+        }
+        for (h, m) in msgs {
+            ctx.deliver(from, h, m);
+        }
+    }
+}
+
+fn udp_writer(
+    socket: UdpSocket,
+    peer: Arc<Mutex<Option<SocketAddr>>>,
+    out_rx: Receiver<Vec<u8>>,
+    ctx: Ctx,
+) {
+    while !ctx.stopped() {
+        let Ok(frame) = out_rx.recv_timeout(POLL) else {
+            continue;
+        };
+        let to = *peer.lock().unwrap_or_else(|p| p.into_inner());
+        // udpin before any client: nobody to tell.
+        let Some(to) = to else { continue };
+        match socket.send_to(&frame, to) {
+            Ok(_) => EndpointStats::add(&ctx.stats.messages_out),
+            Err(e) => {
+                // A peer not listening yet (connection refused) loses the frame.
+                log::debug!("MAVLink {} to {to}: {e}", ctx.index);
+                EndpointStats::add(&ctx.stats.dropped_out);
+            }
+        }
+    }
+}
+
+type Clients = Arc<Mutex<Vec<TcpStream>>>;
+
+fn open_tcp(
+    endpoint: &Endpoint,
+    ctx: Ctx,
+    out_rx: Receiver<Vec<u8>>,
+) -> io::Result<(SocketAddr, Vec<JoinHandle<()>>)> {
+    let listener = TcpListener::bind(endpoint.addr)?;
+    listener.set_nonblocking(true)?;
+    let local = listener.local_addr()?;
+    let clients: Clients = Arc::new(Mutex::new(Vec::new()));
+    let acceptor = {
+        let (ctx, clients) = (ctx.clone(), clients.clone());
+        std::thread::Builder::new()
+            .name("hexa-mavlink-accept".into())
+            .spawn(move || tcp_acceptor(listener, clients, ctx))?
+    };
+    let writer = std::thread::Builder::new()
+        .name("hexa-mavlink-tx".into())
+        .spawn(move || tcp_writer(clients, out_rx, ctx))?;
+    Ok((local, vec![acceptor, writer]))
+}
+
+fn tcp_acceptor(listener: TcpListener, clients: Clients, ctx: Ctx) {
+    let mut readers: Vec<JoinHandle<()>> = Vec::new();
+    while !ctx.stopped() {
+        match listener.accept() {
+            Ok((stream, from)) => {
+                let setup = || -> io::Result<(TcpStream, TcpStream)> {
+                    stream.set_nonblocking(false)?;
+                    stream.set_read_timeout(Some(POLL))?;
+                    stream.set_write_timeout(Some(TCP_WRITE_TIMEOUT))?;
+                    stream.set_nodelay(true)?;
+                    Ok((stream.try_clone()?, stream))
+                };
+                match setup() {
+                    Ok((reader, writer)) => {
+                        log::info!("MAVLink client {from} connected");
+                        clients
+                            .lock()
+                            .unwrap_or_else(|p| p.into_inner())
+                            .push(writer);
+                        let c = ctx.clone();
+                        match std::thread::Builder::new()
+                            .name("hexa-mavlink-tcp".into())
+                            .spawn(move || tcp_reader(reader, from, c))
+                        {
+                            Ok(h) => readers.push(h),
+                            Err(e) => log::error!("MAVLink client {from}: {e}"),
+                        }
+                    }
+                    Err(e) => log::warn!("MAVLink client {from}: {e}"),
+                }
+            }
+            Err(e) if e.kind() == io::ErrorKind::WouldBlock => {
+                std::thread::sleep(Duration::from_millis(20))
+            }
+            Err(e) => {
+                log::debug!("MAVLink accept: {e}");
+                std::thread::sleep(POLL);
+            }
+        }
+        let n = clients.lock().unwrap_or_else(|p| p.into_inner()).len();
+        ctx.stats.tcp_clients.store(n as u64, Ordering::Relaxed);
+        readers.retain(|h| !h.is_finished());
+    }
+    for h in readers {
+        let _ = h.join();
+    }
+}
+
+fn tcp_reader(stream: TcpStream, from: SocketAddr, ctx: Ctx) {
+    let mut reader = MavlinkReader::new(stream);
+    while !ctx.stopped() {
+        match reader.read_any_message::<MavMessage>() {
+            Ok((h, m)) => ctx.deliver(from, h, m),
+            Err(MessageReadError::Parse(_)) => EndpointStats::add(&ctx.stats.garbage_in),
+            Err(MessageReadError::Io(e))
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                ) => {}
+            Err(MessageReadError::Io(_)) => break,
+        }
+    }
+    log::info!("MAVLink client {from} left");
+}
+
+fn tcp_writer(clients: Clients, out_rx: Receiver<Vec<u8>>, ctx: Ctx) {
+    while !ctx.stopped() {
+        let Ok(frame) = out_rx.recv_timeout(POLL) else {
+            continue;
+        };
+        let mut list = clients.lock().unwrap_or_else(|p| p.into_inner());
+        let before = list.len();
+        list.retain_mut(|s| s.write_all(&frame).is_ok());
+        if list.len() < before {
+            EndpointStats::add(&ctx.stats.dropped_out);
+        }
+        if !list.is_empty() {
+            EndpointStats::add(&ctx.stats.messages_out);
+        }
+    }
+}

@@ -1,0 +1,650 @@
+//! MAVLink requests in (SPEC §10): each one through the one command contract
+//! ([`crate::commands`] on [`hexa_protocol::fsm`]) and the station's own machinery —
+//! the flight buttons' commands, the kill that repeats until confirmed, the joystick's
+//! safety for MANUAL_CONTROL, the Tuning tab's gain upload for PARAM_SET. Without
+//! `--mavlink-commands` nothing here reaches the vehicle.
+
+use hexa_protocol::fsm::{self, Effect, Input, Preconditions};
+use hexa_protocol::{FlightMode, GainTerm, LoopAxis, TokenId};
+use mavlink::dialects::common::{
+    COMMAND_ACK_DATA, COMMAND_LONG_DATA, MANUAL_CONTROL_DATA, MavCmd, MavMessage, MavModeFlag,
+    MavParamType, MavResult, MavSeverity, PARAM_VALUE_DATA,
+};
+
+use super::downlink::status_text;
+use crate::commands::{self, Refusal};
+use crate::joystick::manual::{ManualControl, StickState, VehicleView};
+use crate::joystick::mapping::AxisMapping;
+use crate::joystick::{InputEvent, Mapping, Stick};
+use crate::station::{ConsoleLine, Station};
+use crate::tuning::Tuning;
+
+/// MANUAL_CONTROL silent this long counts as a joystick unplugged, s (SPEC §10).
+pub const MANUAL_TIMEOUT_S: f64 = 0.5;
+/// A PARAM_SET not confirmed by the vehicle within this is answered with the value the
+/// vehicle has, s.
+pub const PARAM_CONFIRM_S: f64 = 3.0;
+/// The force-disarm magic of MAV_CMD_COMPONENT_ARM_DISARM (QGroundControl's emergency
+/// stop): the kill.
+pub const FORCE_DISARM: f32 = 21196.0;
+/// The device number the MAVLink stream has in its own [`ManualControl`].
+const DEVICE: usize = 0;
+const AXIS_PITCH: u32 = 0;
+const AXIS_ROLL: u32 = 1;
+const AXIS_THROTTLE: u32 = 2;
+const AXIS_YAW: u32 = 3;
+
+/// Every parameter, in index order: the 18 PID gains of the dictionary, named as
+/// ArduPilot-style ground stations expect (`ATT_ROLL_P`, `POS_Z_D`).
+pub const PARAMS: [(&str, LoopAxis, GainTerm); 18] = {
+    use GainTerm::{D, I, P};
+    use LoopAxis::{Pitch, Roll, X, Y, Yaw, Z};
+    [
+        ("ATT_ROLL_P", Roll, P),
+        ("ATT_ROLL_I", Roll, I),
+        ("ATT_ROLL_D", Roll, D),
+        ("ATT_PITCH_P", Pitch, P),
+        ("ATT_PITCH_I", Pitch, I),
+        ("ATT_PITCH_D", Pitch, D),
+        ("ATT_YAW_P", Yaw, P),
+        ("ATT_YAW_I", Yaw, I),
+        ("ATT_YAW_D", Yaw, D),
+        ("POS_X_P", X, P),
+        ("POS_X_I", X, I),
+        ("POS_X_D", X, D),
+        ("POS_Y_P", Y, P),
+        ("POS_Y_I", Y, I),
+        ("POS_Y_D", Y, D),
+        ("POS_Z_P", Z, P),
+        ("POS_Z_I", Z, I),
+        ("POS_Z_D", Z, D),
+    ]
+};
+
+/// The editor slot of a term in [`Tuning::edit`].
+const fn term_slot(t: GainTerm) -> usize {
+    match t {
+        GainTerm::P => 0,
+        GainTerm::I => 1,
+        GainTerm::D => 2,
+    }
+}
+
+/// The joystick mapping of the MAVLink stream: MANUAL_CONTROL's axes are already
+/// normalised and shaped by the client, so the station adds its deadband and nothing
+/// else. x forward = nose down (pitch −), y right = roll right, r clockwise = yaw right.
+fn mavlink_mapping() -> Mapping {
+    let stick = AxisMapping {
+        expo: 0.0,
+        ..AxisMapping::default()
+    };
+    Mapping {
+        axes: vec![
+            (
+                Stick::Pitch,
+                AXIS_PITCH,
+                AxisMapping {
+                    invert: true,
+                    ..stick
+                },
+            ),
+            (Stick::Roll, AXIS_ROLL, stick),
+            (Stick::YawRate, AXIS_YAW, stick),
+            (
+                Stick::Throttle,
+                AXIS_THROTTLE,
+                AxisMapping {
+                    deadband: 0.0,
+                    ..stick
+                },
+            ),
+        ],
+        buttons: Vec::new(),
+    }
+}
+
+#[derive(Debug, Clone)]
+struct PendingParam {
+    index: usize,
+    wire: i32,
+    deadline: f64,
+}
+
+/// The state of the request side.
+pub struct Uplink {
+    /// `--mavlink-commands`.
+    pub commands_allowed: bool,
+    pub sysid: u8,
+    /// MANUAL_CONTROL through the joystick's own safety.
+    pub manual: ManualControl,
+    manual_heard: Option<f64>,
+    manual_events: Vec<InputEvent>,
+    pending: Vec<PendingParam>,
+    /// Requests answered DENIED or TEMPORARILY_REJECTED.
+    pub refused: u64,
+}
+
+/// Who sent a request, for the console.
+#[derive(Debug, Clone, Copy)]
+pub struct Sender {
+    pub system: u32,
+    pub component: u8,
+}
+
+impl Uplink {
+    pub fn new(commands_allowed: bool, sysid: u8) -> Uplink {
+        Uplink {
+            commands_allowed,
+            sysid,
+            manual: ManualControl::new(mavlink_mapping()),
+            manual_heard: None,
+            manual_events: Vec::new(),
+            pending: Vec::new(),
+            refused: 0,
+        }
+    }
+
+    fn for_us(&self, target: u8) -> bool {
+        target == 0 || target == self.sysid
+    }
+
+    /// Handle one message; replies go to `out`.
+    // SET_MODE is deprecated for COMMAND_LONG DO_SET_MODE, but ground stations still send
+    // it to a generic autopilot: it takes the same path.
+    #[allow(deprecated)]
+    pub fn handle(
+        &mut self,
+        now: f64,
+        from: Sender,
+        msg: &MavMessage,
+        station: &mut Station,
+        tuning: &mut Tuning,
+        out: &mut Vec<MavMessage>,
+    ) {
+        match msg {
+            MavMessage::COMMAND_LONG(c) if self.for_us(c.target_system) => {
+                let result = self.command(now, from, c, station, out);
+                out.push(ack(c.command, result));
+            }
+            MavMessage::SET_MODE(m) if self.for_us(m.target_system) => {
+                let c = COMMAND_LONG_DATA {
+                    command: MavCmd::MAV_CMD_DO_SET_MODE,
+                    param1: m.base_mode.bits() as f32,
+                    param2: m.custom_mode as f32,
+                    ..COMMAND_LONG_DATA::DEFAULT
+                };
+                let result = self.command(now, from, &c, station, out);
+                out.push(ack(c.command, result));
+            }
+            MavMessage::MANUAL_CONTROL(m) if self.for_us(m.target) => {
+                self.manual_control(now, from, m, station)
+            }
+            MavMessage::PARAM_REQUEST_LIST(p) if self.for_us(p.target_system) => {
+                let known: Vec<MavMessage> = (0..PARAMS.len())
+                    .filter_map(|i| param_value(station, i))
+                    .collect();
+                if known.is_empty() {
+                    out.extend(status_text(
+                        MavSeverity::MAV_SEVERITY_WARNING,
+                        "the vehicle has not reported its gains yet",
+                    ));
+                }
+                out.extend(known);
+            }
+            MavMessage::PARAM_REQUEST_READ(p) if self.for_us(p.target_system) => {
+                let index = usize::try_from(p.param_index)
+                    .ok()
+                    .filter(|i| *i < PARAMS.len())
+                    .or_else(|| param_index(p.param_id.to_str().unwrap_or("")));
+                out.extend(index.and_then(|i| param_value(station, i)));
+            }
+            MavMessage::PARAM_SET(p) if self.for_us(p.target_system) => {
+                let name = p
+                    .param_id
+                    .to_str()
+                    .unwrap_or("")
+                    .trim_end_matches('\0')
+                    .to_owned();
+                self.param_set(now, from, &name, p.param_value, station, tuning, out);
+            }
+            _ => {}
+        }
+    }
+
+    /// Per core step: the MANUAL_CONTROL stream's safety and outputs, and the answers to
+    /// PARAM_SETs the vehicle has confirmed (or not, in time).
+    pub fn step(
+        &mut self,
+        now: f64,
+        station: &mut Station,
+        station_stick: StickState,
+        out: &mut Vec<MavMessage>,
+    ) {
+        if self
+            .manual_heard
+            .is_some_and(|t| now - t > MANUAL_TIMEOUT_S)
+        {
+            self.manual_heard = None;
+            self.manual_events
+                .push(InputEvent::Disconnected { device: DEVICE });
+        }
+        let events = std::mem::take(&mut self.manual_events);
+        let view = VehicleView {
+            mode: station.mode(),
+            collective_us: station.store.latest_physical(TokenId::Collective),
+        };
+        for (id, v) in self.manual.update(now, &events, &view) {
+            // The station's own sticks, when live, fly the vehicle: one pilot at a time.
+            if station_stick == StickState::Live && id != TokenId::Land {
+                continue;
+            }
+            if let Err(e) = station.send(id, v) {
+                log::debug!("MAVLink manual {}: {e}", id.entry().name);
+            }
+        }
+        self.pending.retain(|p| {
+            let Some((name, axis, term)) = PARAMS.get(p.index) else {
+                return false;
+            };
+            let id = TokenId::gain(*term, *axis);
+            let now_wire = station.store.latest_value(id);
+            if now_wire == Some(p.wire) {
+                out.extend(param_value(station, p.index));
+                return false;
+            }
+            if now > p.deadline {
+                out.extend(status_text(
+                    MavSeverity::MAV_SEVERITY_WARNING,
+                    &format!("{name} not confirmed by the vehicle"),
+                ));
+                out.extend(param_value(station, p.index));
+                return false;
+            }
+            true
+        });
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn refuse(
+        &mut self,
+        now: f64,
+        from: Sender,
+        what: &str,
+        reason: &str,
+        temporary: bool,
+        station: &mut Station,
+        out: &mut Vec<MavMessage>,
+    ) -> MavResult {
+        self.refused += 1;
+        out.extend(status_text(
+            MavSeverity::MAV_SEVERITY_WARNING,
+            &format!("{what} refused: {reason}"),
+        ));
+        console(
+            station,
+            now,
+            from,
+            &format!("{what}: refused, {reason}"),
+            true,
+        );
+        if temporary {
+            MavResult::MAV_RESULT_TEMPORARILY_REJECTED
+        } else {
+            MavResult::MAV_RESULT_DENIED
+        }
+    }
+
+    fn command(
+        &mut self,
+        now: f64,
+        from: Sender,
+        c: &COMMAND_LONG_DATA,
+        station: &mut Station,
+        out: &mut Vec<MavMessage>,
+    ) -> MavResult {
+        let name = command_name(c.command);
+        let known = matches!(
+            c.command,
+            MavCmd::MAV_CMD_NAV_TAKEOFF
+                | MavCmd::MAV_CMD_NAV_LAND
+                | MavCmd::MAV_CMD_DO_SET_MODE
+                | MavCmd::MAV_CMD_DO_FLIGHTTERMINATION
+                | MavCmd::MAV_CMD_COMPONENT_ARM_DISARM
+        );
+        if !known {
+            return MavResult::MAV_RESULT_UNSUPPORTED;
+        }
+        if !self.commands_allowed {
+            return self.refuse(
+                now,
+                from,
+                &name,
+                "MAVLink commands are off (--mavlink-commands)",
+                false,
+                station,
+                out,
+            );
+        }
+        let input = match c.command {
+            MavCmd::MAV_CMD_NAV_TAKEOFF => Input::TakeOff,
+            MavCmd::MAV_CMD_NAV_LAND => Input::Land,
+            MavCmd::MAV_CMD_DO_FLIGHTTERMINATION if c.param1 >= 0.5 => Input::Kill,
+            MavCmd::MAV_CMD_DO_FLIGHTTERMINATION => {
+                console(
+                    station,
+                    now,
+                    from,
+                    &format!("{name} with param1 < 0.5: nothing to do"),
+                    false,
+                );
+                return MavResult::MAV_RESULT_FAILED;
+            }
+            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM if c.param1 < 0.5 && c.param2 == FORCE_DISARM => {
+                Input::Kill
+            }
+            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM => {
+                return self.refuse(
+                    now,
+                    from,
+                    &name,
+                    "take-off starts the motors; a force disarm (21196) kills",
+                    false,
+                    station,
+                    out,
+                );
+            }
+            _ => match self.input_for_mode(c, station) {
+                Ok(Some(i)) => i,
+                Ok(None) => {
+                    console(
+                        station,
+                        now,
+                        from,
+                        &format!("{name}: already in that mode"),
+                        false,
+                    );
+                    return MavResult::MAV_RESULT_ACCEPTED;
+                }
+                Err(reason) => return self.refuse(now, from, &name, &reason, false, station, out),
+            },
+        };
+        if input == Input::Kill {
+            // Kill from every state, whatever the station believes, repeated until the
+            // vehicle confirms (the KILL button's path).
+            return match station.kill() {
+                Ok(()) => {
+                    console(station, now, from, &format!("{name}: KILL sent"), false);
+                    MavResult::MAV_RESULT_ACCEPTED
+                }
+                Err(e) => self.refuse(now, from, &name, &e.to_string(), true, station, out),
+            };
+        }
+        let link = station.link_state_at(now);
+        if let Some(r) = commands::refusal_of(&station.store, link, input) {
+            return self.refuse(
+                now,
+                from,
+                &name,
+                r.describe(),
+                r.is_temporary(),
+                station,
+                out,
+            );
+        }
+        if input == Input::ManualOn {
+            let view = VehicleView {
+                mode: station.mode(),
+                collective_us: station.store.latest_physical(TokenId::Collective),
+            };
+            if !self.manual.can_enter_manual(&view) {
+                let why = if self.manual.state() == StickState::Live {
+                    "MANUAL_CONTROL throttle not at the vehicle's collective"
+                } else {
+                    "send MANUAL_CONTROL centred with low throttle first"
+                };
+                return self.refuse(now, from, &name, why, true, station, out);
+            }
+        }
+        let (id, v) = input.token();
+        match station.send(id, v) {
+            Ok(()) => {
+                console(
+                    station,
+                    now,
+                    from,
+                    &format!("{name}: accepted, sent {}", id.entry().name),
+                    false,
+                );
+                MavResult::MAV_RESULT_ACCEPTED
+            }
+            Err(e) => self.refuse(now, from, &name, &e.to_string(), true, station, out),
+        }
+    }
+
+    /// The §4 input that leads from the vehicle's mode to the one asked for (`None`: it
+    /// is there already).
+    fn input_for_mode(
+        &self,
+        c: &COMMAND_LONG_DATA,
+        station: &Station,
+    ) -> Result<Option<Input>, String> {
+        let base = MavModeFlag::from_bits_truncate(c.param1 as u8);
+        if !base.contains(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED) {
+            return Err("only custom modes (base mode 1): 0 Ground … 4 Manual".into());
+        }
+        let want = FlightMode::from_wire(c.param2 as i32)
+            .filter(|_| c.param2.fract() == 0.0)
+            .ok_or_else(|| format!("no custom mode {}", c.param2))?;
+        let now = station
+            .mode()
+            .ok_or_else(|| Refusal::NoMode.describe().to_owned())?;
+        if now == want {
+            return Ok(None);
+        }
+        [
+            Input::TakeOff,
+            Input::Land,
+            Input::ManualOn,
+            Input::ManualOff,
+        ]
+        .into_iter()
+        .find(|i| fsm::transition(now, *i, &Preconditions::MET) == Ok(Effect::Goto(want)))
+        .map(Some)
+        .ok_or_else(|| format!("no command leads from {} to {}", now.name(), want.name()))
+    }
+
+    fn manual_control(
+        &mut self,
+        now: f64,
+        from: Sender,
+        m: &MANUAL_CONTROL_DATA,
+        station: &mut Station,
+    ) {
+        if !self.commands_allowed {
+            return;
+        }
+        if self.manual_heard.is_none() {
+            self.manual_events.push(InputEvent::Connected {
+                device: DEVICE,
+                name: format!("MAVLink {}/{}", from.system, from.component),
+            });
+            console(
+                station,
+                now,
+                from,
+                "MANUAL_CONTROL stream: wait for centred sticks and low throttle",
+                false,
+            );
+        }
+        self.manual_heard = Some(now);
+        // INT16_MAX marks an axis the client does not send: it stays unread, so nothing
+        // is sent on a guess.
+        let axes = [
+            (AXIS_PITCH, m.x, f32::from(m.x) / 1000.0),
+            (AXIS_ROLL, m.y, f32::from(m.y) / 1000.0),
+            (AXIS_YAW, m.r, f32::from(m.r) / 1000.0),
+            // z: 0 … 1000 → the stick's −1 … 1.
+            (AXIS_THROTTLE, m.z, f32::from(m.z) / 500.0 - 1.0),
+        ];
+        for (axis, wire, value) in axes {
+            if wire != i16::MAX {
+                self.manual_events.push(InputEvent::Axis {
+                    device: DEVICE,
+                    axis,
+                    value: value.clamp(-1.0, 1.0),
+                });
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn param_set(
+        &mut self,
+        now: f64,
+        from: Sender,
+        name: &str,
+        value: f32,
+        station: &mut Station,
+        tuning: &mut Tuning,
+        out: &mut Vec<MavMessage>,
+    ) {
+        let Some(index) = param_index(name) else {
+            out.extend(status_text(
+                MavSeverity::MAV_SEVERITY_WARNING,
+                &format!("no parameter {name}"),
+            ));
+            return;
+        };
+        let Some((_, axis, term)) = PARAMS.get(index).copied() else {
+            return;
+        };
+        let what = format!("PARAM_SET {name}");
+        let result = if !self.commands_allowed {
+            Err("MAVLink commands are off (--mavlink-commands)".to_owned())
+        } else {
+            // The Tuning tab's upload: the loop's three gains as the vehicle reports
+            // them, this one changed; the gains before are kept for Revert.
+            tuning.axis = axis;
+            if tuning.load_reported(station) {
+                tuning.edit[term_slot(term)] = f64::from(value);
+                tuning.upload(station)
+            } else {
+                Err("the vehicle has not reported that loop's gains yet".to_owned())
+            }
+        };
+        match result {
+            Ok(()) => {
+                let id = TokenId::gain(term, axis);
+                let wire = id
+                    .entry()
+                    .from_physical(f64::from(value))
+                    .unwrap_or(i32::MIN);
+                self.pending.push(PendingParam {
+                    index,
+                    wire,
+                    deadline: now + PARAM_CONFIRM_S,
+                });
+                console(
+                    station,
+                    now,
+                    from,
+                    &format!("{what} = {value}: uploaded"),
+                    false,
+                );
+            }
+            Err(reason) => {
+                self.refuse(now, from, &what, &reason, false, station, out);
+                // MAVLink's answer to a refused set: the value in effect.
+                out.extend(param_value(station, index));
+            }
+        }
+    }
+}
+
+fn param_index(name: &str) -> Option<usize> {
+    let name = name.trim_end_matches('\0');
+    PARAMS.iter().position(|(n, _, _)| *n == name)
+}
+
+/// PARAM_VALUE of parameter `index` as the vehicle reports it (`None` before it has).
+pub fn param_value(station: &Station, index: usize) -> Option<MavMessage> {
+    let (name, axis, term) = PARAMS.get(index)?;
+    let v = station.store.latest_physical(TokenId::gain(*term, *axis))?;
+    Some(MavMessage::PARAM_VALUE(PARAM_VALUE_DATA {
+        param_value: v as f32,
+        param_count: PARAMS.len() as u16,
+        param_index: index as u16,
+        param_id: (*name).into(),
+        param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+    }))
+}
+
+fn ack(command: MavCmd, result: MavResult) -> MavMessage {
+    MavMessage::COMMAND_ACK(COMMAND_ACK_DATA { command, result })
+}
+
+fn command_name(c: MavCmd) -> String {
+    let s = format!("{c:?}");
+    s.strip_prefix("MAV_CMD_").map_or(s.clone(), str::to_owned)
+}
+
+fn console(station: &mut Station, now: f64, from: Sender, text: &str, error: bool) {
+    station.log(ConsoleLine {
+        t: now,
+        outgoing: false,
+        raw: format!("MAVLink {}/{}", from.system, from.component),
+        decoded: text.to_owned(),
+        error,
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_gain_of_the_dictionary_is_one_parameter() {
+        let mut ids: Vec<TokenId> = PARAMS
+            .iter()
+            .map(|(_, a, t)| TokenId::gain(*t, *a))
+            .collect();
+        ids.sort_by_key(|id| *id as usize);
+        ids.dedup();
+        let gains = TokenId::ALL
+            .iter()
+            .filter(|id| id.entry().group == hexa_protocol::Group::Gains)
+            .count();
+        assert_eq!((ids.len(), gains), (18, 18));
+        for (name, _, t) in PARAMS {
+            assert!(name.ends_with(match t {
+                GainTerm::P => "_P",
+                GainTerm::I => "_I",
+                GainTerm::D => "_D",
+            }));
+            assert!(name.len() <= 16, "PARAM_VALUE carries 16 characters");
+        }
+    }
+
+    #[test]
+    fn status_text_splits_at_spaces_and_keeps_every_word() {
+        use super::super::downlink::status_text;
+        let long = "the vehicle has not reported its preconditions (fp) yet, so take-off waits";
+        let parts: Vec<String> = status_text(MavSeverity::MAV_SEVERITY_INFO, long)
+            .iter()
+            .map(|m| match m {
+                MavMessage::STATUSTEXT(s) => s
+                    .text
+                    .to_str()
+                    .unwrap_or("")
+                    .trim_end_matches('\0')
+                    .to_owned(),
+                _ => String::new(),
+            })
+            .collect();
+        assert_eq!(parts.len(), 2);
+        assert!(parts.iter().all(|p| p.len() <= 50));
+        assert_eq!(parts.join(" "), long);
+        let one = status_text(MavSeverity::MAV_SEVERITY_INFO, "mode Tracking");
+        assert_eq!(one.len(), 1);
+    }
+}

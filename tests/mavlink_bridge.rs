@@ -1,0 +1,425 @@
+//! The MAVLink bridge end to end: a simulated vehicle on a real pty, the station core
+//! on its own thread with a `udpout` endpoint, and a client made of a UDP socket and
+//! the `mavlink` crate — what QGroundControl or pymavlink would be.
+
+mod support;
+
+use std::net::{SocketAddr, UdpSocket};
+use std::time::{Duration, Instant};
+
+use hexa_gcs::bridge::{Bridge, BridgeConfig, Endpoint};
+use hexa_gcs::station::{LinkTarget, Station};
+use hexa_gcs::station_core::{CoreThread, SharedCore, StationCore};
+use hexa_protocol::{FlightMode, TokenId};
+use mavlink::MavHeader;
+use mavlink::dialects::common::{
+    COMMAND_LONG_DATA, MavCmd, MavMessage, MavModeFlag, MavResult, MavState,
+    PARAM_REQUEST_LIST_DATA, PARAM_SET_DATA,
+};
+use support::{Proc, sim_pty};
+
+/// A MAVLink ground station: one UDP socket, the `mavlink` crate for framing.
+struct Gcs {
+    sock: UdpSocket,
+    bridge: Option<SocketAddr>,
+    seq: u8,
+}
+
+impl Gcs {
+    fn bind() -> Gcs {
+        let sock = UdpSocket::bind("127.0.0.1:0").expect("bind");
+        sock.set_read_timeout(Some(Duration::from_millis(20)))
+            .expect("timeout");
+        Gcs {
+            sock,
+            bridge: None,
+            seq: 0,
+        }
+    }
+
+    fn endpoint(&self) -> Endpoint {
+        let addr = self.sock.local_addr().expect("addr");
+        format!("udpout:{addr}").parse().expect("endpoint")
+    }
+
+    /// Messages for `secs`, stopping early when `until` is true of one (returned last).
+    fn listen(&mut self, secs: f64, mut until: impl FnMut(&MavMessage) -> bool) -> Vec<MavMessage> {
+        let start = Instant::now();
+        let mut got = Vec::new();
+        let mut buf = [0u8; 2048];
+        while start.elapsed().as_secs_f64() < secs {
+            let Ok((n, from)) = self.sock.recv_from(&mut buf) else {
+                continue;
+            };
+            self.bridge = Some(from);
+            for (h, m) in hexa_gcs::bridge::transport::parse_datagram(&buf[..n]).0 {
+                assert_eq!(
+                    (h.system_id, h.component_id),
+                    (1, 1),
+                    "system 1, component 1"
+                );
+                let stop = until(&m);
+                got.push(m);
+                if stop {
+                    return got;
+                }
+            }
+        }
+        got
+    }
+
+    fn send_from(&mut self, sock: &UdpSocket, msg: &MavMessage) {
+        let mut frame = Vec::new();
+        let header = MavHeader {
+            system_id: 255,
+            component_id: 190,
+            sequence: self.seq,
+        };
+        self.seq = self.seq.wrapping_add(1);
+        mavlink::write_v2_msg(&mut frame, header, msg).expect("encode");
+        sock.send_to(&frame, self.bridge.expect("heard the bridge"))
+            .expect("send");
+    }
+
+    fn send(&mut self, msg: &MavMessage) {
+        let sock = self.sock.try_clone().expect("clone");
+        self.send_from(&sock, msg);
+    }
+
+    fn command(&mut self, command: MavCmd, param1: f32) -> MavResult {
+        self.send(&MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+            command,
+            param1,
+            target_system: 1,
+            target_component: 1,
+            ..COMMAND_LONG_DATA::DEFAULT
+        }));
+        let got = self.listen(
+            3.0,
+            |m| matches!(m, MavMessage::COMMAND_ACK(a) if a.command == command),
+        );
+        match got.last() {
+            Some(MavMessage::COMMAND_ACK(a)) => a.result,
+            _ => panic!("no COMMAND_ACK for {command:?}"),
+        }
+    }
+
+    fn heartbeat_until(
+        &mut self,
+        secs: f64,
+        pred: impl Fn(&mavlink::dialects::common::HEARTBEAT_DATA) -> bool,
+    ) -> bool {
+        let got = self.listen(secs, |m| matches!(m, MavMessage::HEARTBEAT(h) if pred(h)));
+        matches!(got.last(), Some(MavMessage::HEARTBEAT(h)) if pred(h))
+    }
+}
+
+/// A vehicle on a pty (`sim_args` for `hexa-sim pty`) and the station core with the
+/// bridge, on its own thread as in the window.
+fn station(sim_args: &[&str], commands: bool) -> (Proc, CoreThread, Gcs) {
+    let (sim, path) = sim_pty(sim_args);
+    let gcs = Gcs::bind();
+    let mut station = Station::new();
+    station.connect(LinkTarget::Serial {
+        path,
+        baud: 115_200,
+    });
+    let mut core = StationCore::new(station);
+    core.bridge = Some(
+        Bridge::open(BridgeConfig {
+            endpoints: vec![gcs.endpoint()],
+            commands,
+            sysid: 1,
+        })
+        .expect("bridge"),
+    );
+    let core = CoreThread::spawn(SharedCore::new(core), None).expect("core thread");
+    (sim, core, gcs)
+}
+
+fn wire(core: &CoreThread, id: TokenId) -> Vec<f32> {
+    core.shared()
+        .lock()
+        .station
+        .store
+        .series(id)
+        .iter()
+        .map(|(_, v)| v)
+        .collect()
+}
+
+#[test]
+fn a_mavlink_client_watches_takes_off_tunes_and_terminates_the_flight() {
+    let (_sim, core, mut gcs) = station(&["--seed", "5"], true);
+    // Heartbeat: a hexarotor, generic autopilot, custom mode = Ground (0), on standby.
+    assert!(
+        gcs.heartbeat_until(8.0, |h| h.system_status == MavState::MAV_STATE_STANDBY),
+        "a standby heartbeat"
+    );
+    let got = gcs.listen(1.5, |_| false);
+    let hb = got.iter().find_map(|m| match m {
+        MavMessage::HEARTBEAT(h) => Some(h.clone()),
+        _ => None,
+    });
+    let hb = hb.expect("HEARTBEAT at 1 Hz");
+    assert_eq!(hb.mavtype as u32, 13, "MAV_TYPE_HEXAROTOR");
+    assert_eq!(hb.autopilot as u32, 0, "MAV_AUTOPILOT_GENERIC");
+    assert_eq!(hb.custom_mode, FlightMode::Ground as u32);
+    assert!(
+        !hb.base_mode
+            .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)
+    );
+    // Telemetry equals the station's store (the bridge decodes nothing itself).
+    let roll_deg = wire(&core, TokenId::EstRoll);
+    let att = got
+        .iter()
+        .find_map(|m| match m {
+            MavMessage::ATTITUDE(a) => Some(a.clone()),
+            _ => None,
+        })
+        .expect("ATTITUDE");
+    assert!(
+        roll_deg
+            .iter()
+            .any(|r| (f64::from(*r).to_radians() as f32 - att.roll).abs() < 1e-6),
+        "ATTITUDE.roll {} rad is a roll the store holds",
+        att.roll
+    );
+    let cells = wire(&core, TokenId::Cell1);
+    let bat = got
+        .iter()
+        .find_map(|m| match m {
+            MavMessage::BATTERY_STATUS(b) => Some(b.clone()),
+            _ => None,
+        })
+        .expect("BATTERY_STATUS");
+    assert!(
+        cells
+            .iter()
+            .any(|v| ((f64::from(*v) * 1000.0).round() as u16) == bat.voltages[0]),
+        "cell 1 {} mV is in the store",
+        bat.voltages[0]
+    );
+    assert_eq!(bat.voltages[6], u16::MAX, "no seventh cell");
+    for want in [
+        "SYS_STATUS",
+        "SCALED_IMU",
+        "SERVO_OUTPUT_RAW",
+        "DISTANCE_SENSOR",
+    ] {
+        assert!(
+            got.iter().any(|m| format!("{m:?}").starts_with(want)),
+            "{want} arrives"
+        );
+    }
+    // Take-off: accepted, and the custom mode follows with the motors armed.
+    assert_eq!(
+        gcs.command(MavCmd::MAV_CMD_NAV_TAKEOFF, 0.0),
+        MavResult::MAV_RESULT_ACCEPTED
+    );
+    assert!(
+        gcs.heartbeat_until(6.0, |h| h.custom_mode == FlightMode::Tracking as u32
+            && h.base_mode
+                .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)
+            && h.system_status == MavState::MAV_STATE_ACTIVE),
+        "Tracking, armed, active"
+    );
+    // Parameters: the list, then a set that the vehicle confirms.
+    gcs.send(&MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
+        target_system: 1,
+        target_component: 1,
+    }));
+    let mut names = Vec::new();
+    let mut roll_p = None;
+    gcs.listen(3.0, |m| {
+        if let MavMessage::PARAM_VALUE(p) = m {
+            let name = p
+                .param_id
+                .to_str()
+                .unwrap_or("")
+                .trim_end_matches('\0')
+                .to_owned();
+            assert_eq!(p.param_count, 18);
+            if name == "ATT_ROLL_P" {
+                roll_p = Some(p.param_value);
+            }
+            names.push(name);
+        }
+        names.len() == 18
+    });
+    assert_eq!(names.len(), 18, "{names:?}");
+    let roll_p = roll_p.expect("ATT_ROLL_P listed");
+    let new = ((roll_p + 0.25) * 1000.0).round() / 1000.0;
+    gcs.send(&MavMessage::PARAM_SET(PARAM_SET_DATA {
+        param_value: new,
+        target_system: 1,
+        target_component: 1,
+        param_id: "ATT_ROLL_P".into(),
+        ..PARAM_SET_DATA::DEFAULT
+    }));
+    let got = gcs.listen(4.0, |m| matches!(m, MavMessage::PARAM_VALUE(_)));
+    match got.last() {
+        Some(MavMessage::PARAM_VALUE(p)) => {
+            assert!(
+                (p.param_value - new).abs() < 1e-4,
+                "{} answered for {new}",
+                p.param_value
+            );
+        }
+        other => panic!("no PARAM_VALUE after PARAM_SET: {other:?}"),
+    }
+    let echoed = core
+        .shared()
+        .lock()
+        .station
+        .store
+        .latest_physical(TokenId::GainPRoll);
+    assert!(
+        echoed.is_some_and(|g| (g - f64::from(new)).abs() < 1e-4),
+        "the vehicle's gain is {echoed:?}"
+    );
+    // Flight termination: the KILL button's path, and the motors stop.
+    assert_eq!(
+        gcs.command(MavCmd::MAV_CMD_DO_FLIGHTTERMINATION, 1.0),
+        MavResult::MAV_RESULT_ACCEPTED
+    );
+    assert!(
+        gcs.heartbeat_until(3.0, |h| h.custom_mode == FlightMode::Ground as u32
+            && !h
+                .base_mode
+                .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)
+            && h.system_status == MavState::MAV_STATE_EMERGENCY),
+        "Ground, disarmed, emergency after the kill"
+    );
+    let got = gcs.listen(1.0, |m| matches!(m, MavMessage::SERVO_OUTPUT_RAW(_)));
+    match got.last() {
+        Some(MavMessage::SERVO_OUTPUT_RAW(s)) => {
+            for us in [
+                s.servo1_raw,
+                s.servo2_raw,
+                s.servo3_raw,
+                s.servo4_raw,
+                s.servo5_raw,
+                s.servo6_raw,
+            ] {
+                assert!(us <= 1000, "motor at {us} µs after the kill");
+            }
+        }
+        other => panic!("no SERVO_OUTPUT_RAW: {other:?}"),
+    }
+    let kills = core
+        .shared()
+        .lock()
+        .station
+        .store
+        .commands()
+        .iter()
+        .filter(|c| c.id == TokenId::Kill)
+        .count();
+    assert!(kills >= 1, "the kill went out through the station's sender");
+}
+
+#[test]
+fn a_flat_battery_refuses_take_off_with_the_reason_and_strangers_are_ignored() {
+    let (_sim, core, mut gcs) = station(&["--seed", "6", "--fault", "battery=19.8"], true);
+    assert!(gcs.heartbeat_until(8.0, |_| true), "heartbeat");
+    gcs.listen(1.5, |_| false);
+    // A datagram from another socket in udpout mode: ignored, counted.
+    let stranger = UdpSocket::bind("127.0.0.1:0").expect("bind");
+    gcs.send_from(
+        &stranger,
+        &MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+            command: MavCmd::MAV_CMD_DO_FLIGHTTERMINATION,
+            param1: 1.0,
+            target_system: 1,
+            ..COMMAND_LONG_DATA::DEFAULT
+        }),
+    );
+    // Garbage: counted and dropped.
+    let to = gcs.bridge.expect("bridge");
+    gcs.sock
+        .send_to(b"[gx30]Ct1;not mavlink", to)
+        .expect("send");
+    gcs.sock
+        .send_to(&[0xFD, 9, 0, 0, 0, 255, 190, 76, 0, 0], to)
+        .expect("send");
+    assert_eq!(
+        gcs.command(MavCmd::MAV_CMD_NAV_TAKEOFF, 0.0),
+        MavResult::MAV_RESULT_DENIED
+    );
+    let got = gcs.listen(1.0, |_| false);
+    let text: String = got
+        .iter()
+        .filter_map(|m| match m {
+            MavMessage::STATUSTEXT(s) => Some(
+                s.text
+                    .to_str()
+                    .unwrap_or("")
+                    .trim_end_matches('\0')
+                    .to_owned()
+                    + " ",
+            ),
+            _ => None,
+        })
+        .collect();
+    // The STATUSTEXT may have come before the ACK's listen ended; the console has it too.
+    let console: Vec<String> = core
+        .shared()
+        .lock()
+        .station
+        .console
+        .iter()
+        .map(|l| l.decoded.clone())
+        .collect();
+    assert!(
+        text.contains("battery")
+            || console
+                .iter()
+                .any(|l| l.contains("refused, battery not measured or low")),
+        "the reason: {text:?} / {console:?}"
+    );
+    let c = core.shared().lock();
+    let totals = c.bridge.as_ref().expect("bridge").totals();
+    assert_eq!(totals.foreign_in, 1, "the stranger's datagram");
+    assert_eq!(totals.garbage_in, 2, "two garbage datagrams");
+    assert!(
+        !c.station
+            .store
+            .commands()
+            .iter()
+            .any(|s| s.id == TokenId::Kill || s.id == TokenId::TakeOff),
+        "nothing from the stranger or the refused take-off reached the vehicle"
+    );
+    assert_eq!(c.station.mode(), Some(FlightMode::Ground));
+}
+
+#[test]
+fn without_mavlink_commands_no_command_reaches_the_vehicle() {
+    let (_sim, core, mut gcs) = station(&["--seed", "7"], false);
+    assert!(gcs.heartbeat_until(8.0, |_| true), "heartbeat");
+    for cmd in [
+        MavCmd::MAV_CMD_NAV_TAKEOFF,
+        MavCmd::MAV_CMD_DO_FLIGHTTERMINATION,
+    ] {
+        assert_eq!(
+            gcs.command(cmd, 1.0),
+            MavResult::MAV_RESULT_DENIED,
+            "{cmd:?}"
+        );
+    }
+    gcs.listen(1.0, |_| false);
+    let c = core.shared().lock();
+    let sent: Vec<TokenId> = c
+        .station
+        .store
+        .commands()
+        .iter()
+        .map(|s| s.id)
+        .filter(|id| *id != TokenId::Heartbeat)
+        .collect();
+    assert!(
+        sent.is_empty(),
+        "only heartbeats went to the vehicle: {sent:?}"
+    );
+    assert_eq!(c.station.mode(), Some(FlightMode::Ground));
+}

@@ -69,14 +69,13 @@ impl Gcs {
     }
 
     fn send_from(&mut self, sock: &UdpSocket, msg: &MavMessage) {
-        let mut frame = Vec::new();
         let header = MavHeader {
             system_id: 255,
             component_id: 190,
             sequence: self.seq,
         };
         self.seq = self.seq.wrapping_add(1);
-        mavlink::write_v2_msg(&mut frame, header, msg).expect("encode");
+        let frame = hexa_gcs::bridge::frame(header, msg).expect("encode");
         sock.send_to(&frame, self.bridge.expect("heard the bridge"))
             .expect("send");
     }
@@ -233,12 +232,7 @@ fn a_mavlink_client_watches_takes_off_tunes_and_terminates_the_flight() {
     let mut roll_p = None;
     gcs.listen(3.0, |m| {
         if let MavMessage::PARAM_VALUE(p) = m {
-            let name = p
-                .param_id
-                .to_str()
-                .unwrap_or("")
-                .trim_end_matches('\0')
-                .to_owned();
+            let name = p.param_id.to_str().unwrap_or("").to_owned();
             assert_eq!(p.param_count, 18);
             if name == "ATT_ROLL_P" {
                 roll_p = Some(p.param_value);
@@ -351,14 +345,7 @@ fn a_flat_battery_refuses_take_off_with_the_reason_and_strangers_are_ignored() {
     let text: String = got
         .iter()
         .filter_map(|m| match m {
-            MavMessage::STATUSTEXT(s) => Some(
-                s.text
-                    .to_str()
-                    .unwrap_or("")
-                    .trim_end_matches('\0')
-                    .to_owned()
-                    + " ",
-            ),
+            MavMessage::STATUSTEXT(s) => Some(s.text.to_str().unwrap_or("").to_owned() + " "),
             _ => None,
         })
         .collect();

@@ -112,14 +112,13 @@ impl Rig {
     }
 
     fn send(&mut self, msg: &MavMessage) {
-        let mut frame = Vec::new();
         let header = MavHeader {
             system_id: 255,
             component_id: 190,
             sequence: self.seq,
         };
         self.seq = self.seq.wrapping_add(1);
-        mavlink::write_v2_msg(&mut frame, header, msg).expect("encode");
+        let frame = hexa_gcs::bridge::frame(header, msg).expect("encode");
         self.client.send_to(&frame, self.to).expect("send");
     }
 
@@ -159,13 +158,7 @@ fn texts(got: &[MavMessage]) -> Vec<String> {
     let pieces: Vec<String> = got
         .iter()
         .filter_map(|m| match m {
-            MavMessage::STATUSTEXT(s) => Some(
-                s.text
-                    .to_str()
-                    .unwrap_or("")
-                    .trim_end_matches('\0')
-                    .to_owned(),
-            ),
+            MavMessage::STATUSTEXT(s) => Some(s.text.to_str().unwrap_or("").to_owned()),
             _ => None,
         })
         .collect();

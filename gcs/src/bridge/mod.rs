@@ -84,6 +84,18 @@ impl Totals {
     }
 }
 
+/// One MAVLink 2 frame (the crate's framing; `None`, logged, if it cannot encode).
+pub fn frame(header: MavHeader, msg: &MavMessage) -> Option<Vec<u8>> {
+    let mut frame = Vec::with_capacity(64);
+    match mavlink::write_v2_msg(&mut frame, header, msg) {
+        Ok(_) => Some(frame),
+        Err(e) => {
+            log::error!("MAVLink: cannot encode {msg:?}: {e}");
+            None
+        }
+    }
+}
+
 pub struct Bridge {
     pub config: BridgeConfig,
     transports: Vec<Transport>,
@@ -199,11 +211,9 @@ impl Bridge {
             sequence: self.sequence,
         };
         self.sequence = self.sequence.wrapping_add(1);
-        let mut frame = Vec::with_capacity(64);
-        if let Err(e) = mavlink::write_v2_msg(&mut frame, header, msg) {
-            log::error!("MAVLink: cannot encode {msg:?}: {e}");
+        let Some(frame) = frame(header, msg) else {
             return;
-        }
+        };
         for t in &self.transports {
             t.send(frame.clone());
         }

@@ -199,12 +199,7 @@ impl Uplink {
                 out.extend(index.and_then(|i| param_value(station, i)));
             }
             MavMessage::PARAM_SET(p) if self.for_us(p.target_system) => {
-                let name = p
-                    .param_id
-                    .to_str()
-                    .unwrap_or("")
-                    .trim_end_matches('\0')
-                    .to_owned();
+                let name = p.param_id.to_str().unwrap_or("").to_owned();
                 self.param_set(now, from, &name, p.param_value, station, tuning, out);
             }
             _ => {}
@@ -562,7 +557,6 @@ impl Uplink {
 }
 
 fn param_index(name: &str) -> Option<usize> {
-    let name = name.trim_end_matches('\0');
     PARAMS.iter().position(|(n, _, _)| *n == name)
 }
 
@@ -632,12 +626,7 @@ mod tests {
         let parts: Vec<String> = status_text(MavSeverity::MAV_SEVERITY_INFO, long)
             .iter()
             .map(|m| match m {
-                MavMessage::STATUSTEXT(s) => s
-                    .text
-                    .to_str()
-                    .unwrap_or("")
-                    .trim_end_matches('\0')
-                    .to_owned(),
+                MavMessage::STATUSTEXT(s) => s.text.to_str().unwrap_or("").to_owned(),
                 _ => String::new(),
             })
             .collect();

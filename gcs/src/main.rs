@@ -75,6 +75,15 @@ impl MavlinkArgs {
             sysid: self.mavlink_sysid,
         })?;
         for (e, local) in bridge.config.endpoints.iter().zip(bridge.local_addrs()) {
+            if self.mavlink_commands
+                && e.mode != hexa_gcs::bridge::Mode::UdpOut
+                && !e.addr.ip().is_loopback()
+            {
+                log::warn!(
+                    "MAVLink {e} takes commands from anyone who can reach {}: the vehicle can be flown from there",
+                    e.addr
+                );
+            }
             eprintln!(
                 "hexa-gcs: MAVLink {e} (bound to {local}){}",
                 if self.mavlink_commands {

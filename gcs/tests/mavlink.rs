@@ -32,6 +32,8 @@ struct Rig {
     mode: FlightMode,
     motors: MotorState,
     readiness: Readiness,
+    /// The station's own gamepad.
+    stick: StickState,
 }
 
 fn rig(commands: bool) -> Rig {
@@ -65,6 +67,7 @@ fn rig_on(mode: Mode, commands: bool) -> Rig {
         mode: FlightMode::Ground,
         motors: MotorState::Off,
         readiness: Readiness::all(),
+        stick: StickState::Absent,
     }
 }
 
@@ -96,7 +99,7 @@ impl Rig {
             let now = self.station.clock.now();
             self.station.tick_at(now);
             self.bridge
-                .step(now, &mut self.station, &mut self.tuning, StickState::Absent);
+                .step(now, &mut self.station, &mut self.tuning, self.stick);
             let mut buf = [0u8; 2048];
             while let Ok(n) = self.client.recv(&mut buf) {
                 got.extend(
@@ -304,6 +307,45 @@ fn manual_control_goes_through_the_joysticks_safety() {
     let n = sent.len();
     r.run(0.3);
     assert_eq!(r.commands_sent().len(), n, "nothing after neutral");
+}
+
+#[test]
+fn manual_by_mavlink_needs_its_stream_at_the_collective_and_no_live_station_joystick() {
+    let mut r = rig(true);
+    r.mode = FlightMode::Tracking;
+    r.motors = MotorState::Flying;
+    r.run(0.2);
+    // The stream goes live (centred, low), then its throttle meets the collective (1400).
+    for z in [0, 0, 0, 500, 500, 500] {
+        r.send(&manual(0, 0, z, 0));
+        r.run(0.04);
+    }
+    r.stick = StickState::Live;
+    r.send(&manual(0, 0, 500, 0));
+    r.command(MavCmd::MAV_CMD_DO_SET_MODE, 1.0, 4.0);
+    let got = r.run(0.1);
+    assert_eq!(
+        acks(&got),
+        vec![(MavCmd::MAV_CMD_DO_SET_MODE, MavResult::MAV_RESULT_DENIED)]
+    );
+    assert!(
+        texts(&got)[0].contains("the station's joystick is live"),
+        "{:?}",
+        texts(&got)
+    );
+    r.stick = StickState::Absent;
+    r.send(&manual(0, 0, 500, 0));
+    r.command(MavCmd::MAV_CMD_DO_SET_MODE, 1.0, 4.0);
+    let got = r.run(0.1);
+    assert_eq!(
+        acks(&got),
+        vec![(MavCmd::MAV_CMD_DO_SET_MODE, MavResult::MAV_RESULT_ACCEPTED)]
+    );
+    assert!(
+        r.commands_sent().iter().any(|c| c.starts_with("Cm1")),
+        "{:?}",
+        r.commands_sent()
+    );
 }
 
 #[test]

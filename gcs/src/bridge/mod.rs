@@ -153,6 +153,7 @@ impl Bridge {
     ) {
         let mut out = std::mem::take(&mut self.out);
         out.clear();
+        self.uplink.station_stick = station_stick;
         while let Ok(m) = self.inbound.try_recv() {
             self.heard(now, &m);
             let from = uplink::Sender {

@@ -122,6 +122,10 @@ pub struct Uplink {
     pending: Vec<PendingParam>,
     /// Requests answered DENIED or TEMPORARILY_REJECTED.
     pub refused: u64,
+    /// The station's own gamepad, as the core last saw it: while it is live it flies,
+    /// and a MAVLink client may not put the vehicle into Manual under it (its throttle
+    /// was never matched to the collective).
+    pub station_stick: StickState,
 }
 
 /// Who sent a request, for the console.
@@ -141,6 +145,7 @@ impl Uplink {
             manual_events: Vec::new(),
             pending: Vec::new(),
             refused: 0,
+            station_stick: StickState::Absent,
         }
     }
 
@@ -382,6 +387,17 @@ impl Uplink {
                 &name,
                 r.describe(),
                 r.is_temporary(),
+                station,
+                out,
+            );
+        }
+        if input == Input::ManualOn && self.station_stick == StickState::Live {
+            return self.refuse(
+                now,
+                from,
+                &name,
+                "the station's joystick is live: enter Manual at the station",
+                false,
                 station,
                 out,
             );

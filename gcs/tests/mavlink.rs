@@ -349,6 +349,36 @@ fn manual_by_mavlink_needs_its_stream_at_the_collective_and_no_live_station_joys
 }
 
 #[test]
+fn without_a_vehicle_link_commands_are_denied_not_postponed() {
+    let mut r = rig(true);
+    r.run(0.2);
+    // As in a replay: the store has telemetry, the station has no link.
+    r.station.disconnect();
+    for cmd in [
+        MavCmd::MAV_CMD_NAV_TAKEOFF,
+        MavCmd::MAV_CMD_DO_FLIGHTTERMINATION,
+    ] {
+        r.command(cmd, 1.0, 0.0);
+    }
+    let got = r.run(0.2);
+    assert_eq!(
+        acks(&got),
+        vec![
+            (MavCmd::MAV_CMD_NAV_TAKEOFF, MavResult::MAV_RESULT_DENIED),
+            (
+                MavCmd::MAV_CMD_DO_FLIGHTTERMINATION,
+                MavResult::MAV_RESULT_DENIED
+            ),
+        ]
+    );
+    assert!(
+        texts(&got)[0].contains("no vehicle link"),
+        "{:?}",
+        texts(&got)
+    );
+}
+
+#[test]
 fn a_refused_gain_is_answered_with_the_value_in_effect() {
     let mut r = rig(true);
     r.run(0.2);

@@ -21,8 +21,8 @@ pub const SONAR_MAX_CM: u16 = 400;
 /// What the translator remembers between steps.
 #[derive(Debug, Default)]
 pub struct Downlink {
-    /// Trigger token → the store time of the sample last translated.
-    sent: Vec<(TokenId, f64)>,
+    /// Per trigger, the store time of the sample last translated.
+    sent: [Option<f64>; TRIGGERS.len()],
     mode: Option<i32>,
     failsafe: Option<i32>,
     rejected: Option<i32>,
@@ -46,17 +46,15 @@ impl Downlink {
     pub fn collect(&mut self, store: &TelemetryStore, quality: &LinkQuality) -> Vec<MavMessage> {
         let mut out = Vec::new();
         let boot_ms = time_boot_ms(store);
-        for trigger in TRIGGERS {
+        for (i, trigger) in TRIGGERS.into_iter().enumerate() {
             let Some((t, _)) = store.latest(trigger) else {
                 continue;
             };
-            let last = self.sent.iter_mut().find(|(id, _)| *id == trigger);
             // `!=`, not `>`: a replay that seeks back still flows.
-            match last {
-                Some((_, seen)) if *seen == t => continue,
-                Some((_, seen)) => *seen = t,
-                None => self.sent.push((trigger, t)),
+            if self.sent[i] == Some(t) {
+                continue;
             }
+            self.sent[i] = Some(t);
             let msg = match trigger {
                 TokenId::EstRoll => Some(attitude(store, boot_ms)),
                 TokenId::AccelX => Some(scaled_imu(store, boot_ms)),

@@ -325,6 +325,19 @@ impl Uplink {
                 out,
             );
         }
+        if !station.is_connected() {
+            // A replay, or no link open: nothing could reach a vehicle, and waiting
+            // will not change that.
+            return self.refuse(
+                now,
+                from,
+                &name,
+                "no vehicle link (a recording cannot be commanded)",
+                false,
+                station,
+                out,
+            );
+        }
         let input = match c.command {
             MavCmd::MAV_CMD_NAV_TAKEOFF => Input::TakeOff,
             MavCmd::MAV_CMD_NAV_LAND => Input::Land,

@@ -109,15 +109,15 @@ fn a_firmware_without_sensors_is_not_offered_take_off() {
             fw.on_uplink(&uplink(TokenId::Heartbeat, ms as i32), now);
         }
         fw.tick(now);
-        let (urgent, telemetry) = fw.downlink_queues();
+        // A second of line time each millisecond: every queued frame goes out now.
+        let mut wire = Vec::new();
+        fw.transmit(1.0, &mut |b| wire.extend_from_slice(b));
         let mut dec = Decoder::downlink();
-        for f in urgent.drain(..).chain(telemetry.drain(..)) {
-            dec.feed(f.as_bytes(), |r| {
-                if let Ok(tok) = r {
-                    store.record(now.as_secs_f64(), tok.id, tok.value);
-                }
-            });
-        }
+        dec.feed(&wire, |r| {
+            if let Ok(tok) = r {
+                store.record(now.as_secs_f64(), tok.id, tok.value);
+            }
+        });
         if ms >= 500 && compare(&fw, now, &store) {
             compared += 1;
         }

@@ -16,8 +16,8 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hexa_sim::firmware::gestures::GestureModel;
-use hexa_sim::firmware::gestures::kernel_scorer::KernelScorer;
+use hexa_sim::onboard::gestures::GestureModel;
+use hexa_sim::onboard::gestures::kernel_scorer::KernelScorer;
 use hexa_sim::plant::operator;
 use hexa_sim::skeleton_csv::training_sets;
 

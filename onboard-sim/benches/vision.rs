@@ -18,7 +18,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hexa_sim::firmware::vision_pipeline::{
+use hexa_sim::onboard::vision_pipeline::{
     ColourThresholds, Pipeline, VisionConfig, blobs::Labeller, hsv, morphology::BitMask,
     morphology::Morphology,
 };

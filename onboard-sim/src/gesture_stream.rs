@@ -3,9 +3,9 @@
 
 use hexa_protocol::gesture::GestureClass;
 
-use crate::firmware::gestures::GestureModel;
-use crate::firmware::gestures::Recogniser;
-use crate::firmware::gestures::features::level;
+use hexa_onboard::gestures::GestureModel;
+use hexa_onboard::gestures::Recogniser;
+use hexa_onboard::gestures::features::level;
 use crate::hal::SkeletonFrame;
 
 /// One fired input of `gestures stream`.

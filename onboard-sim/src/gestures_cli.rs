@@ -9,7 +9,7 @@ use anyhow::Context;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use hexa_sim::firmware::gestures::GestureModel;
+use hexa_sim::onboard::gestures::GestureModel;
 use hexa_sim::plant::operator::{self, NoiseKind};
 use hexa_sim::skeleton_csv::{self, NOISE_LABEL, SkeletonWindow, WINDOW_ROWS};
 use hexa_sim::{gesture_stream, skeleton_recording};

@@ -1,33 +1,35 @@
 //! The simulated Hexa hexacopter.
 //!
-//! - [`firmware`] is what runs on the vehicle's microcontrollers: it receives sensor
-//!   samples ([`hal::Sample`]) stamped with the time, and writes six PWM values. It never
-//!   reads plant state.
+//! - [`firmware`] (the `hexa-firmware` crate) is what runs on the flight controller: it
+//!   receives sensor samples ([`hal::Sample`]) stamped with the time, and writes six PWM
+//!   values. It cannot read plant state: it does not depend on this crate.
+//! - [`onboard`] (the `hexa-onboard` crate) is the onboard computer: vision and gestures,
+//!   talking to the flight controller in the same samples.
 //! - [`plant`] is the world: rigid body, motors, battery, floor, target, and the sensors
-//!   that turn the world into samples.
-//! - [`vehicle::Vehicle`] joins the two at 1 kHz off a [`clock::SimClock`]; the seeded
-//!   RNG makes a run bit-for-bit repeatable.
-//!
-//! The only types that cross the line are in [`hal`].
+//!   that turn the world into [`hal::Reading`]s.
+//! - [`vehicle::Vehicle`] joins them at 1 kHz off a [`clock::SimClock`]; the seeded
+//!   RNG makes a run bit-for-bit repeatable. Its flight controller is the firmware in
+//!   this process, or the `hexa-fc` image in QEMU ([`pil`]).
 
 pub mod clock;
 pub mod faults;
-pub mod firmware;
+pub mod fc;
 pub mod fixed;
 pub mod frames_io;
 pub mod gesture_stream;
 pub mod hal;
 pub mod imu_eval;
-pub mod link_config;
 pub mod params;
+pub mod pil;
 pub mod plant;
 pub mod script;
 pub mod skeleton_csv;
 pub mod skeleton_recording;
 pub mod transport;
-pub mod uart;
 pub mod vehicle;
 
-pub use link_config::LinkConfig;
-pub use params::{ParamError, VehicleConfig};
+pub use hexa_firmware as firmware;
+pub use hexa_firmware::LinkConfig;
+pub use hexa_onboard as onboard;
+pub use params::{ParamError, ParamErrors, VehicleConfig};
 pub use vehicle::Vehicle;

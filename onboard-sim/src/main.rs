@@ -15,21 +15,23 @@ use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use hexa_sim::LinkConfig;
 use hexa_sim::faults::Fault;
-use hexa_sim::firmware::gestures::GestureModel;
+use hexa_sim::onboard::gestures::GestureModel;
 use hexa_sim::transport::{self, Port, PtyHost, SerialDevice};
+use hexa_sim::fc::FlightController;
+use hexa_sim::pil::{PilOptions, QemuFc};
 use hexa_sim::{Vehicle, VehicleConfig, script};
 
 #[derive(Debug, Parser)]
 #[command(
     name = "hexa-sim",
     version,
-    about = "The simulated Hexa hexacopter: firmware and plant",
+    about = "The simulated Hexa hexacopter: firmware and plant; the firmware on an emulated MCU",
     long_about = "The simulated Hexa hexacopter. Its firmware (inertial attitude filter, or the \
                   thesis's DCM filter with --estimator dcm; PID cascade, flight state machine, \
                   failsafes, telemetry) flies a simulated airframe and talks the \
                   Hexa token protocol on a serial device, on a pty it opens itself, or headless \
                   from a script.",
-    after_help = "Examples:\n  hexa-sim pty                                  # then: hexa-gcs --port <printed path>\n  hexa-sim serve --port /dev/ttyUSB0 --baud 57600\n  hexa-sim run --script assets/scenarios/mission.txt --out mission.csv --seed 1"
+    after_help = "Examples:\n  hexa-sim pty                                  # then: hexa-gcs --port <printed path>\n  hexa-sim serve --port /dev/ttyUSB0 --baud 57600\n  hexa-sim run --script assets/scenarios/mission.txt --out mission.csv --seed 1\n  hexa-sim pil --script assets/scenarios/hover.txt --out hover.csv   # firmware in QEMU"
 )]
 struct Cli {
     #[command(flatten)]
@@ -62,7 +64,7 @@ struct Common {
     /// The firmware's attitude filter: `inertial` (the flight default) or the thesis's
     /// `dcm` (docs/IMU.md compares them).
     #[arg(long, global = true, value_enum, default_value = "inertial")]
-    estimator: hexa_sim::params::AttitudeEstimator,
+    estimator: hexa_sim::params::EstimatorArg,
     /// What the camera gives the onboard computer: `rendered` 640×480 RGB-D frames that
     /// the vision pipeline reads (the default), or the detection `model`'s pixel centre
     /// and distance (no pixels; for long headless runs, thousands × real time).
@@ -106,6 +108,26 @@ enum Command {
         /// CSV output.
         #[arg(long, value_name = "FILE.csv")]
         out: PathBuf,
+    },
+    /// Processor in the loop: the plant here, the firmware in the `hexa-fc` image on
+    /// QEMU's mps2-an386 (Cortex-M4), in lockstep over its UART. With --script and
+    /// --out, as `run` (same script, same CSV); with --pty, as `pty` (the station's
+    /// bytes ride on the same UART). Prints the loop costs measured on the MCU.
+    Pil {
+        #[arg(long, value_name = "FILE", requires = "out", conflicts_with = "pty")]
+        script: Option<PathBuf>,
+        #[arg(long, value_name = "FILE.csv", requires = "script")]
+        out: Option<PathBuf>,
+        /// Serve the vehicle on a pty instead (prints `PTY <path>` first).
+        #[arg(long, required_unless_present = "script")]
+        pty: bool,
+        /// The image (default: where `cargo build -p hexa-fc --target
+        /// thumbv7em-none-eabihf --profile fc` puts it).
+        #[arg(long, value_name = "ELF")]
+        image: Option<PathBuf>,
+        /// The emulator.
+        #[arg(long, value_name = "PROGRAM", default_value = "qemu-system-arm")]
+        qemu: String,
     },
     /// The Kinect colour-target pipeline on frames from disk, and the plant's camera.
     Vision {
@@ -158,6 +180,12 @@ fn main() -> ExitCode {
 }
 
 fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
+    let config = config(common);
+    let v = Vehicle::new(&config).context("vehicle parameters")?;
+    prepare(v, common)
+}
+
+fn config(common: &Common) -> VehicleConfig {
     let mut config = VehicleConfig {
         seed: common.seed,
         link: LinkConfig {
@@ -167,10 +195,14 @@ fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
         },
         ..VehicleConfig::default()
     };
-    config.firmware.attitude_estimator = common.estimator;
+    config.firmware.attitude_estimator = common.estimator.into();
     config.sensors.camera = common.camera;
     config.sensors.camera_scene = camera_scene(common);
-    let mut v = Vehicle::new(&config).context("vehicle parameters")?;
+    config
+}
+
+/// Gestures and faults as the common flags ask.
+fn prepare<F: FlightController>(mut v: Vehicle<F>, common: &Common) -> anyhow::Result<Vehicle<F>> {
     if let Some(path) = &common.gesture_model {
         let model = GestureModel::load(path)
             .with_context(|| format!("gesture model {}", path.display()))?;
@@ -188,10 +220,10 @@ fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
 /// The rendered camera sees the target only inside the room: a script that walks it
 /// through a wall would fly a vehicle that loses vision and lands, silently. Refuse it at
 /// load, saying where and when, and how to make the room bigger.
-fn check_target_path(
+fn check_target_path<F: FlightController>(
     path: &std::path::Path,
     lines: &[script::Line],
-    v: &Vehicle,
+    v: &Vehicle<F>,
     common: &Common,
 ) -> anyhow::Result<()> {
     if common.camera != hexa_sim::params::CameraMode::Rendered {
@@ -262,6 +294,23 @@ fn parse_speed(s: &str) -> Result<f64, String> {
     }
 }
 
+/// What the MCU's loops cost, as measured in QEMU (stderr: stdout is the pty line).
+fn print_costs(fc: &QemuFc) {
+    let c = fc.costs();
+    let show = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.0}"));
+    eprintln!(
+        "hexa-sim: MCU instructions: attitude step {}, position step {}, idle tick {}, per \
+         sample {}, dearest tick {}; stack peak {} B; real-time factor {:.2}",
+        show(c.attitude_step_instructions()),
+        show(c.position_step_instructions()),
+        show(c.idle_tick_instructions()),
+        show(c.sample_instructions()),
+        c.worst_tick_instructions(),
+        c.stack_peak,
+        c.real_time_factor()
+    );
+}
+
 fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
@@ -273,7 +322,12 @@ fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
 /// The stop flag must exist before anything announces the server (the `PTY` line, the
 /// "serving" log): a client that signals as soon as it reads the announcement would
 /// otherwise kill the process with the default SIGTERM action.
-fn serve(mut v: Vehicle, port: &mut dyn Port, speed: f64, stop: &AtomicBool) -> anyhow::Result<()> {
+fn serve<F: FlightController>(
+    mut v: Vehicle<F>,
+    port: &mut dyn Port,
+    speed: f64,
+    stop: &AtomicBool,
+) -> anyhow::Result<()> {
     transport::run_scaled(&mut v, port, stop, speed).context("link")?;
     log::info!("stopped after {:.1} s", v.now().as_secs_f64());
     Ok(())
@@ -315,11 +369,57 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             json,
             use_mag: !no_mag,
             quat_out: quat_out.as_deref(),
-            estimator: common.estimator,
+            estimator: common.estimator.into(),
             faults: fault_table,
             leave_one_out,
             ablation,
         }),
+        Command::Pil {
+            script,
+            out,
+            pty,
+            image,
+            qemu,
+        } => {
+            let config = config(&common);
+            let options = PilOptions {
+                image: image.unwrap_or_else(PilOptions::default_image),
+                qemu,
+                estimator: common.estimator.into(),
+                link: config.link,
+            };
+            let fc = QemuFc::start(&options).context("the flight controller in QEMU")?;
+            let v = Vehicle::with_fc(&config, fc).context("vehicle parameters")?;
+            let mut v = prepare(v, &common)?;
+            if pty {
+                let stop = stop_flag()?;
+                let mut host = PtyHost::open().context("cannot open a pty pair")?;
+                println!("PTY {}", host.path.display());
+                use std::io::Write;
+                std::io::stdout().flush().context("stdout")?;
+                let result = transport::run_scaled(&mut v, &mut host, &stop, common.speed);
+                print_costs(v.fc());
+                return result.context("link");
+            }
+            let (Some(script), Some(out)) = (script, out) else {
+                anyhow::bail!("pil needs --script and --out, or --pty");
+            };
+            let lines = script::parse_file(&script)?;
+            check_target_path(&script, &lines, &v, &common)?;
+            let file = std::fs::File::create(&out)
+                .with_context(|| format!("cannot create {}", out.display()))?;
+            let csv = std::io::BufWriter::with_capacity(1 << 18, file);
+            let summary = script::run(&mut v, &lines, csv)?;
+            eprintln!(
+                "hexa-sim: {:.1} s simulated on the MCU, {} rows to {}, final mode {}",
+                summary.duration_s,
+                summary.rows,
+                out.display(),
+                v.report().state.name()
+            );
+            print_costs(v.fc());
+            Ok(())
+        }
         Command::Run { script, out } => {
             let lines = script::parse_file(&script)?;
             let mut v = vehicle(&common)?;

@@ -14,9 +14,10 @@ use std::path::Path;
 use nalgebra::Vector3;
 
 use crate::faults::Fault;
-use crate::firmware::gestures::GestureModel;
+use hexa_onboard::gestures::GestureModel;
 use crate::fixed::Row;
 use crate::plant::operator::Gesture;
+use crate::fc::FlightController;
 use crate::vehicle::Vehicle;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -176,8 +177,8 @@ pub const DEFAULT_DURATION_S: f64 = 600.0;
 /// Play `script` headless, as fast as the CPU allows, with an implicit station that
 /// sends a checksummed heartbeat at 10 Hz; write one CSV row per 10 ms to `out`
 /// (buffer it: a row is one `write_all`).
-pub fn run<W: Write>(
-    vehicle: &mut Vehicle,
+pub fn run<W: Write, F: FlightController>(
+    vehicle: &mut Vehicle<F>,
     script: &[Line],
     mut out: W,
 ) -> anyhow::Result<RunSummary> {
@@ -236,6 +237,9 @@ pub fn run<W: Write>(
             summary.rows += 1;
         }
         vehicle.step();
+        if let Some(why) = vehicle.fc().failure() {
+            anyhow::bail!("the flight controller stopped at t = {t:.3} s: {why}");
+        }
         vehicle.take_transmitted(&mut sink);
         summary.downlink_bytes += sink.len() as u64;
         sink.clear();
@@ -303,10 +307,9 @@ pub struct RunSummary {
 
 /// One CSV row of `v`, with its newline. Numbers only, so nothing needs quoting.
 /// Decimals per column as `format!("{:.N}")` gave them (see `fixed`).
-fn write_row(row: &mut Row, v: &Vehicle) {
+fn write_row<F: FlightController>(row: &mut Row, v: &Vehicle<F>) {
     let t = v.truth();
-    let s = v.firmware().status();
-    let fw = v.firmware();
+    let fc = v.report();
     let real = |row: &mut Row, x: f64, decimals: usize| {
         row.push_fixed(x, decimals);
         row.push_byte(b',');
@@ -316,19 +319,19 @@ fn write_row(row: &mut Row, v: &Vehicle) {
         row.push_byte(b',');
     };
     real(row, t.time.as_secs_f64(), 3);
-    integer(row, u64::from(fw.state() as u8));
+    integer(row, u64::from(fc.state as u8));
     for x in [t.position, t.target].iter().flat_map(|p| p.iter()) {
         real(row, *x, 4);
     }
-    for x in t.attitude_deg.iter().chain(&s.attitude_deg) {
+    for x in t.attitude_deg.iter().chain(&fc.attitude_deg) {
         real(row, *x, 4);
     }
     for p in v.pwm() {
         integer(row, u64::from(p));
     }
     real(row, t.pack_volts, 3);
-    integer(row, u64::from(fw.failsafe().0));
-    real(row, fw.distance_setpoint_m(), 2);
-    let link_lost = fw.failsafe().contains(hexa_protocol::Failsafe::LINK_LOST);
+    integer(row, u64::from(fc.failsafe.0));
+    real(row, fc.distance_setpoint_m, 2);
+    let link_lost = fc.failsafe.contains(hexa_protocol::Failsafe::LINK_LOST);
     row.push_bytes(if link_lost { b"1\n" } else { b"0\n" });
 }

@@ -25,13 +25,13 @@ pub struct SkeletonWindow {
     pub frames: Vec<SkeletonFrame>,
 }
 
-/// What [`crate::firmware::gestures::GestureModel::train`] takes from a set of windows:
+/// What [`hexa_onboard::gestures::GestureModel::train`] takes from a set of windows:
 /// the labelled human windows, and the frames of the `noise` ones. Unlabelled windows
 /// are in neither.
 pub fn training_sets(
     windows: &[SkeletonWindow],
 ) -> (
-    Vec<crate::firmware::gestures::Labelled<'_>>,
+    Vec<hexa_onboard::gestures::Labelled<'_>>,
     Vec<&[SkeletonFrame]>,
 ) {
     let mut gestures = Vec::new();
@@ -39,7 +39,7 @@ pub fn training_sets(
     for w in windows {
         match w.label.as_deref() {
             Some(NOISE_LABEL) => noise.push(w.frames.as_slice()),
-            Some(label) => gestures.push(crate::firmware::gestures::Labelled {
+            Some(label) => gestures.push(hexa_onboard::gestures::Labelled {
                 frames: &w.frames,
                 label,
                 person: &w.person,

@@ -11,6 +11,7 @@ use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, Sender, TryRecvError};
 
+use crate::fc::FlightController;
 use crate::vehicle::Vehicle;
 
 /// A byte port the real-time loop can poll.
@@ -201,8 +202,8 @@ impl Port for PipeEnd {
 ///
 /// Every millisecond of wall time: read what arrived, step the simulation up to the
 /// wall clock, send what the UART put on the wire.
-pub fn run_realtime(
-    vehicle: &mut Vehicle,
+pub fn run_realtime<F: FlightController>(
+    vehicle: &mut Vehicle<F>,
     port: &mut dyn Port,
     stop: &AtomicBool,
 ) -> io::Result<()> {
@@ -212,8 +213,8 @@ pub fn run_realtime(
 /// As [`run_realtime`], with simulated time running `speed` times faster than the
 /// wall clock (tests that do not measure timing run the vehicle faster). The UART
 /// paces in simulated time, so bytes per simulated second stay those of the baud.
-pub fn run_scaled(
-    vehicle: &mut Vehicle,
+pub fn run_scaled<F: FlightController>(
+    vehicle: &mut Vehicle<F>,
     port: &mut dyn Port,
     stop: &AtomicBool,
     speed: f64,
@@ -224,12 +225,12 @@ pub fn run_scaled(
 /// As [`run_scaled`], calling `observe` once a loop (about every millisecond of wall
 /// time) between the steps: the embedded simulator hands camera frames to the station
 /// and takes its scene-fault requests there, without a second thread on the vehicle.
-pub fn run_observed(
-    vehicle: &mut Vehicle,
+pub fn run_observed<F: FlightController>(
+    vehicle: &mut Vehicle<F>,
     port: &mut dyn Port,
     stop: &AtomicBool,
     speed: f64,
-    mut observe: impl FnMut(&mut Vehicle),
+    mut observe: impl FnMut(&mut Vehicle<F>),
 ) -> io::Result<()> {
     let start = Instant::now();
     let sim_start = vehicle.now();
@@ -249,6 +250,9 @@ pub fn run_observed(
         while vehicle.now() < target && budget > 0 {
             vehicle.step();
             budget -= 1;
+        }
+        if let Some(why) = vehicle.fc().failure() {
+            return Err(io::Error::other(format!("the flight controller stopped: {why}")));
         }
         vehicle.take_transmitted(&mut out);
         if !out.is_empty() {

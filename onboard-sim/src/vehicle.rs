@@ -1,8 +1,12 @@
-//! The vehicle: firmware and plant joined at 1 kHz off one clock.
+//! The vehicle: plant, onboard computer and flight controller joined at 1 kHz off one
+//! clock.
 //!
 //! Each tick: the plant advances 1 ms with the last PWM, the sensors deliver whatever
-//! samples are due, the firmware consumes them and runs its due loops, and its PWM
-//! goes to the motors for the next tick.
+//! readings are due, the onboard computer turns frames and skeletons into samples, the
+//! flight controller consumes the samples and runs its due loops, and its PWM goes to
+//! the motors for the next tick. The flight controller is the firmware in this process
+//! ([`Vehicle::new`]) or any other [`FlightController`] ([`Vehicle::with_fc`]: the
+//! `hexa-fc` image in QEMU).
 
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
@@ -10,14 +14,15 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::clock::{Micros, SimClock};
 use crate::faults::Fault;
+use crate::fc::{FcReport, FlightController};
 use crate::firmware::{ControlMode, Firmware, HoldSetpoint};
-use crate::hal::{PWM_OFF, Pwm, Sample, SkeletonFrame};
-use crate::params::{ParamError, VehicleConfig};
+use crate::hal::{PWM_OFF, Pwm, Reading, Sample, SkeletonFrame};
+use crate::onboard::OnboardComputer;
+use crate::params::{ParamErrors, VehicleConfig};
 use crate::plant::camera::SceneFaults;
 use crate::plant::operator::{CameraPose, CameraView, Gesture, Operator};
 use crate::plant::sensors::SensorSuite;
 use crate::plant::{G, Plant};
-use crate::uart::Uart;
 
 /// Link faults between the vehicle's UART and the station.
 #[derive(Debug, Clone)]
@@ -54,14 +59,17 @@ impl Radio {
 pub const PLANT_STEP_US: u64 = 1000;
 
 #[derive(Debug, Clone)]
-pub struct Vehicle {
+pub struct Vehicle<F: FlightController = Firmware> {
     clock: SimClock,
     plant: Plant,
     sensors: SensorSuite,
-    firmware: Firmware,
+    onboard: OnboardComputer,
+    fc: F,
+    /// The flight controller's report after the last step.
+    report: FcReport,
     pwm: Pwm,
+    readings: Vec<Reading>,
     samples: Vec<Sample>,
-    uart: Uart,
     radio: Radio,
     /// Bytes the UART put on the wire, after the radio, not yet taken.
     tx: Vec<u8>,
@@ -108,23 +116,53 @@ pub struct Truth {
     pub pack_volts: f64,
 }
 
-impl Vehicle {
-    /// A vehicle at rest on the floor at the origin, motors off.
-    pub fn new(config: &VehicleConfig) -> Result<Vehicle, ParamError> {
+impl Vehicle<Firmware> {
+    /// A vehicle at rest on the floor at the origin, motors off, flown by the firmware
+    /// in this process.
+    pub fn new(config: &VehicleConfig) -> Result<Vehicle, ParamErrors> {
+        config.validate()?;
+        Vehicle::with_fc(config, Firmware::new(&config.firmware, config.link))
+    }
+
+    pub fn firmware(&self) -> &Firmware {
+        &self.fc
+    }
+
+    pub fn firmware_mut(&mut self) -> &mut Firmware {
+        &mut self.fc
+    }
+
+    /// "Hold `height_m` above the floor, `distance_m` behind the target": the library
+    /// shortcut for what Tracking does (the state machine sits above this).
+    pub fn hold_behind_target(&mut self, distance_m: f64, height_m: f64) {
+        self.fc
+            .set_override(Some(ControlMode::Hold(HoldSetpoint {
+                north_m: -distance_m,
+                east_m: 0.0,
+                height_m,
+                ..HoldSetpoint::default()
+            })));
+    }
+}
+
+impl<F: FlightController> Vehicle<F> {
+    /// A vehicle at rest on the floor at the origin, motors off, flown by `fc`.
+    pub fn with_fc(config: &VehicleConfig, fc: F) -> Result<Vehicle<F>, ParamErrors> {
         config.validate()?;
         let plant = Plant::new(&config.plant);
         let hover = config.plant.mass_kg * G;
         // Validated above; a scene the renderer still refuses is the same error.
-        let sensors =
-            SensorSuite::new(&config.sensors, config.seed, hover).map_err(ParamError::from)?;
+        let sensors = SensorSuite::new(&config.sensors, config.seed, hover)?;
         Ok(Vehicle {
             clock: SimClock::new(),
             sensors,
-            firmware: Firmware::new(&config.firmware, config.link),
+            onboard: OnboardComputer::new(),
+            report: fc.report(),
+            fc,
             plant,
             pwm: PWM_OFF,
+            readings: Vec::with_capacity(16),
             samples: Vec::with_capacity(16),
-            uart: Uart::new(config.link.baud),
             radio: Radio {
                 drop_until: Micros::ZERO,
                 byte_error: 0.0,
@@ -140,8 +178,8 @@ impl Vehicle {
     }
 
     /// Put an operator (drawn from the seed) in front of the Kinect and give the
-    /// firmware `model`. The tracker feeds it at 30 Hz from now on.
-    pub fn enable_gestures(&mut self, model: crate::firmware::gestures::GestureModel) {
+    /// onboard computer `model`. The tracker feeds it at 30 Hz from now on.
+    pub fn enable_gestures(&mut self, model: hexa_onboard::gestures::GestureModel) {
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ 0x6E57_0BE5);
         let operator = Operator::new(&mut rng);
         let (_, _, yaw) = self.plant.body.attitude.euler_angles();
@@ -157,7 +195,7 @@ impl Vehicle {
             next_frame: now * 30 / 1_000_000 + 1,
             last: None,
         }));
-        self.firmware.set_gesture_model(Some(model));
+        self.onboard.set_gesture_model(Some(model));
     }
 
     /// The operator starts `g` now (gestures must be on: see
@@ -191,7 +229,7 @@ impl Vehicle {
     }
 
     /// The skeleton frame due now, if one is.
-    fn skeleton_sample(&mut self, now: Micros) -> Option<Sample> {
+    fn skeleton_reading(&mut self, now: Micros) -> Option<Reading> {
         let pose = CameraPose {
             position: self.plant.body.position,
             attitude: self.plant.body.attitude,
@@ -209,7 +247,7 @@ impl Vehicle {
         };
         let frame = f.operator.frame(&mut f.rng, now.as_secs_f64(), &camera);
         f.last = Some((now, frame));
-        Some(Sample::Skeleton { t: now, frame })
+        Some(Reading::Skeleton { t: now, frame })
     }
 
     pub fn now(&self) -> Micros {
@@ -221,18 +259,34 @@ impl Vehicle {
         self.clock.advance(PLANT_STEP_US);
         let now = self.clock.now();
         self.plant.step(PLANT_STEP_US as f64 * 1e-6, &self.pwm);
-        self.sensors.sample(now, &self.plant, &mut self.samples);
-        if let Some(s) = self.skeleton_sample(now) {
-            self.samples.push(s);
+        self.sensors.sample(now, &self.plant, &mut self.readings);
+        if let Some(r) = self.skeleton_reading(now) {
+            self.readings.push(r);
         }
-        for s in self.samples.drain(..) {
-            self.firmware.on_sample(&s);
+        // The onboard computer's results reach the flight controller in the order
+        // the readings came, as over their serial link.
+        for r in self.readings.drain(..) {
+            let sample = match r {
+                Reading::Fc(s) => Some(s),
+                Reading::Frame { t, exposed, frame } => {
+                    Some(self.onboard.on_frame(t, exposed, &frame))
+                }
+                Reading::Skeleton { t, frame } => {
+                    self.onboard
+                        .on_skeleton(t, &frame, &self.report.attitude)
+                }
+            };
+            self.samples.extend(sample);
         }
-        self.pwm = self.firmware.tick(now);
         let start = self.tx.len();
-        let (urgent, telemetry) = self.firmware.downlink_queues();
-        self.uart
-            .step(PLANT_STEP_US as f64 * 1e-6, urgent, telemetry, &mut self.tx);
+        self.pwm = self.fc.step(
+            now,
+            PLANT_STEP_US as f64 * 1e-6,
+            &self.samples,
+            &mut self.tx,
+        );
+        self.samples.clear();
+        self.report = self.fc.report();
         self.radio.carry(now, &mut self.tx, start);
     }
 
@@ -241,7 +295,7 @@ impl Vehicle {
         let mut b = bytes.to_vec();
         self.radio.carry(self.clock.now(), &mut b, 0);
         if !b.is_empty() {
-            self.firmware.on_uplink(&b, self.clock.now());
+            self.fc.receive(&b, self.clock.now());
         }
     }
 
@@ -257,7 +311,7 @@ impl Vehicle {
 
     /// Telemetry frames the UART dropped because its queue overflowed.
     pub fn dropped_frames(&self) -> u64 {
-        self.uart.dropped_frames
+        self.fc.dropped_frames()
     }
 
     /// Inject a fault now.
@@ -316,7 +370,11 @@ impl Vehicle {
     }
 
     /// Run until `pred` holds or `timeout_s` passes; true if it held.
-    pub fn run_until(&mut self, timeout_s: f64, mut pred: impl FnMut(&Vehicle) -> bool) -> bool {
+    pub fn run_until(
+        &mut self,
+        timeout_s: f64,
+        mut pred: impl FnMut(&Vehicle<F>) -> bool,
+    ) -> bool {
         let end = self.clock.now().saturating_add_secs(timeout_s);
         while self.clock.now() < end {
             self.step();
@@ -327,12 +385,23 @@ impl Vehicle {
         false
     }
 
-    pub fn firmware(&self) -> &Firmware {
-        &self.firmware
+    /// The flight controller.
+    pub fn fc(&self) -> &F {
+        &self.fc
     }
 
-    pub fn firmware_mut(&mut self) -> &mut Firmware {
-        &mut self.firmware
+    pub fn fc_mut(&mut self) -> &mut F {
+        &mut self.fc
+    }
+
+    /// The flight controller's report after the last step.
+    pub fn report(&self) -> &FcReport {
+        &self.report
+    }
+
+    /// The onboard computer: vision and gestures.
+    pub fn onboard(&self) -> &OnboardComputer {
+        &self.onboard
     }
 
     pub fn plant(&self) -> &Plant {
@@ -358,18 +427,6 @@ impl Vehicle {
 
     pub fn pwm(&self) -> Pwm {
         self.pwm
-    }
-
-    /// "Hold `height_m` above the floor, `distance_m` behind the target": the library
-    /// shortcut for what Tracking does (the state machine sits above this).
-    pub fn hold_behind_target(&mut self, distance_m: f64, height_m: f64) {
-        self.firmware
-            .set_override(Some(ControlMode::Hold(HoldSetpoint {
-                north_m: -distance_m,
-                east_m: 0.0,
-                height_m,
-                ..HoldSetpoint::default()
-            })));
     }
 
     /// Move the target: position and velocity, NED, m and m/s.

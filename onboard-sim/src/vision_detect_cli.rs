@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 use hexa_sim::firmware::vision::target_in_body;
-use hexa_sim::firmware::vision_pipeline::{Pipeline, VisionConfig, VisionResult};
+use hexa_sim::onboard::vision_pipeline::{Pipeline, VisionConfig, VisionResult};
 use hexa_sim::frames_io;
 
 #[derive(Debug, clap::Args)]

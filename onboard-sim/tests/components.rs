@@ -206,69 +206,99 @@ fn dcm_stays_orthonormal_through_an_hour_of_flight() {
 
 #[test]
 fn bad_parameters_are_refused_by_name() {
+    let names = |c: &VehicleConfig| -> Vec<&'static str> {
+        match Vehicle::new(c) {
+            Ok(_) => Vec::new(),
+            Err(e) => e.0.iter().map(|p| p.name).collect(),
+        }
+    };
     let mut c = VehicleConfig::default();
     c.plant.mass_kg = -3.0;
     let e = Vehicle::new(&c).expect_err("negative mass refused");
-    assert_eq!(e.name, "plant.mass_kg");
+    assert_eq!(e.first().map(|p| p.name), Some("plant.mass_kg"));
     assert!(e.to_string().contains("plant.mass_kg"));
 
     let mut c = VehicleConfig::default();
     c.sensors.gyro_hz = 0.0;
-    assert_eq!(
-        Vehicle::new(&c).err().map(|e| e.name),
-        Some("sensors.gyro_hz")
-    );
+    assert_eq!(names(&c), ["sensors.gyro_hz"]);
 
     let mut c = VehicleConfig::default();
     c.sensors.accel_noise_g_rthz = f64::NAN;
-    assert_eq!(
-        Vehicle::new(&c).err().map(|e| e.name),
-        Some("sensors.accel_noise_g_rthz")
-    );
+    assert_eq!(names(&c), ["sensors.accel_noise_g_rthz"]);
 
     let mut c = VehicleConfig::default();
     c.firmware.roll.p = f64::INFINITY;
-    assert_eq!(
-        Vehicle::new(&c).err().map(|e| e.name),
-        Some("firmware.roll")
-    );
+    assert_eq!(names(&c), ["firmware.roll"]);
 
     let mut c = VehicleConfig::default();
     c.firmware.accel_average_len = 0;
-    assert!(Vehicle::new(&c).is_err());
+    assert_eq!(names(&c), ["firmware.accel_average_len"]);
+    c.firmware.accel_average_len = 65;
+    assert_eq!(names(&c), ["firmware.accel_average_len"]);
 }
 
+/// Every problem is reported, plant and firmware alike, not only the first found.
 #[test]
-fn firmware_never_names_the_plant() {
-    let root = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/src/firmware"));
-    let mut checked = 0;
-    // Folders too (`vision_pipeline/`): every file under firmware/.
-    let mut folders = vec![root];
-    let mut files = Vec::new();
-    while let Some(dir) = folders.pop() {
-        for entry in std::fs::read_dir(&dir).expect("firmware sources") {
-            let path = entry.expect("dir entry").path();
-            if path.is_dir() {
-                folders.push(path);
-            } else {
-                files.push(path);
+fn every_bad_parameter_is_reported_at_once() {
+    let mut c = VehicleConfig::default();
+    c.plant.mass_kg = -3.0;
+    c.sensors.camera_hz = 0.0;
+    c.firmware.attitude_hz = f64::NAN;
+    c.firmware.tracking_height_m = 9.0;
+    let e = Vehicle::new(&c).expect_err("refused");
+    let names: Vec<&str> = e.0.iter().map(|p| p.name).collect();
+    assert_eq!(
+        names,
+        [
+            "plant.mass_kg",
+            "sensors.camera_hz",
+            "firmware.attitude_hz",
+            "firmware.tracking_height_m"
+        ]
+    );
+    let text = e.to_string();
+    assert!(text.contains("plant.mass_kg") && text.contains("firmware.tracking_height_m"));
+}
+
+/// The names under `[dependencies]` (and target-specific dependency tables) of a
+/// manifest.
+fn dependencies(manifest: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(manifest).expect("manifest");
+    let mut in_deps = false;
+    let mut names = Vec::new();
+    for line in text.lines().map(str::trim) {
+        if line.starts_with('[') {
+            in_deps = line == "[dependencies]" || line.ends_with(".dependencies]");
+            continue;
+        }
+        if in_deps && let Some((name, _)) = line.split_once('=') {
+            let name = name.trim().trim_end_matches(".workspace").to_owned();
+            if !name.starts_with('#') && !name.is_empty() {
+                names.push(name);
             }
         }
     }
-    for path in files {
-        let text = std::fs::read_to_string(&path).expect("readable source");
-        for (n, line) in text.lines().enumerate() {
-            let code = line.split("//").next().unwrap_or("");
-            assert!(
-                !code.contains("plant") && !code.contains("vehicle::"),
-                "{}:{}: firmware reaches across the line: {line}",
-                path.display(),
-                n + 1
-            );
-        }
-        checked += 1;
-    }
-    assert!(checked >= 8, "found only {checked} firmware files");
+    names
+}
+
+/// The crate graph keeps the plant out of the flight software: the firmware depends on
+/// the protocol and on embedded maths and containers only, and neither it nor the
+/// onboard computer can name this crate (a dependency on it would be a cycle anyway,
+/// but a new one on the plant's crates, rand or std-only ones, would show here).
+#[test]
+fn the_firmware_depends_on_nothing_that_knows_the_plant() {
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let firmware = dependencies(&format!("{dir}/firmware/Cargo.toml"));
+    assert_eq!(
+        firmware,
+        ["hexa-protocol", "nalgebra", "heapless", "libm", "log", "thiserror"],
+        "hexa-firmware's dependencies changed: it must stay no_std and plant-free"
+    );
+    let onboard = dependencies(&format!("{dir}/onboard/Cargo.toml"));
+    assert!(onboard.contains(&"hexa-firmware".to_owned()), "{onboard:?}");
+    assert!(!onboard.iter().any(|d| d == "hexa-sim"), "{onboard:?}");
+    let fc = dependencies(&format!("{dir}/fc/Cargo.toml"));
+    assert!(!fc.iter().any(|d| d == "hexa-sim" || d == "hexa-onboard"), "{fc:?}");
     let _ = plant::G;
 }
 

@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use hexa_protocol::gesture::{GestureClass, GestureInput};
 use hexa_protocol::{Decoder, FlightMode, Link, TokenId, push_token};
 use hexa_sim::faults::Fault;
-use hexa_sim::firmware::gestures::GestureModel;
+use hexa_sim::onboard::gestures::GestureModel;
 use hexa_sim::hal::SkeletonFrame;
 use hexa_sim::plant::operator::{
     self, CameraMotion, CameraPose, CameraView, Everyday, Gesture, Motion, NoiseKind, Person,
@@ -140,7 +140,7 @@ fn the_confidence_threshold_follows_its_rule() {
         right.len()
     );
     assert!(
-        (rule - hexa_sim::firmware::gestures::recogniser::MIN_CONFIDENCE).abs() < 1e-9,
+        (rule - hexa_sim::onboard::gestures::recogniser::MIN_CONFIDENCE).abs() < 1e-9,
         "the rule gives {rule:.2}"
     );
 }
@@ -596,8 +596,29 @@ impl Bench {
         self.run(then_s);
     }
 
-    fn counters(&self) -> hexa_sim::firmware::gestures::GestureCounters {
-        self.v.firmware().gestures().expect("gestures on").counters
+    fn counters(&self) -> Counts {
+        counts(&self.v)
+    }
+}
+
+/// The onboard computer's window counts beside the firmware's input counts.
+#[derive(Debug, Clone, Copy)]
+#[allow(dead_code)] // `not_human` is read in the failure messages only
+struct Counts {
+    windows: u32,
+    not_human: u32,
+    inputs: u32,
+    refused: u32,
+}
+
+fn counts(v: &Vehicle) -> Counts {
+    let r = v.onboard().gestures().expect("gestures on").counters;
+    let g = v.firmware().gestures();
+    Counts {
+        windows: r.windows,
+        not_human: r.not_human,
+        inputs: g.inputs,
+        refused: g.refused,
     }
 }
 
@@ -661,7 +682,7 @@ fn a_take_off_gesture_without_the_preconditions_is_refused() {
         v.step();
     }
     assert_eq!(v.firmware().state(), FlightMode::Ground);
-    let c = v.firmware().gestures().expect("on").counters;
+    let c = counts(&v);
     assert_eq!((c.inputs, c.refused), (1, 1), "{c:?}");
 }
 
@@ -742,7 +763,7 @@ fn a_scripted_mission_is_flown_by_gestures_alone() {
         let _t: f64 = f[t_c].parse().expect("t");
         max_height = max_height.max(-f[z_c].parse::<f64>().expect("z"));
     }
-    let c = v.firmware().gestures().expect("on").counters;
+    let c = counts(&v);
     println!("modes {modes:?}, counters {c:?}, max height {max_height:.2} m");
     assert_eq!(
         modes,
@@ -819,7 +840,7 @@ fn at_9600_baud_a_gesture_input_still_reaches_the_station() {
 /// seen as levelled, and the gestures are recognised either way.
 #[test]
 fn a_leaning_camera_still_sees_the_operator_once_the_skeleton_is_levelled() {
-    use hexa_sim::firmware::gestures::features::level;
+    use hexa_sim::onboard::gestures::features::level;
     use hexa_sim::hal::{SkeletonFrame, body_to_kinect, kinect_to_body};
     use nalgebra::{Rotation3, Vector3};
 

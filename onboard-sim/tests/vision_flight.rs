@@ -36,7 +36,7 @@ fn fly_and_score(
     while v.now().as_secs_f64() - start < seconds {
         v.step();
         each_step(v, v.now().as_secs_f64() - start);
-        let Some(p) = v.firmware().vision().last() else {
+        let Some(p) = v.onboard().vision().last() else {
             continue;
         };
         if p.seq == seen_seq {

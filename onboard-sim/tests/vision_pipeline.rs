@@ -8,7 +8,7 @@ use std::cell::Cell;
 use std::process::Command;
 
 use hexa_sim::firmware::vision::target_in_body;
-use hexa_sim::firmware::vision_pipeline::{
+use hexa_sim::onboard::vision_pipeline::{
     ColourThresholds, Pipeline, VisionConfig, VisionError, hsv,
 };
 use hexa_sim::frames_io;

@@ -39,7 +39,7 @@ impl CameraBridge {
 
     /// The newest processed frame as a snapshot, if there is one not yet published.
     fn snapshot(&mut self, vehicle: &Vehicle) -> Option<CameraSnapshot> {
-        let vision = vehicle.firmware().vision();
+        let vision = vehicle.onboard().vision();
         let last = vision.last()?;
         if last.seq == self.published {
             return None;

@@ -8,9 +8,9 @@ use std::time::Duration;
 
 use hexa_sim::clock::Micros;
 use hexa_sim::faults::Fault;
-use hexa_sim::firmware::gestures::GestureModel;
-use hexa_sim::firmware::gestures::features::WINDOW;
-use hexa_sim::firmware::gestures::model::HUMAN_STRIDE;
+use hexa_sim::onboard::gestures::GestureModel;
+use hexa_sim::onboard::gestures::features::WINDOW;
+use hexa_sim::onboard::gestures::model::HUMAN_STRIDE;
 use hexa_sim::transport::{self, PipeEnd, Port as _};
 use hexa_sim::{Vehicle, VehicleConfig};
 
@@ -160,7 +160,7 @@ impl OperatorBridge {
         }
         self.published = Some(t);
         let joints = std::array::from_fn(|j| frame.tracked(j).then_some(frame.joints[j]));
-        let recogniser = v.firmware().gestures();
+        let recogniser = v.onboard().gestures();
         let verdict = recogniser.and_then(|r| {
             let last = r.last.as_ref()?;
             Some(VerdictDetail {

@@ -16,7 +16,7 @@ use super::{G, Plant};
 use crate::clock::{Micros, Rate};
 use crate::hal::{
     Detection, FOV_H_DEG, FOV_V_DEG, IMAGE_HEIGHT, IMAGE_WIDTH, IMU_RANGE, MAG_UT_PER_COUNT,
-    RgbdFrame, Sample,
+    Reading, RgbdFrame, Sample,
 };
 use crate::params::{CameraMode, SensorParams};
 
@@ -46,7 +46,7 @@ pub struct SensorSuite {
     gyro_sigma: f64,
     accel_sigma: f64,
     /// Frames taken but not yet delivered (latency).
-    camera_queue: VecDeque<Sample>,
+    camera_queue: VecDeque<Reading>,
     /// `None`: the detection model (`--camera model`).
     kinect: Option<Box<RenderedKinect>>,
     pub faults: SensorFaults,
@@ -204,7 +204,7 @@ impl SensorSuite {
     }
 
     /// Append every sample due at `now` to `out`.
-    pub fn sample(&mut self, now: Micros, plant: &Plant, out: &mut Vec<Sample>) {
+    pub fn sample(&mut self, now: Micros, plant: &Plant, out: &mut Vec<Reading>) {
         let body = &plant.body;
         let r_t = body.attitude.inverse();
         for board in 0..2u8 {
@@ -213,11 +213,11 @@ impl SensorSuite {
                     .add_scalar(self.faults.gyro_bias_dps);
                 let w = body.omega.map(f64::to_degrees) + bias + self.normal3(self.gyro_sigma);
                 let dps = w.map(|v| v.clamp(-IMU_RANGE.gyro_dps, IMU_RANGE.gyro_dps));
-                out.push(Sample::Gyro {
+                out.push(Reading::Fc(Sample::Gyro {
                     t: now,
                     board,
                     dps: dps.into(),
-                });
+                }));
             }
             if self.accel_rate[board as usize].due(now) {
                 let (f, load) = self.specific_force_and_load(plant, &r_t);
@@ -225,21 +225,21 @@ impl SensorSuite {
                 let sigma = self.accel_sigma * self.faults.accel_noise_scale;
                 let noisy = f + self.normal3(sigma) + self.normal3(vib);
                 let g = noisy.map(|v| v.clamp(-IMU_RANGE.accel_g, IMU_RANGE.accel_g));
-                out.push(Sample::Accel {
+                out.push(Reading::Fc(Sample::Accel {
                     t: now,
                     board,
                     g: g.into(),
-                });
+                }));
             }
         }
         if self.mag_rate.due(now) {
             let b_body = r_t * Vector3::from(plant.params().earth_field_ut);
             let ut = b_body + self.normal3(self.p.mag_noise_ut);
             let counts = ut / MAG_UT_PER_COUNT + Vector3::from(self.p.mag_hard_iron_counts);
-            out.push(Sample::Mag {
+            out.push(Reading::Fc(Sample::Mag {
                 t: now,
                 counts: counts.into(),
-            });
+            }));
         }
         if self.ultrasonic_rate.due(now) {
             // Range along the body's down axis to the floor plane.
@@ -253,7 +253,7 @@ impl SensorSuite {
             let noisy = range + self.normal(self.p.ultrasonic_noise_m);
             let range_m = (noisy >= self.p.ultrasonic_min_m && noisy <= self.p.ultrasonic_max_m)
                 .then_some(noisy);
-            out.push(Sample::Ultrasonic { t: now, range_m });
+            out.push(Reading::Fc(Sample::Ultrasonic { t: now, range_m }));
         }
         if self.camera_rate.due(now) {
             let t = now.saturating_add_secs(self.p.camera_latency_s);
@@ -264,7 +264,7 @@ impl SensorSuite {
                 let _ = (self.normal(1.0), self.normal(1.0), self.normal(1.0));
             }
             let sample = match self.kinect.as_mut() {
-                Some(kinect) => Sample::Frame {
+                Some(kinect) => Reading::Frame {
                     t,
                     exposed: now,
                     frame: kinect.expose(now, plant, covered),
@@ -272,12 +272,12 @@ impl SensorSuite {
                 None => {
                     let detection = self.detect(now, plant);
                     let area_px = detection.map_or(0, |d| model_blob_area_px(d.depth_m));
-                    Sample::Camera {
+                    Reading::Fc(Sample::Camera {
                         t,
                         exposed: now,
                         detection,
                         area_px,
-                    }
+                    })
                 }
             };
             self.camera_queue.push_back(sample);
@@ -295,7 +295,7 @@ impl SensorSuite {
             for c in cells.iter_mut() {
                 *c += self.normal(self.p.battery_noise_v);
             }
-            out.push(Sample::Battery { t: now, cells });
+            out.push(Reading::Fc(Sample::Battery { t: now, cells }));
         }
     }
 

@@ -1,0 +1,100 @@
+//! SysTick as the time base, in one of two modes:
+//!
+//! * [`FreeRunning`]: 24-bit down-counter on the core clock, no interrupt.
+//!   Cheap cycle-level timestamps; any interval < 2^24 ticks (671 ms at
+//!   25 MHz) is measured exactly, longer ones alias (wrap).
+//! * [`Millis`]: 1 kHz interrupt incrementing a millisecond counter, the
+//!   on-hardware scheduler tick.
+//!
+//! Clock: QEMU mps2-an386 feeds SysTick "cpuclk" = SYSCLK = 25 MHz
+//! (CLKSOURCE=1) and "refclk" = 1 MHz (CLKSOURCE=0). Under
+//! `-icount shift=0` one guest instruction is 1 ns of virtual time, so one
+//! SysTick count is 40 instructions (measured by the `selftest` feature).
+
+use core::sync::atomic::{AtomicU32, Ordering};
+use cortex_m::peripheral::{SYST, syst::SystClkSource};
+use cortex_m_rt::exception;
+
+/// Core (and APB) clock of the QEMU MPS2 models. STM32F405 target: 168 MHz.
+pub const CORE_HZ: u32 = 25_000_000;
+/// SysTick RVR/CVR are 24 bits wide.
+pub const COUNTER_MASK: u32 = 0x00FF_FFFF;
+
+/// Ticks from `start` to `end`, two reads of the free-running counter.
+/// The counter counts *down*, so elapsed = start - end modulo 2^24; correct
+/// across one wrap, ambiguous beyond 2^24 ticks.
+#[inline]
+pub const fn elapsed(start: u32, end: u32) -> u32 {
+    start.wrapping_sub(end) & COUNTER_MASK
+}
+
+pub struct FreeRunning {
+    syst: SYST,
+}
+
+impl FreeRunning {
+    pub fn start(mut syst: SYST) -> Self {
+        syst.disable_counter();
+        syst.disable_interrupt();
+        syst.set_clock_source(SystClkSource::Core);
+        syst.set_reload(COUNTER_MASK);
+        syst.clear_current();
+        syst.enable_counter();
+        Self { syst }
+    }
+
+    /// Current counter value (counts down from 0xFF_FFFF).
+    #[inline(always)]
+    pub fn now(&self) -> u32 {
+        SYST::get_current()
+    }
+
+    /// Busy-wait for `ticks` (< 2^24) counter ticks.
+    pub fn delay_ticks(&self, ticks: u32) {
+        let t0 = self.now();
+        while elapsed(t0, self.now()) < ticks {}
+    }
+
+    /// Give the peripheral back, e.g. to switch to [`Millis`].
+    pub fn release(self) -> SYST {
+        self.syst
+    }
+}
+
+/// Milliseconds since [`Millis::start`]; written only by the SysTick handler.
+static MILLIS: AtomicU32 = AtomicU32::new(0);
+
+pub struct Millis {
+    syst: SYST,
+}
+
+impl Millis {
+    pub fn start(mut syst: SYST, core_hz: u32) -> Self {
+        syst.disable_counter();
+        syst.set_clock_source(SystClkSource::Core);
+        // RVR = N-1 gives a period of N ticks.
+        syst.set_reload((core_hz / 1000).saturating_sub(1) & COUNTER_MASK);
+        syst.clear_current();
+        MILLIS.store(0, Ordering::Relaxed);
+        syst.enable_interrupt();
+        syst.enable_counter();
+        Self { syst }
+    }
+
+    #[inline]
+    pub fn now_ms(&self) -> u32 {
+        MILLIS.load(Ordering::Relaxed)
+    }
+
+    pub fn release(mut self) -> SYST {
+        self.syst.disable_interrupt();
+        self.syst.disable_counter();
+        self.syst
+    }
+}
+
+#[exception]
+fn SysTick() {
+    // Single writer (this handler), so a Relaxed RMW is sufficient.
+    MILLIS.fetch_add(1, Ordering::Relaxed);
+}

@@ -1,0 +1,118 @@
+//! The firmware's number type and the maths functions `core` lacks.
+//!
+//! [`Real`] is `f32` on the flight controller (`target_os = "none"`): a Cortex-M4F has a
+//! single-precision FPU, and `f64` there is software, tens of times slower
+//! (docs/PERFORMANCE.md). On the host it is `f64`, so the simulator's flights are the
+//! ones every test and figure was measured on; `tests/native_vs_mcu.rs` bounds how far
+//! the two builds drift apart on one sample sequence.
+//!
+//! Where `f64` stays on both, and why:
+//! - absolute time ([`crate::clock::Micros`] is integer µs; [`crate::clock::Rate`]
+//!   schedules in `f64`): `f32` has a 24-bit mantissa, one µs of resolution only for the
+//!   first 16.7 s of a flight;
+//! - parameter errors carry the offending value as `f64` (reporting only).
+//!
+//! The functions below are `libm`'s, on both builds, so the host does not lean on its
+//! platform's maths library either (a rebuild on another machine gives the same bits).
+
+/// The firmware's floating-point type: `f32` on the MCU, `f64` on the host.
+#[cfg(target_os = "none")]
+pub type Real = f32;
+/// The firmware's floating-point type: `f32` on the MCU, `f64` on the host.
+#[cfg(not(target_os = "none"))]
+pub type Real = f64;
+
+/// π in [`Real`].
+#[cfg(target_os = "none")]
+pub const PI: Real = core::f32::consts::PI;
+/// π in [`Real`].
+#[cfg(not(target_os = "none"))]
+pub const PI: Real = core::f64::consts::PI;
+
+macro_rules! unary {
+    ($($name:ident => $f64:ident, $f32:ident;)*) => {$(
+        #[inline]
+        pub fn $name(x: Real) -> Real {
+            #[cfg(target_os = "none")]
+            { libm::$f32(x) }
+            #[cfg(not(target_os = "none"))]
+            { libm::$f64(x) }
+        }
+    )*};
+}
+
+unary! {
+    sqrt => sqrt, sqrtf;
+    sin => sin, sinf;
+    cos => cos, cosf;
+    tan => tan, tanf;
+    asin => asin, asinf;
+    acos => acos, acosf;
+    atan => atan, atanf;
+    exp => exp, expf;
+    ln => log, logf;
+    floor => floor, floorf;
+    ceil => ceil, ceilf;
+    round => round, roundf;
+    trunc => trunc, truncf;
+}
+
+/// `atan2(y, x)`.
+#[inline]
+pub fn atan2(y: Real, x: Real) -> Real {
+    #[cfg(target_os = "none")]
+    {
+        libm::atan2f(y, x)
+    }
+    #[cfg(not(target_os = "none"))]
+    {
+        libm::atan2(y, x)
+    }
+}
+
+/// `x` to the power `y`.
+#[inline]
+pub fn powf(x: Real, y: Real) -> Real {
+    #[cfg(target_os = "none")]
+    {
+        libm::powf(x, y)
+    }
+    #[cfg(not(target_os = "none"))]
+    {
+        libm::pow(x, y)
+    }
+}
+
+/// `sqrt(x² + y²)` without overflow.
+#[inline]
+pub fn hypot(x: Real, y: Real) -> Real {
+    #[cfg(target_os = "none")]
+    {
+        libm::hypotf(x, y)
+    }
+    #[cfg(not(target_os = "none"))]
+    {
+        libm::hypot(x, y)
+    }
+}
+
+/// The remainder of `x / m` in `[0, m)` (`f64::rem_euclid`).
+#[inline]
+pub fn rem_euclid(x: Real, m: Real) -> Real {
+    let r = x % m;
+    if r < 0.0 { r + m.abs() } else { r }
+}
+
+/// A [`Real`] as `f64`: exact on both builds (a no-op on the host).
+#[allow(clippy::useless_conversion)] // f64 → f64 on the host, f32 → f64 on the MCU
+#[inline]
+pub fn wide(v: Real) -> f64 {
+    f64::from(v)
+}
+
+/// An `f64` (the protocol's physical values) as [`Real`]: rounds on the MCU.
+#[allow(clippy::unnecessary_cast)] // f64 → f64 on the host
+#[inline]
+pub fn narrow(v: f64) -> Real {
+    v as Real
+}

@@ -1,0 +1,290 @@
+//! From skeleton frames to state-machine inputs (thesis §4.3.3): a gesture becomes an
+//! input only when [`CONSECUTIVE`] windows in a row, each [`STRIDE`] frames after the
+//! last, are human and give the same class with at least [`MIN_CONFIDENCE`]; once it
+//! has, the same class cannot fire again until another class has held for as many
+//! windows (the operator still waving after take-off must not land it, and one stray
+//! window must not re-arm it). The input then goes
+//! through the same table as the station's commands; kill is never a gesture.
+
+use std::collections::VecDeque;
+
+use hexa_protocol::FlightMode;
+use hexa_protocol::fsm::Input;
+use hexa_protocol::gesture::GestureClass;
+
+use super::features::WINDOW;
+use super::model::{GestureModel, Verdict};
+use crate::kinect::SkeletonFrame;
+
+/// A verdict every 10 frames (1/3 s) on the last 30.
+pub const STRIDE: usize = 10;
+/// Three windows in a row: 50 frames, 1.7 s of the same gesture — well inside the
+/// 3 s an operator holds one — so a single misclassified window never fires, nor
+/// two in a row.
+pub const CONSECUTIVE: usize = 3;
+/// Softmax probability each of those windows needs. The network is trained with label
+/// smoothing 0.1 (its most certain answer is about 0.92 with five classes). The rule that
+/// set it, on held-out people of the training families, never on the held-out motions:
+/// the 5th percentile of the confidence of correctly classified flight-gesture windows
+/// (0.845 for the shipped model), rounded down to 0.05. A wrong command costs more than
+/// a missed one, so the doubtful windows a stray motion gives are left out, while a 3 s
+/// gesture, about seven windows, still holds three in a row above it (docs/GESTURES.md,
+/// "Wrong commands").
+pub const MIN_CONFIDENCE: f64 = 0.80;
+/// A longer pause between two frames than this — more than two frames missing at 30 Hz:
+/// the tracker lost the person, or a recording left frames out — or a time that goes
+/// backwards starts the window afresh: a window is 30 consecutive frames, never one
+/// spliced across a gap. s.
+pub const MAX_FRAME_GAP_S: f64 = 0.12;
+
+/// The state-machine input a gesture label asks for in `state`, if any: the flight
+/// classes as the contract maps them ([`GestureClass::input`]: takeoff_landing takes
+/// off on the ground and lands otherwise, the table refuses what it refuses); idle and
+/// labels outside the flight set: none.
+pub fn input_for(label: &str, state: FlightMode) -> Option<Input> {
+    GestureClass::from_label(label).and_then(|c| c.input(state))
+}
+
+/// Counters for the downlink and the logs.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GestureCounters {
+    pub windows: u32,
+    /// Windows the human/noise classifier rejected.
+    pub not_human: u32,
+}
+
+/// The decision rule on a stream of verdicts: a class fires when it has been the
+/// verdict of [`CONSECUTIVE`] confident human windows in a row, unless it is the class
+/// that completed the last such run. So a gesture held on fires once, and only a full
+/// run of another class (idle, usually) re-arms it: one stray window, or two, neither
+/// fires nor re-arms anything.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Debounce {
+    /// Class of the current run of confident human windows, and its length.
+    run: Option<(usize, usize)>,
+    /// The class that completed the last full run.
+    latched: Option<usize>,
+}
+
+impl Debounce {
+    /// The class to act on now, if any.
+    pub fn on_verdict(&mut self, v: &Verdict) -> Option<usize> {
+        if !(v.human && v.confidence >= MIN_CONFIDENCE) {
+            // Doubt breaks the run and leaves the latch as it is.
+            self.run = None;
+            return None;
+        }
+        let n = match self.run {
+            Some((c, n)) if c == v.class => n + 1,
+            _ => 1,
+        };
+        self.run = Some((v.class, n));
+        if n >= CONSECUTIVE && self.latched != Some(v.class) {
+            self.latched = Some(v.class);
+            return Some(v.class);
+        }
+        None
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Recogniser {
+    model: GestureModel,
+    frames: VecDeque<SkeletonFrame>,
+    /// When the newest frame was taken, s.
+    last_frame_s: Option<f64>,
+    since_verdict: usize,
+    debounce: Debounce,
+    pub last: Option<Verdict>,
+    pub counters: GestureCounters,
+}
+
+impl Recogniser {
+    pub fn new(model: GestureModel) -> Recogniser {
+        Recogniser {
+            model,
+            frames: VecDeque::with_capacity(WINDOW),
+            last_frame_s: None,
+            since_verdict: 0,
+            debounce: Debounce::default(),
+            last: None,
+            counters: GestureCounters::default(),
+        }
+    }
+
+    pub fn model(&self) -> &GestureModel {
+        &self.model
+    }
+
+    /// One frame in, taken at `t_s`; the class label that should become an input now,
+    /// if any. After a gap of more than [`MAX_FRAME_GAP_S`] (or a step back in time) the
+    /// window starts afresh and the run of agreeing windows with it (the latch stays: a
+    /// gesture that fired before the gap does not fire again for being seen again).
+    pub fn on_frame(&mut self, t_s: f64, frame: SkeletonFrame) -> Option<&str> {
+        if self
+            .last_frame_s
+            .is_some_and(|last| !(0.0..=MAX_FRAME_GAP_S).contains(&(t_s - last)))
+        {
+            self.frames.clear();
+            self.since_verdict = 0;
+            self.debounce.run = None;
+            // The last verdict was of frames before the gap: no longer what is seen.
+            self.last = None;
+        }
+        self.last_frame_s = Some(t_s);
+        if self.frames.len() == WINDOW {
+            self.frames.pop_front();
+        }
+        self.frames.push_back(frame);
+        self.since_verdict += 1;
+        if self.frames.len() < WINDOW || self.since_verdict < STRIDE {
+            return None;
+        }
+        self.since_verdict = 0;
+        let window: Vec<SkeletonFrame> = self.frames.iter().copied().collect();
+        let verdict = self.model.classify(&window)?;
+        self.counters.windows += 1;
+        self.counters.not_human += u32::from(!verdict.human);
+        let fire = self.debounce.on_verdict(&verdict);
+        self.last = Some(verdict);
+        fire.map(|c| self.model.label(c))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn v(class: usize, confidence: f64, human: bool) -> Verdict {
+        Verdict {
+            class,
+            confidence,
+            human,
+            human_frames: if human { 10 } else { 0 },
+            probabilities: vec![],
+        }
+    }
+
+    /// One or two misclassified windows among idle (class 0) never fire; three do,
+    /// once, and the latch holds while the gesture goes on, through stray windows.
+    #[test]
+    fn fires_after_three_agreeing_windows_once() {
+        let mut d = Debounce::default();
+        let idle = v(0, 0.99, true);
+        let take = v(3, 0.99, true);
+        let seq = [
+            idle.clone(),
+            take.clone(),
+            idle.clone(),
+            take.clone(),
+            take.clone(),
+            idle.clone(),
+        ];
+        // Idle itself fires (class 0) after three: the caller maps idle to no input.
+        let fired: Vec<_> = seq.iter().filter_map(|x| d.on_verdict(x)).collect();
+        assert!(!fired.contains(&3));
+        let mut d = Debounce::default();
+        let fired: Vec<_> = std::iter::repeat_n(take.clone(), 8)
+            .filter_map(|x| d.on_verdict(&x))
+            .collect();
+        assert_eq!(fired, vec![3]);
+        // Not human, or unsure: the run starts again, the latch holds.
+        assert_eq!(d.on_verdict(&v(3, 0.99, false)), None);
+        assert_eq!(d.on_verdict(&v(3, 0.5, true)), None);
+        for _ in 0..5 {
+            assert_eq!(d.on_verdict(&take), None);
+        }
+        // One or two windows of another class do not re-arm it ...
+        d.on_verdict(&idle);
+        assert_eq!(d.on_verdict(&take), None);
+        d.on_verdict(&idle);
+        d.on_verdict(&idle);
+        for _ in 0..5 {
+            assert_eq!(d.on_verdict(&take), None);
+        }
+        // ... a full run of one does (idle "fires": the caller maps it to no input).
+        for _ in 0..CONSECUTIVE {
+            d.on_verdict(&idle);
+        }
+        assert_eq!(d.on_verdict(&take), None);
+        assert_eq!(d.on_verdict(&take), None);
+        assert_eq!(d.on_verdict(&take), Some(3));
+    }
+
+    /// A gap in the frames starts the window again: 29 frames, a pause, 29 frames give
+    /// no verdict; 30 consecutive ones do. Two frames missing are tolerated; a time
+    /// that goes backwards is a gap.
+    #[test]
+    fn a_gap_in_the_frames_starts_the_window_afresh() {
+        let model = GestureModel::shipped().expect("shipped model");
+        let frame = SkeletonFrame {
+            joints: [[0.0, 0.0, 2.0]; crate::kinect::JOINTS],
+        };
+        let dt = 1.0 / 30.0;
+        let mut r = Recogniser::new(model.clone());
+        for k in 0..29 {
+            r.on_frame(k as f64 * dt, frame);
+        }
+        for k in 0..29 {
+            r.on_frame(10.0 + k as f64 * dt, frame);
+        }
+        assert_eq!(r.counters.windows, 0);
+        r.on_frame(10.0 + 29.0 * dt, frame);
+        assert_eq!(r.counters.windows, 1);
+        assert!(r.last.is_some());
+        // A step back in time: afresh, and the old verdict is gone.
+        r.on_frame(5.0, frame);
+        assert!(r.last.is_none());
+        let mut r = Recogniser::new(model);
+        let mut t = 0.0;
+        for k in 0..30 {
+            // Every tenth frame comes after two missing ones.
+            t += if k % 10 == 9 { 3.0 * dt } else { dt };
+            r.on_frame(t, frame);
+        }
+        assert_eq!(r.counters.windows, 1);
+    }
+
+    proptest! {
+        /// A gesture held on with single stray windows (any class, any confidence,
+        /// human or not) scattered in it fires its own class at most once and
+        /// nothing else.
+        #[test]
+        fn isolated_stray_windows_never_fire(
+            held in 0usize..4,
+            strays in proptest::collection::vec((any::<bool>(), 0usize..4, 0.0f64..1.0, any::<bool>()), 0..200)
+        ) {
+            let mut d = Debounce::default();
+            let mut fired = Vec::new();
+            let mut last_stray = false;
+            for &(stray, c, p, h) in &strays {
+                // Strays stand alone: never two in a row.
+                let stray = stray && !last_stray;
+                last_stray = stray;
+                let x = if stray { v(c, p, h) } else { v(held, 0.99, true) };
+                fired.extend(d.on_verdict(&x));
+            }
+            prop_assert!(fired.len() <= 1);
+            prop_assert!(fired.iter().all(|&c| c == held));
+        }
+
+        /// Whatever the stream, a class fires only at the end of CONSECUTIVE
+        /// confident human verdicts of that class.
+        #[test]
+        fn fires_only_after_a_full_run(
+            stream in proptest::collection::vec((0usize..4, 0.0f64..1.0, any::<bool>()), 0..200)
+        ) {
+            let mut d = Debounce::default();
+            let verdicts: Vec<Verdict> = stream.iter().map(|&(c, p, h)| v(c, p, h)).collect();
+            for (i, x) in verdicts.iter().enumerate() {
+                if let Some(c) = d.on_verdict(x) {
+                    prop_assert!(i + 1 >= CONSECUTIVE);
+                    for y in &verdicts[i + 1 - CONSECUTIVE..=i] {
+                        prop_assert!(y.class == c && y.human && y.confidence >= MIN_CONFIDENCE);
+                    }
+                }
+            }
+        }
+    }
+}

@@ -18,11 +18,11 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use hexa_sim::hal::{DEPTH_MAX_MM, DEPTH_MIN_MM, FRAME_HEIGHT, FRAME_WIDTH, RgbdFrame};
 use hexa_sim::onboard::vision_pipeline::{
     ColourThresholds, Pipeline, VisionConfig, blobs::Labeller, hsv, morphology::BitMask,
     morphology::Morphology,
 };
-use hexa_sim::hal::{DEPTH_MAX_MM, DEPTH_MIN_MM, FRAME_HEIGHT, FRAME_WIDTH, RgbdFrame};
 use hexa_sim::plant::camera::{CameraPose, CameraRenderer, CameraSceneParams};
 use image::{GrayImage, Luma};
 use imageproc::distance_transform::Norm;

@@ -3,10 +3,10 @@
 
 use hexa_protocol::gesture::GestureClass;
 
+use crate::hal::SkeletonFrame;
 use hexa_onboard::gestures::GestureModel;
 use hexa_onboard::gestures::Recogniser;
 use hexa_onboard::gestures::features::level;
-use crate::hal::SkeletonFrame;
 
 /// One fired input of `gestures stream`.
 #[derive(Debug, Clone, PartialEq)]
@@ -16,7 +16,8 @@ pub struct StreamEvent {
     pub confidence: f64,
 }
 
-/// The recogniser over a recording, as the firmware runs it (`on_skeleton`): each frame
+/// The recogniser over a recording, as the onboard computer runs it
+/// (`OnboardComputer::on_skeleton`): each frame
 /// levelled with the sensor's attitude (roll, pitch; heading left out), then the
 /// recogniser; an event for every class it fires that is a flight input.
 pub fn events(

@@ -15,10 +15,10 @@ use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use hexa_sim::LinkConfig;
 use hexa_sim::faults::Fault;
-use hexa_sim::onboard::gestures::GestureModel;
-use hexa_sim::transport::{self, Port, PtyHost, SerialDevice};
 use hexa_sim::fc::FlightController;
+use hexa_sim::onboard::gestures::GestureModel;
 use hexa_sim::pil::{PilOptions, QemuFc};
+use hexa_sim::transport::{self, Port, PtyHost, SerialDevice};
 use hexa_sim::{Vehicle, VehicleConfig, script};
 
 #[derive(Debug, Parser)]
@@ -113,13 +113,16 @@ enum Command {
     /// QEMU's mps2-an386 (Cortex-M4), in lockstep over its UART. With --script and
     /// --out, as `run` (same script, same CSV); with --pty, as `pty` (the station's
     /// bytes ride on the same UART). Prints the loop costs measured on the MCU.
+    #[command(group(clap::ArgGroup::new("flight").required(true).args(["script", "pty"])))]
     Pil {
+        /// Script, as for `run`.
         #[arg(long, value_name = "FILE", requires = "out", conflicts_with = "pty")]
         script: Option<PathBuf>,
+        /// CSV output, as for `run`.
         #[arg(long, value_name = "FILE.csv", requires = "script")]
         out: Option<PathBuf>,
         /// Serve the vehicle on a pty instead (prints `PTY <path>` first).
-        #[arg(long, required_unless_present = "script")]
+        #[arg(long)]
         pty: bool,
         /// The image (default: where `cargo build -p hexa-fc --target
         /// thumbv7em-none-eabihf --profile fc` puts it).
@@ -294,18 +297,45 @@ fn parse_speed(s: &str) -> Result<f64, String> {
     }
 }
 
+/// `run` and `pil --script`: the script flown into the CSV, and the last line.
+fn fly_script<F: FlightController>(
+    v: &mut Vehicle<F>,
+    script: &std::path::Path,
+    lines: &[script::Line],
+    out: &std::path::Path,
+    common: &Common,
+    where_: &str,
+) -> anyhow::Result<()> {
+    check_target_path(script, lines, v, common)?;
+    let file =
+        std::fs::File::create(out).with_context(|| format!("cannot create {}", out.display()))?;
+    // 256 KiB a write: the 9 MB of a 600 s run in 35 system calls, not 1100.
+    let csv = std::io::BufWriter::with_capacity(1 << 18, file);
+    let summary = script::run(v, lines, csv)?;
+    eprintln!(
+        "hexa-sim: {:.1} s simulated{where_}, {} rows to {}, final mode {}",
+        summary.duration_s,
+        summary.rows,
+        out.display(),
+        v.report().state.name()
+    );
+    Ok(())
+}
+
 /// What the MCU's loops cost, as measured in QEMU (stderr: stdout is the pty line).
 fn print_costs(fc: &QemuFc) {
     let c = fc.costs();
-    let show = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.0}"));
+    let mean = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.0}"));
     eprintln!(
-        "hexa-sim: MCU instructions: attitude step {}, position step {}, idle tick {}, per \
-         sample {}, dearest tick {}; stack peak {} B; real-time factor {:.2}",
-        show(c.attitude_step_instructions()),
-        show(c.position_step_instructions()),
-        show(c.idle_tick_instructions()),
-        show(c.sample_instructions()),
-        c.worst_tick_instructions(),
+        "hexa-sim: MCU instructions (mean/max): attitude step {}/{}, position step {}/{}, \
+         whole tick {}/{}, per sample {}; stack peak {} B; real-time factor {:.2}",
+        mean(c.attitude.mean_instructions()),
+        c.attitude.max_instructions(),
+        mean(c.position.mean_instructions()),
+        c.position.max_instructions(),
+        mean(c.tick.mean_instructions()),
+        c.tick.max_instructions(),
+        mean(c.sample_instructions()),
         c.stack_peak,
         c.real_time_factor()
     );
@@ -388,6 +418,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 estimator: common.estimator.into(),
                 link: config.link,
             };
+            // A bad script is refused before the emulator boots.
+            let lines = match &script {
+                Some(path) => Some(script::parse_file(path)?),
+                None => None,
+            };
+            config.validate().context("vehicle parameters")?;
             let fc = QemuFc::start(&options).context("the flight controller in QEMU")?;
             let v = Vehicle::with_fc(&config, fc).context("vehicle parameters")?;
             let mut v = prepare(v, &common)?;
@@ -401,42 +437,17 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 print_costs(v.fc());
                 return result.context("link");
             }
-            let (Some(script), Some(out)) = (script, out) else {
+            let (Some(script), Some(out), Some(lines)) = (script, out, lines) else {
                 anyhow::bail!("pil needs --script and --out, or --pty");
             };
-            let lines = script::parse_file(&script)?;
-            check_target_path(&script, &lines, &v, &common)?;
-            let file = std::fs::File::create(&out)
-                .with_context(|| format!("cannot create {}", out.display()))?;
-            let csv = std::io::BufWriter::with_capacity(1 << 18, file);
-            let summary = script::run(&mut v, &lines, csv)?;
-            eprintln!(
-                "hexa-sim: {:.1} s simulated on the MCU, {} rows to {}, final mode {}",
-                summary.duration_s,
-                summary.rows,
-                out.display(),
-                v.report().state.name()
-            );
+            fly_script(&mut v, &script, &lines, &out, &common, " on the MCU")?;
             print_costs(v.fc());
             Ok(())
         }
         Command::Run { script, out } => {
             let lines = script::parse_file(&script)?;
             let mut v = vehicle(&common)?;
-            check_target_path(&script, &lines, &v, &common)?;
-            let file = std::fs::File::create(&out)
-                .with_context(|| format!("cannot create {}", out.display()))?;
-            // 256 KiB a write: the 9 MB of a 600 s run in 35 system calls, not 1100.
-            let csv = std::io::BufWriter::with_capacity(1 << 18, file);
-            let summary = script::run(&mut v, &lines, csv)?;
-            eprintln!(
-                "hexa-sim: {:.1} s simulated, {} rows to {}, final mode {}",
-                summary.duration_s,
-                summary.rows,
-                out.display(),
-                v.firmware().state().name()
-            );
-            Ok(())
+            fly_script(&mut v, &script, &lines, &out, &common, "")
         }
     }
 }

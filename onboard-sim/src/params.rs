@@ -294,9 +294,8 @@ impl VehicleConfig {
             100.0,
         );
         c.positive("sensors.camera_max_depth_m", s.camera_max_depth_m);
-        if let Err(e) = s.camera_scene.validate() {
-            let e = ParamError::from(e);
-            c.fail(e.name, e.value, e.why);
+        for why in s.camera_scene.problems() {
+            c.fail("sensors.camera_scene", f64::NAN, why);
         }
         c.between("link.baud", f64::from(self.link.baud), 300.0, 4_000_000.0);
         self.firmware.check(&mut c);

@@ -6,6 +6,7 @@
 
 use std::collections::VecDeque;
 use std::io::{Read, Write};
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -45,10 +46,14 @@ pub enum PilError {
     },
     #[error("the emulator's pipes: {0}")]
     Io(#[from] std::io::Error),
-    #[error("no answer from the flight controller within {0:?}")]
-    Timeout(Duration),
-    #[error("the emulator exited")]
-    Exited,
+    #[error("no answer from the flight controller within {after:?}{}", mcu_said(.said))]
+    Timeout { after: Duration, said: String },
+    #[error("the emulator exited{}", mcu_said(.said))]
+    Exited { said: String },
+    #[error("the flight controller is at {mcu:?}, the plant at {host:?}: the two clocks parted")]
+    Desync { mcu: Micros, host: Micros },
+    #[error("PIL carries a ground link up to {max} baud, not {0}", max = pil::MAX_BAUD)]
+    Baud(u32),
     #[error("the flight controller speaks protocol {got}, this host {expected}")]
     Version { got: u8, expected: u8 },
     #[error("the flight controller refused message {tag:?} (code {code})")]
@@ -58,6 +63,19 @@ pub enum PilError {
     #[error("a message did not fit the protocol: {0}")]
     Wire(#[from] pil::WireError),
 }
+
+/// What the MCU printed outside frames (a panic or fault message), for an error.
+fn mcu_said(text: &str) -> String {
+    let text = text.trim();
+    if text.is_empty() {
+        String::new()
+    } else {
+        format!("; it said: {text}")
+    }
+}
+
+/// Most of the MCU's text outside frames kept for an error message.
+const MAX_NOISE: usize = 512;
 
 /// How to run the image.
 #[derive(Debug, Clone)]
@@ -74,21 +92,46 @@ impl PilOptions {
     /// Where `cargo build -p hexa-fc --target thumbv7em-none-eabihf --profile fc` puts
     /// the image in this workspace.
     pub fn default_image() -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../target/thumbv7em-none-eabihf/fc/hexa-fc")
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/thumbv7em-none-eabihf/fc/hexa-fc")
+    }
+}
+
+/// Counts of one kind of work on the MCU: how often, in all, and the dearest.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Cost {
+    pub n: u64,
+    pub counts: u64,
+    pub max: u32,
+}
+
+impl Cost {
+    fn add(&mut self, counts: u32) {
+        self.n += 1;
+        self.counts += u64::from(counts);
+        self.max = self.max.max(counts);
+    }
+
+    /// Mean instructions per occurrence (`None` if it never ran).
+    pub fn mean_instructions(&self) -> Option<f64> {
+        (self.n > 0).then(|| self.counts as f64 * INSTRUCTIONS_PER_COUNT as f64 / self.n as f64)
+    }
+
+    /// The dearest occurrence, instructions.
+    pub fn max_instructions(&self) -> u64 {
+        u64::from(self.max) * INSTRUCTIONS_PER_COUNT
     }
 }
 
 /// Loop costs measured on the emulated MCU, in SysTick counts (× [`INSTRUCTIONS_PER_COUNT`]).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LoopCosts {
-    /// Ticks by the loops they ran: none, attitude only, attitude and position, position
-    /// only; and the tick costs summed over each.
-    pub ticks: [u64; 4],
-    pub tick_counts: [u64; 4],
-    /// The dearest tick.
-    pub tick_max: u64,
-    /// Samples handed over, and the counts spent taking them in.
+    /// The 150 Hz attitude step: estimator, position prediction, attitude PID, mixer.
+    pub attitude: Cost,
+    /// The 30 Hz position step: the position PID.
+    pub position: Cost,
+    /// Whole ticks: supervision, the loops due, the telemetry schedule.
+    pub tick: Cost,
+    /// Samples handed over, and the counts spent taking them in (per tick).
     pub samples: u64,
     pub sample_counts: u64,
     /// Deepest stack the MCU reported, bytes.
@@ -99,37 +142,11 @@ pub struct LoopCosts {
 }
 
 impl LoopCosts {
-    fn mean(&self, class: usize) -> Option<f64> {
-        (self.ticks[class] > 0).then(|| self.tick_counts[class] as f64 / self.ticks[class] as f64)
-    }
-
-    /// Instructions of one 150 Hz attitude step (estimator, position prediction,
-    /// attitude PID, mixer): ticks that ran it, less ticks that ran nothing.
-    pub fn attitude_step_instructions(&self) -> Option<f64> {
-        Some((self.mean(1)? - self.mean(0)?) * INSTRUCTIONS_PER_COUNT as f64)
-    }
-
-    /// Instructions of one 30 Hz position step: ticks that ran both loops, less ticks
-    /// that ran the attitude loop alone.
-    pub fn position_step_instructions(&self) -> Option<f64> {
-        Some((self.mean(2)? - self.mean(1)?) * INSTRUCTIONS_PER_COUNT as f64)
-    }
-
-    /// Instructions of a tick that ran no loop (supervision, telemetry schedule).
-    pub fn idle_tick_instructions(&self) -> Option<f64> {
-        Some(self.mean(0)? * INSTRUCTIONS_PER_COUNT as f64)
-    }
-
     /// Instructions to take in one sample.
     pub fn sample_instructions(&self) -> Option<f64> {
         (self.samples > 0).then(|| {
             self.sample_counts as f64 * INSTRUCTIONS_PER_COUNT as f64 / self.samples as f64
         })
-    }
-
-    /// The dearest tick, instructions.
-    pub fn worst_tick_instructions(&self) -> u64 {
-        self.tick_max * INSTRUCTIONS_PER_COUNT
     }
 
     /// Simulated seconds per wall second.
@@ -146,6 +163,8 @@ pub struct QemuFc {
     from_fc: Receiver<Vec<u8>>,
     inbox: VecDeque<u8>,
     deframer: Deframer,
+    /// Bytes outside frames (the fault handler's text), the last few hundred.
+    noise: Vec<u8>,
     uplink: VecDeque<u8>,
     report: FcReport,
     dropped: u64,
@@ -168,7 +187,23 @@ impl QemuFc {
         if !o.image.is_file() {
             return Err(PilError::NoImage(o.image.clone()));
         }
-        let mut child = Command::new(&o.qemu)
+        if o.link.baud > pil::MAX_BAUD {
+            return Err(PilError::Baud(o.link.baud));
+        }
+        let mut command = Command::new(&o.qemu);
+        // Its own process group: a Ctrl-C in the terminal reaches hexa-sim, which stops
+        // the emulator itself (and the run ends with a reason, not "emulator exited").
+        command.process_group(0);
+        // SAFETY: the closure runs in the child between fork and exec and makes one
+        // system call (prctl), which is async-signal-safe; it touches no memory of ours.
+        unsafe {
+            command.pre_exec(|| {
+                // If hexa-sim dies without dropping us (SIGKILL), so does the emulator.
+                nix::sys::prctl::set_pdeathsig(nix::sys::signal::Signal::SIGKILL)
+                    .map_err(std::io::Error::from)
+            });
+        }
+        let mut child = command
             .args(["-M", "mps2-an386", "-display", "none", "-monitor", "none"])
             // UART0 on stdio, raw: no mux (0x01 is data, not an escape), no signals.
             .args(["-chardev", "stdio,id=uart0,mux=off,signal=off"])
@@ -206,6 +241,7 @@ impl QemuFc {
             from_fc,
             inbox: VecDeque::new(),
             deframer: Deframer::default(),
+            noise: Vec::new(),
             uplink: VecDeque::new(),
             report: FcReport::default(),
             dropped: 0,
@@ -213,8 +249,8 @@ impl QemuFc {
             costs: LoopCosts::default(),
         };
         // What the firmware reports before its first step, as in this process.
-        fc.report.distance_setpoint_m = hexa_firmware::params::FirmwareParams::default()
-            .tracking_distance_m;
+        fc.report.distance_setpoint_m =
+            hexa_firmware::params::FirmwareParams::default().tracking_distance_m;
         fc.expect_boot()?;
         fc.send(
             &Message::Configure(Configure {
@@ -261,15 +297,30 @@ impl QemuFc {
         let deadline = Instant::now() + ANSWER_TIMEOUT;
         loop {
             while let Some(b) = self.inbox.pop_front() {
+                let skipped = self.deframer.skipped;
                 if self.deframer.push(b) == Deframed::Frame {
                     return Ok(Message::decode(self.deframer.payload(), now)?);
                 }
+                if self.deframer.skipped != skipped {
+                    if self.noise.len() >= MAX_NOISE {
+                        self.noise.remove(0);
+                    }
+                    self.noise.push(b);
+                }
             }
             let left = deadline.saturating_duration_since(Instant::now());
+            let text = || String::from_utf8_lossy(&self.noise).into_owned();
             match self.from_fc.recv_timeout(left) {
                 Ok(bytes) => self.inbox.extend(bytes),
-                Err(RecvTimeoutError::Timeout) => return Err(PilError::Timeout(ANSWER_TIMEOUT)),
-                Err(RecvTimeoutError::Disconnected) => return Err(PilError::Exited),
+                Err(RecvTimeoutError::Timeout) => {
+                    return Err(PilError::Timeout {
+                        after: ANSWER_TIMEOUT,
+                        said: text(),
+                    });
+                }
+                Err(RecvTimeoutError::Disconnected) => {
+                    return Err(PilError::Exited { said: text() });
+                }
             }
         }
     }
@@ -301,6 +352,12 @@ impl QemuFc {
             Message::Out(o) => o,
             other => return Err(unexpected(other)),
         };
+        if out.now != now {
+            return Err(PilError::Desync {
+                mcu: out.now,
+                host: now,
+            });
+        }
         let [r, p, y] = out.attitude_deg.map(f64::from);
         self.report = FcReport {
             state: out.state,
@@ -311,15 +368,13 @@ impl QemuFc {
         };
         self.dropped = u64::from(out.dropped_frames);
         let c = &mut self.costs;
-        let class = match (out.loops & 1 != 0, out.loops & 2 != 0) {
-            (false, false) => 0,
-            (true, false) => 1,
-            (true, true) => 2,
-            (false, true) => 3,
-        };
-        c.ticks[class] += 1;
-        c.tick_counts[class] += u64::from(out.tick_cost);
-        c.tick_max = c.tick_max.max(u64::from(out.tick_cost));
+        if let Some(counts) = out.attitude_cost {
+            c.attitude.add(counts);
+        }
+        if let Some(counts) = out.position_cost {
+            c.position.add(counts);
+        }
+        c.tick.add(out.tick_cost);
         c.samples += samples.len() as u64;
         c.sample_counts += u64::from(out.samples_cost);
         c.stack_peak = c.stack_peak.max(out.stack_peak);

@@ -14,11 +14,11 @@ use std::path::Path;
 use nalgebra::Vector3;
 
 use crate::faults::Fault;
-use hexa_onboard::gestures::GestureModel;
+use crate::fc::FlightController;
 use crate::fixed::Row;
 use crate::plant::operator::Gesture;
-use crate::fc::FlightController;
 use crate::vehicle::Vehicle;
+use hexa_onboard::gestures::GestureModel;
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum Action {

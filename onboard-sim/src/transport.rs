@@ -252,7 +252,9 @@ pub fn run_observed<F: FlightController>(
             budget -= 1;
         }
         if let Some(why) = vehicle.fc().failure() {
-            return Err(io::Error::other(format!("the flight controller stopped: {why}")));
+            return Err(io::Error::other(format!(
+                "the flight controller stopped: {why}"
+            )));
         }
         vehicle.take_transmitted(&mut out);
         if !out.is_empty() {

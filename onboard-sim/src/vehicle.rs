@@ -135,13 +135,12 @@ impl Vehicle<Firmware> {
     /// "Hold `height_m` above the floor, `distance_m` behind the target": the library
     /// shortcut for what Tracking does (the state machine sits above this).
     pub fn hold_behind_target(&mut self, distance_m: f64, height_m: f64) {
-        self.fc
-            .set_override(Some(ControlMode::Hold(HoldSetpoint {
-                north_m: -distance_m,
-                east_m: 0.0,
-                height_m,
-                ..HoldSetpoint::default()
-            })));
+        self.fc.set_override(Some(ControlMode::Hold(HoldSetpoint {
+            north_m: -distance_m,
+            east_m: 0.0,
+            height_m,
+            ..HoldSetpoint::default()
+        })));
     }
 }
 
@@ -272,8 +271,7 @@ impl<F: FlightController> Vehicle<F> {
                     Some(self.onboard.on_frame(t, exposed, &frame))
                 }
                 Reading::Skeleton { t, frame } => {
-                    self.onboard
-                        .on_skeleton(t, &frame, &self.report.attitude)
+                    self.onboard.on_skeleton(t, &frame, &self.report.attitude)
                 }
             };
             self.samples.extend(sample);
@@ -370,11 +368,7 @@ impl<F: FlightController> Vehicle<F> {
     }
 
     /// Run until `pred` holds or `timeout_s` passes; true if it held.
-    pub fn run_until(
-        &mut self,
-        timeout_s: f64,
-        mut pred: impl FnMut(&Vehicle<F>) -> bool,
-    ) -> bool {
+    pub fn run_until(&mut self, timeout_s: f64, mut pred: impl FnMut(&Vehicle<F>) -> bool) -> bool {
         let end = self.clock.now().saturating_add_secs(timeout_s);
         while self.clock.now() < end {
             self.step();

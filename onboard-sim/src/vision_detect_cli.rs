@@ -11,8 +11,8 @@ use std::time::Instant;
 
 use anyhow::Context;
 use hexa_sim::firmware::vision::target_in_body;
-use hexa_sim::onboard::vision_pipeline::{Pipeline, VisionConfig, VisionResult};
 use hexa_sim::frames_io;
+use hexa_sim::onboard::vision_pipeline::{Pipeline, VisionConfig, VisionResult};
 
 #[derive(Debug, clap::Args)]
 pub struct DetectArgs {

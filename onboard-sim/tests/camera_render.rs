@@ -4,8 +4,8 @@
 //! and nothing when the target is not there.
 
 use hexa_sim::firmware::vision::target_in_body;
-use hexa_sim::onboard::vision_pipeline::{Pipeline, VisionConfig, VisionResult};
 use hexa_sim::hal::RgbdFrame;
+use hexa_sim::onboard::vision_pipeline::{Pipeline, VisionConfig, VisionResult};
 use hexa_sim::plant::camera::{CameraPose, CameraRenderer, CameraSceneParams, RenderTruth};
 use nalgebra::{UnitQuaternion, Vector3};
 

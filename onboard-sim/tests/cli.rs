@@ -1,36 +1,17 @@
 //! `hexa-sim` as a person uses it: over a real pty, `run` twice, wrong input.
 
-use std::fs::{File, OpenOptions};
-use std::io::{BufRead, BufReader, Read, Write};
-use std::os::fd::AsFd;
-use std::process::{Child, Command, Stdio};
+use std::fs::File;
+use std::io::{BufRead, BufReader, Write};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use hexa_protocol::{Decoder, FlightMode, Link, RejectReason, TokenId, push_token};
 
+mod support;
+
+use support::pty::{Reaper, open_raw, read_ready};
+
 const BIN: &str = env!("CARGO_BIN_EXE_hexa-sim");
-
-/// Kills the child when the test ends, also when it fails.
-struct Reaper(Child);
-
-impl Drop for Reaper {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn open_raw(path: &str) -> File {
-    let f = OpenOptions::new()
-        .read(true)
-        .write(true)
-        .open(path)
-        .expect("open pty slave");
-    let mut t = nix::sys::termios::tcgetattr(f.as_fd()).expect("tcgetattr");
-    nix::sys::termios::cfmakeraw(&mut t);
-    nix::sys::termios::tcsetattr(f.as_fd(), nix::sys::termios::SetArg::TCSANOW, &t).expect("raw");
-    f
-}
 
 /// Read and decode the downlink for `secs`, returning the last value of each token.
 fn listen(
@@ -42,14 +23,10 @@ fn listen(
     let deadline = Instant::now() + Duration::from_secs_f64(secs);
     let mut buf = [0u8; 1024];
     while Instant::now() < deadline {
-        let mut fds = [nix::poll::PollFd::new(
-            port.as_fd(),
-            nix::poll::PollFlags::POLLIN,
-        )];
-        if nix::poll::poll(&mut fds, nix::poll::PollTimeout::from(20u8)).unwrap_or(0) == 0 {
+        let n = read_ready(port, &mut buf, 20);
+        if n == 0 {
             continue;
         }
-        let n = port.read(&mut buf).expect("read pty");
         dec.feed(&buf[..n], |r| {
             if let Ok(t) = r {
                 last.insert(t.id, t.value);
@@ -268,7 +245,7 @@ fn wrong_input_gives_a_clear_error_and_exit_code_2() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent.txt"));
 
-    for sub in ["serve", "pty", "run"] {
+    for sub in ["serve", "pty", "run", "pil"] {
         let o = Command::new(BIN)
             .args([sub, "--help"])
             .output()
@@ -280,6 +257,70 @@ fn wrong_input_gives_a_clear_error_and_exit_code_2() {
             "{help}"
         );
     }
+}
+
+/// `pil` as a new user meets it: neither a script nor a pty, half a script, no image,
+/// no emulator, a bad script — each a message that says what to do, and exit 2.
+#[test]
+fn pil_without_what_it_needs_says_so() {
+    let dir = tempdir();
+    let script = dir.join("s.txt");
+    std::fs::write(&script, "1 end\n").expect("write");
+    let out = dir.join("o.csv");
+    let pil = |args: &[&str]| {
+        Command::new(BIN)
+            .arg("pil")
+            .args(args)
+            .output()
+            .expect("run")
+    };
+
+    let o = pil(&[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--script"),
+        "{o:?}"
+    );
+
+    let o = pil(&["--script", script.to_str().expect("utf-8")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--out"),
+        "{o:?}"
+    );
+
+    let o = pil(&["--pty", "--script", script.to_str().expect("utf-8")]);
+    assert_eq!(o.status.code(), Some(2), "--pty and --script together");
+
+    let (s, o_path) = (
+        script.to_str().expect("utf-8"),
+        out.to_str().expect("utf-8"),
+    );
+    let o = pil(&[
+        "--script",
+        s,
+        "--out",
+        o_path,
+        "--image",
+        "/nonexistent/hexa-fc",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("/nonexistent/hexa-fc") && err.contains("cargo build -p hexa-fc"),
+        "{err}"
+    );
+
+    let o = pil(&[
+        "--script", s, "--out", o_path, "--image", BIN, "--qemu", "/no/qemu",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("/no/qemu") && err.contains("qemu-system-arm"),
+        "{err}"
+    );
+    assert!(!out.exists(), "no CSV from a run that never started");
 }
 
 #[test]

@@ -1,11 +1,11 @@
 //! Components on their own: thrust curve, mixer, filter, parameters, the firmware line.
 
+use hexa_sim::Vehicle;
 use hexa_sim::clock::Micros;
 use hexa_sim::firmware::dcm::Dcm;
 use hexa_sim::firmware::mixer::{Demand, Mixer};
 use hexa_sim::params::{PlantParams, SensorParams, VehicleConfig};
 use hexa_sim::plant::motors::{KGF, LAYOUT, Motors, ThrustCurve};
-use hexa_sim::{Vehicle, plant};
 use nalgebra::Vector3;
 
 #[test]
@@ -282,24 +282,31 @@ fn dependencies(manifest: &str) -> Vec<String> {
 }
 
 /// The crate graph keeps the plant out of the flight software: the firmware depends on
-/// the protocol and on embedded maths and containers only, and neither it nor the
-/// onboard computer can name this crate (a dependency on it would be a cycle anyway,
-/// but a new one on the plant's crates, rand or std-only ones, would show here).
+/// the protocol and on embedded maths and containers only (a new dependency — the
+/// plant's maths, rand, anything std-only — shows here before it shows on the MCU).
 #[test]
 fn the_firmware_depends_on_nothing_that_knows_the_plant() {
     let dir = env!("CARGO_MANIFEST_DIR");
     let firmware = dependencies(&format!("{dir}/firmware/Cargo.toml"));
     assert_eq!(
         firmware,
-        ["hexa-protocol", "nalgebra", "heapless", "libm", "log", "thiserror"],
+        [
+            "hexa-protocol",
+            "nalgebra",
+            "heapless",
+            "libm",
+            "log",
+            "thiserror"
+        ],
         "hexa-firmware's dependencies changed: it must stay no_std and plant-free"
     );
-    let onboard = dependencies(&format!("{dir}/onboard/Cargo.toml"));
-    assert!(onboard.contains(&"hexa-firmware".to_owned()), "{onboard:?}");
-    assert!(!onboard.iter().any(|d| d == "hexa-sim"), "{onboard:?}");
+    // The image is the firmware and the Cortex-M runtime: no onboard computer in it.
     let fc = dependencies(&format!("{dir}/fc/Cargo.toml"));
-    assert!(!fc.iter().any(|d| d == "hexa-sim" || d == "hexa-onboard"), "{fc:?}");
-    let _ = plant::G;
+    assert_eq!(
+        fc,
+        ["hexa-firmware", "cortex-m", "cortex-m-rt", "heapless"],
+        "{fc:?}"
+    );
 }
 
 #[test]

@@ -11,8 +11,8 @@ use std::collections::BTreeMap;
 use hexa_protocol::gesture::{GestureClass, GestureInput};
 use hexa_protocol::{Decoder, FlightMode, Link, TokenId, push_token};
 use hexa_sim::faults::Fault;
-use hexa_sim::onboard::gestures::GestureModel;
 use hexa_sim::hal::SkeletonFrame;
+use hexa_sim::onboard::gestures::GestureModel;
 use hexa_sim::plant::operator::{
     self, CameraMotion, CameraPose, CameraView, Everyday, Gesture, Motion, NoiseKind, Person,
     Tracker, motion_window,
@@ -840,8 +840,8 @@ fn at_9600_baud_a_gesture_input_still_reaches_the_station() {
 /// seen as levelled, and the gestures are recognised either way.
 #[test]
 fn a_leaning_camera_still_sees_the_operator_once_the_skeleton_is_levelled() {
-    use hexa_sim::onboard::gestures::features::level;
     use hexa_sim::hal::{SkeletonFrame, body_to_kinect, kinect_to_body};
+    use hexa_sim::onboard::gestures::features::level;
     use nalgebra::{Rotation3, Vector3};
 
     let m = model();

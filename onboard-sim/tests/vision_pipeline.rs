@@ -8,11 +8,11 @@ use std::cell::Cell;
 use std::process::Command;
 
 use hexa_sim::firmware::vision::target_in_body;
+use hexa_sim::frames_io;
+use hexa_sim::hal::{FRAME_HEIGHT, FRAME_WIDTH, RgbdFrame};
 use hexa_sim::onboard::vision_pipeline::{
     ColourThresholds, Pipeline, VisionConfig, VisionError, hsv,
 };
-use hexa_sim::frames_io;
-use hexa_sim::hal::{FRAME_HEIGHT, FRAME_WIDTH, RgbdFrame};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use rand::SeedableRng;

@@ -1,18 +1,21 @@
 //! The PIL server: boot, wait for the host's configuration, then one firmware step per
 //! tick, answering each with the outputs it caused (`hexa_firmware::pil`).
 //!
-//! On a flight controller with real sensors this loop would take its time from the
-//! 1 kHz SysTick ([`crate::bsp::systick::Millis`]) and its samples from the drivers;
-//! here both come from the host, in lockstep with the simulated plant, and SysTick
-//! runs free as the cycle counter the loop-time figures are read from.
+//! In lockstep (PIL) the time and the samples come from the host, and SysTick runs free
+//! as the cycle counter the loop-time figures are read from. A configuration with a
+//! tick of 0 puts the board on its own time instead ([`bench`]): a 1 kHz SysTick
+//! interrupt drives the loops, as on a flight controller, and UART0 carries the ground
+//! link's bytes raw — the firmware on a bench with a station on its serial port, and no
+//! sensor drivers (so it reports its sensors not ready and refuses take-off).
 
 use hexa_firmware::clock::Micros;
 use hexa_firmware::params::{AttitudeEstimator, FirmwareParams};
 use hexa_firmware::pil::{self, Boot, Configure, Deframed, Deframer, Message, Out};
+use hexa_firmware::real::Real;
 use hexa_firmware::{Firmware, LinkConfig};
 
 use crate::bsp::stack;
-use crate::bsp::systick::{self, CORE_HZ, FreeRunning};
+use crate::bsp::systick::{self, CORE_HZ, FreeRunning, Millis};
 use crate::bsp::uart::Uart;
 
 /// The PIL link's nominal rate (QEMU's UART ignores it; a bench adapter would not).
@@ -24,6 +27,8 @@ mod code {
     pub const NOT_CONFIGURED: u8 = 2;
     pub const UNEXPECTED: u8 = 3;
     pub const ENCODE: u8 = 4;
+    pub const BAD_CRC: u8 = 5;
+    pub const BAUD: u8 = 6;
 }
 
 pub fn run() -> ! {
@@ -44,6 +49,7 @@ pub fn run() -> ! {
         fw: slot,
         now: Micros::ZERO,
         tick_us: 1000,
+        free_run: false,
         ticks: 0,
         stack_peak: 0,
     };
@@ -51,15 +57,64 @@ pub fn run() -> ! {
     let mut deframer = Deframer::default();
     loop {
         let Some(b) = uart.read_byte() else { continue };
-        if deframer.push(b) != Deframed::Frame {
-            continue;
+        match deframer.push(b) {
+            Deframed::Pending => continue,
+            // Answered, so the host need not wait for a reply that will not come.
+            Deframed::BadCrc => {
+                send(&mut uart, &error(None, code::BAD_CRC), server.now);
+                continue;
+            }
+            Deframed::Frame => {}
         }
         let next = Micros(server.now.0 + u64::from(server.tick_us));
-        let reply = match Message::decode(deframer.payload(), next) {
-            Ok(m) => server.handle(m, &clock),
-            Err(_) => error(deframer.payload().first().copied(), code::DECODE),
+        let (reply, configured) = match Message::decode(deframer.payload(), next) {
+            Ok(m @ Message::Configure(_)) => (server.handle(m, &clock), true),
+            Ok(m) => (server.handle(m, &clock), false),
+            Err(_) => (
+                error(deframer.payload().first().copied(), code::DECODE),
+                false,
+            ),
         };
+        if configured {
+            // Building the firmware took stack the loop never needs: measure afresh.
+            stack::paint();
+        }
         send(&mut uart, &reply, server.now);
+        if configured && server.free_run {
+            break;
+        }
+    }
+    match server.fw.as_mut() {
+        Some(fw) => bench(&mut uart, clock.release(), fw),
+        None => panic!("free-running without a firmware"),
+    }
+}
+
+/// The board on its own time: every millisecond of SysTick the firmware's loops run
+/// (attitude and position when due, off the same `Rate`s as in the simulator), the
+/// ground UART sends its millisecond's worth, and what arrived on UART0 is uplink.
+fn bench(uart: &mut Uart, syst: cortex_m::peripheral::SYST, fw: &mut Firmware) -> ! {
+    let millis = Millis::start(syst, CORE_HZ);
+    let mut done = 0u32;
+    loop {
+        let mut uplink = [0u8; 16];
+        let mut n = 0;
+        while n < uplink.len() {
+            let Some(b) = uart.read_byte() else { break };
+            uplink[n] = b;
+            n += 1;
+        }
+        let ms = millis.now_ms();
+        if n > 0 {
+            fw.on_uplink(&uplink[..n], Micros(u64::from(ms) * 1000));
+        }
+        // Catch up tick by tick if a burst of uplink held the loop (never skip one).
+        while done < ms {
+            done += 1;
+            let now = Micros(u64::from(done) * 1000);
+            fw.tick(now);
+            fw.transmit(1e-3, &mut |bytes: &[u8]| uart.write_all(bytes));
+        }
     }
 }
 
@@ -82,6 +137,8 @@ struct Server {
     fw: &'static mut Option<Firmware>,
     now: Micros,
     tick_us: u32,
+    /// Configured with a tick of 0: run on the board's own timer from now on.
+    free_run: bool,
     ticks: u32,
     stack_peak: u32,
 }
@@ -118,25 +175,34 @@ impl Server {
                     fw.on_sample(s);
                 }
                 let t1 = clock.now();
-                let pwm = fw.tick(now);
+                let mut last = t1;
+                let pwm = fw.tick_timed(now, &mut || {
+                    let t = clock.now();
+                    let lap = systick::elapsed(last, t);
+                    last = t;
+                    lap
+                });
                 let t2 = clock.now();
                 let mut downlink = heapless::Vec::new();
-                fw.transmit(self.tick_us as f32 * 1e-6, &mut |bytes: &[u8]| {
+                fw.transmit(self.tick_us as Real * 1e-6, &mut |bytes: &[u8]| {
                     // The UART model sends at most baud/10 bytes a tick: they fit.
                     let _ = downlink.extend_from_slice(bytes);
                 });
                 let loops = fw.controller().loops_run();
                 let s = fw.status();
                 Message::Out(Out {
+                    now,
                     pwm,
                     state: fw.state(),
                     failsafe: fw.failsafe(),
-                    attitude_deg: s.attitude_deg,
-                    distance_setpoint_m: fw.distance_setpoint_m(),
+                    // The wire carries f32 whatever the build (`double`: f64 inside).
+                    attitude_deg: s.attitude_deg.map(|v| v as f32),
+                    distance_setpoint_m: fw.distance_setpoint_m() as f32,
                     dropped_frames: fw.dropped_frames().min(u64::from(u32::MAX)) as u32,
                     samples_cost: systick::elapsed(t0, t1),
                     tick_cost: systick::elapsed(t1, t2),
-                    loops: u8::from(loops.attitude) | (u8::from(loops.position) << 1),
+                    attitude_cost: loops.attitude,
+                    position_cost: loops.position,
                     stack_peak: self.stack_peak,
                     downlink,
                 })
@@ -147,6 +213,9 @@ impl Server {
 
     /// A fresh firmware: the defaults, the estimator and link the host asks for.
     fn configure(&mut self, c: &Configure) -> Message {
+        if c.baud > pil::MAX_BAUD {
+            return error(Some(b'C'), code::BAUD);
+        }
         let params = FirmwareParams {
             attitude_estimator: if c.estimator == 1 {
                 AttitudeEstimator::Dcm
@@ -164,6 +233,7 @@ impl Server {
         *self.fw = Some(Firmware::new(&params, link));
         self.now = Micros::ZERO;
         self.ticks = 0;
+        self.free_run = c.tick_us == 0;
         self.tick_us = c.tick_us.max(1);
         self.boot()
     }

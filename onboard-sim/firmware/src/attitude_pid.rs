@@ -1,8 +1,8 @@
 //! The inner loop (150 Hz): roll, pitch and yaw PIDs from attitude error to differential
 //! motor demand in µs. D acts on the gyro rate; the yaw error is wrapped to ±180°.
 
-use crate::real::Real;
 use crate::params::FirmwareParams;
+use crate::real::Real;
 
 use super::mixer::Demand;
 use super::pid::{Pid, wrap_deg};

@@ -5,8 +5,8 @@
 //! pack has been measured it is unknown, and unknown refuses, as does any recent reading
 //! below the threshold — at once, without waiting for the flag.
 
-use crate::real::Real;
 use crate::clock::Micros;
+use crate::real::Real;
 
 use super::failsafe::CELL_LOW_V;
 

@@ -125,7 +125,8 @@ fn motor_test(fw: &mut Firmware, token: Token, now: Micros) -> Result<(), Reject
 fn step_test(fw: &mut Firmware, token: Token, now: Micros) -> Result<(), RejectReason> {
     let e = token.id.entry();
     if token.id == TokenId::StepDuration {
-        fw.step_test.set_duration(narrow(e.to_physical(token.value)));
+        fw.step_test
+            .set_duration(narrow(e.to_physical(token.value)));
         return Ok(());
     }
     let axis = match token.id {

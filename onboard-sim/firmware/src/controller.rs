@@ -103,13 +103,14 @@ pub struct Status {
     pub cells_v: [Real; 6],
 }
 
-/// The loops one tick ran.
+/// The loops one tick ran, and what each cost by the stopwatch the tick was given
+/// ([`Controller::tick_timed`]; 0 without one).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct LoopsRun {
     /// Attitude estimate, position prediction, attitude PID and mixer (150 Hz).
-    pub attitude: bool,
+    pub attitude: Option<u32>,
     /// Position PID (30 Hz).
-    pub position: bool,
+    pub position: Option<u32>,
 }
 
 #[derive(Debug, Clone)]
@@ -271,14 +272,23 @@ impl Controller {
 
     /// Run the loops that are due at `now`; returns the motor outputs.
     pub fn tick(&mut self, now: Micros) -> Pwm {
+        self.tick_timed(now, &mut || 0)
+    }
+
+    /// As [`Controller::tick`], timing each loop with `lap`: a stopwatch that returns
+    /// the time since it was last read, in whatever unit the board counts (`hexa-fc`:
+    /// SysTick counts). The firmware keeps no clock of its own for this.
+    pub fn tick_timed(&mut self, now: Micros, lap: &mut dyn FnMut() -> u32) -> Pwm {
         self.loops_run = LoopsRun::default();
         if self.attitude_rate.due(now) {
+            lap();
             self.attitude_step(now);
-            self.loops_run.attitude = true;
+            self.loops_run.attitude = Some(lap());
         }
         if self.position_rate.due(now) {
+            lap();
             self.position_step(now);
-            self.loops_run.position = true;
+            self.loops_run.position = Some(lap());
         }
         self.status.pwm
     }

@@ -58,7 +58,12 @@ impl Dcm {
 
     /// Start from the attitude the accelerometer and magnetometer see (thesis §3.4.1:
     /// the vehicle is at rest at boot).
-    pub fn initialise(&mut self, accel_g: &Vector3<Real>, mag_ut: Option<&Vector3<Real>>, t: Micros) {
+    pub fn initialise(
+        &mut self,
+        accel_g: &Vector3<Real>,
+        mag_ut: Option<&Vector3<Real>>,
+        t: Micros,
+    ) {
         let roll = math::atan2(-accel_g.y, -accel_g.z);
         let pitch = math::atan2(
             accel_g.x,

@@ -1,7 +1,6 @@
 //! The downlink's queues: acknowledgements ahead of telemetry, the schedule's cycle, and
 //! the measured load (`tl`).
 
-
 use hexa_protocol::TokenId;
 
 use super::telemetry::{self, Plan};

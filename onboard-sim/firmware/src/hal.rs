@@ -66,7 +66,6 @@ impl Sample {
     }
 }
 
-
 /// What the vision computer reports for the tracked blob.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Detection {
@@ -100,7 +99,6 @@ pub struct GestureReport {
     pub recognised: Option<GestureClass>,
 }
 
-
 /// Kinect image geometry (SPEC §5, §8).
 pub const IMAGE_WIDTH: Real = 640.0;
 pub const IMAGE_HEIGHT: Real = 480.0;
@@ -117,8 +115,6 @@ pub fn camera_fy() -> Real {
 }
 pub const CAMERA_CX: Real = IMAGE_WIDTH / 2.0;
 pub const CAMERA_CY: Real = IMAGE_HEIGHT / 2.0;
-
-
 
 /// HMC5883L at its default gain: 1090 LSB per gauss, i.e. µT per count.
 pub const MAG_UT_PER_COUNT: Real = 100.0 / 1090.0;
@@ -184,4 +180,3 @@ impl Frame {
         self.bytes[1] == e.kind && self.bytes[2] == e.channel
     }
 }
-

@@ -159,6 +159,9 @@ impl InertialFilter {
         let angle = omega * dt;
         if angle.norm() > 0.0 {
             self.q_gyr *= UnitQuaternion::from_scaled_axis(angle);
+            // A product of unit quaternions drifts off the unit sphere by rounding,
+            // fast in f32: pull it back every step, as VQF does.
+            self.q_gyr.renormalize_fast();
         }
 
         let norm = accel_g.norm();
@@ -199,13 +202,17 @@ impl InertialFilter {
         };
         let axis = a.cross(&UP);
         let cos = a.dot(&UP).clamp(-1.0, 1.0);
+        // atan2(sin, cos), not acos(cos): in f32, acos cannot tell an angle below
+        // 3.5e-4 rad from zero, and a step's correction is about 1e-6 rad.
+        let sin = axis.norm();
         let correction = match Unit::try_new(axis, 1e-12) {
-            Some(axis) => axis.into_inner() * math::acos(cos),
+            Some(axis) => axis.into_inner() * math::atan2(sin, cos),
             // Exactly aligned, or exactly upside down (turn half a turn about north).
             None if cos > 0.0 => Vector3::zeros(),
             None => Vector3::x() * PI,
         };
         self.q_acc = UnitQuaternion::from_scaled_axis(correction) * self.q_acc;
+        self.q_acc.renormalize_fast();
         correction
     }
 
@@ -258,11 +265,7 @@ impl InertialFilter {
 fn wrap(a: Real) -> Real {
     let two_pi = 2.0 * PI;
     let w = math::rem_euclid(a, two_pi);
-    if w > PI {
-        w - two_pi
-    } else {
-        w
-    }
+    if w > PI { w - two_pi } else { w }
 }
 
 #[cfg(test)]

@@ -63,10 +63,10 @@ use hexa_protocol::{
 };
 
 use crate::clock::Micros;
-use crate::real::Real;
 use crate::hal::{GestureReport, Pwm, Sample};
 pub use crate::link_config::LinkConfig;
 use crate::params::FirmwareParams;
+use crate::real::Real;
 use battery::BatteryGauge;
 use commands::Commands;
 use downlink::Downlink;
@@ -328,29 +328,25 @@ impl Firmware {
     /// Bytes received from the station.
     pub fn on_uplink(&mut self, bytes: &[u8], now: Micros) {
         self.now = now;
-        // The decoder is ours and `handle` needs all of us: decode a few bytes at a
-        // time into a small buffer, then act. A command is at least four bytes, so 16
-        // bytes hold at most four (and the error reports of garbage between them).
-        for chunk in bytes.chunks(16) {
-            let mut items: heapless::Vec<_, 16> = heapless::Vec::new();
-            let mut lost = 0u32;
-            self.decoder.feed(chunk, |r| {
-                if items.push(r).is_err() {
-                    lost += 1;
-                }
-            });
-            debug_assert_eq!(lost, 0, "16 bytes decode to at most 16 results");
-            for item in items {
-                commands::handle(self, item, now);
-            }
-        }
+        // `handle` needs all of the firmware while the decoder calls back: the decoder
+        // steps out for the call (no command reads it; its counters are read between
+        // calls) and comes back with its state and counters.
+        let mut decoder = core::mem::replace(&mut self.decoder, Decoder::uplink());
+        decoder.feed(bytes, |item| commands::handle(self, item, now));
+        self.decoder = decoder;
     }
 
     /// Run everything due at `now`; returns the motor outputs.
     pub fn tick(&mut self, now: Micros) -> Pwm {
+        self.tick_timed(now, &mut || 0)
+    }
+
+    /// As [`Firmware::tick`], timing the controller's loops with the board's stopwatch
+    /// (`Controller::tick_timed`; read back with `controller().loops_run()`).
+    pub fn tick_timed(&mut self, now: Micros, lap: &mut dyn FnMut() -> u32) -> Pwm {
         self.now = now;
         self.supervise(now);
-        let pwm = self.controller.tick(now);
+        let pwm = self.controller.tick_timed(now, lap);
         if let Some(cycle) = self.downlink.cycle_due(now) {
             self.telemetry_cycle(cycle, now);
         }

@@ -7,35 +7,39 @@
 //! For the first τ seconds the output is the running mean of the input, and the filter
 //! then starts in steady state at that mean: a noisy first sample cannot ring.
 
-use crate::real::{self as math, PI, Real};
+use crate::real::{Real, narrow, wide};
 
-#[cfg(target_os = "none")]
-const SQRT_2: Real = core::f32::consts::SQRT_2;
-#[cfg(not(target_os = "none"))]
-const SQRT_2: Real = core::f64::consts::SQRT_2;
+/// The filter's own arithmetic. `f64` on the MCU too: with τ = 3 s at 150 Hz its poles
+/// sit 10⁻⁵ from the unit circle, where `f32` coefficients and state err by percent in
+/// the DC gain (VQF keeps these states in double in its float build for the same
+/// reason). Fourteen channels at 150 Hz: the cost is measured in docs/PERFORMANCE.md.
+type Acc = f64;
+
+const PI: Acc = core::f64::consts::PI;
+const SQRT_2: Acc = core::f64::consts::SQRT_2;
 /// How far the step may move before the coefficients are computed again (relative).
-const DT_TOLERANCE: Real = 0.01;
+const DT_TOLERANCE: Acc = 0.01;
 
 #[derive(Debug, Clone)]
 pub struct LowPass2<const N: usize> {
-    tau: Real,
+    tau: Acc,
     coeffs: Option<Coeffs>,
-    state: [[Real; 2]; N],
+    state: [[Acc; 2]; N],
     warmup: Option<Warmup<N>>,
-    out: [Real; N],
+    out: [Acc; N],
 }
 
 #[derive(Debug, Clone, Copy)]
 struct Coeffs {
-    dt: Real,
-    b: [Real; 3],
-    a: [Real; 2],
+    dt: Acc,
+    b: [Acc; 3],
+    a: [Acc; 2],
 }
 
 #[derive(Debug, Clone, Copy)]
 struct Warmup<const N: usize> {
-    elapsed: Real,
-    sum: [Real; N],
+    elapsed: Acc,
+    sum: [Acc; N],
     count: u32,
 }
 
@@ -43,7 +47,7 @@ impl<const N: usize> LowPass2<N> {
     /// τ ≤ 0 passes the input through unchanged.
     pub fn new(tau_s: Real) -> LowPass2<N> {
         LowPass2 {
-            tau: tau_s,
+            tau: wide(tau_s),
             coeffs: None,
             state: [[0.0; 2]; N],
             warmup: Some(Warmup {
@@ -66,14 +70,15 @@ impl<const N: usize> LowPass2<N> {
 
     /// The latest output (zeros before the first input).
     pub fn value(&self) -> [Real; N] {
-        self.out
+        self.out.map(narrow)
     }
 
     /// Feed one sample taken `dt` seconds after the previous one.
     pub fn update(&mut self, x: [Real; N], dt: Real) -> [Real; N] {
+        let (x, dt) = (x.map(wide), wide(dt));
         if self.tau <= 0.0 {
             self.out = x;
-            return x;
+            return self.value();
         }
         if let Some(w) = &mut self.warmup {
             w.elapsed += dt.max(0.0);
@@ -81,16 +86,16 @@ impl<const N: usize> LowPass2<N> {
             for (s, v) in w.sum.iter_mut().zip(x) {
                 *s += v;
             }
-            let mean = w.sum.map(|s| s / (w.count as Real));
+            let mean = w.sum.map(|s| s / Acc::from(w.count));
             self.out = mean;
             if w.elapsed >= self.tau {
                 self.warmup = None;
                 self.start_at(mean, dt);
             }
-            return self.out;
+            return self.value();
         }
         let Some(c) = self.coeffs_for(dt) else {
-            return self.out; // a zero step changes nothing
+            return self.value(); // a zero step changes nothing
         };
         for ((s, v), y) in self.state.iter_mut().zip(x).zip(self.out.iter_mut()) {
             // Direct form II transposed.
@@ -99,11 +104,11 @@ impl<const N: usize> LowPass2<N> {
             s[1] = c.b[2] * v - c.a[1] * out;
             *y = out;
         }
-        self.out
+        self.value()
     }
 
     /// Put the filter in steady state at `x` (output `x` for a constant input `x`).
-    fn start_at(&mut self, x: [Real; N], dt: Real) {
+    fn start_at(&mut self, x: [Acc; N], dt: Acc) {
         let Some(c) = self.coeffs_for(dt.max(1e-4)) else {
             return;
         };
@@ -114,7 +119,7 @@ impl<const N: usize> LowPass2<N> {
         self.out = x;
     }
 
-    fn coeffs_for(&mut self, dt: Real) -> Option<Coeffs> {
+    fn coeffs_for(&mut self, dt: Acc) -> Option<Coeffs> {
         if dt <= 0.0 || !dt.is_finite() {
             return None;
         }
@@ -129,19 +134,16 @@ impl<const N: usize> LowPass2<N> {
     }
 }
 
-fn butterworth(tau: Real, dt: Real) -> Coeffs {
+fn butterworth(tau: Acc, dt: Acc) -> Coeffs {
     let fc = SQRT_2 / (2.0 * PI * tau);
     // Pre-warped: keep the cut-off below Nyquist even for long steps.
-    let c = math::tan(PI * (fc * dt).min(0.49));
+    let c = libm::tan(PI * (fc * dt).min(0.49));
     let d = c * c + SQRT_2 * c + 1.0;
     let b0 = c * c / d;
     Coeffs {
         dt,
         b: [b0, 2.0 * b0, b0],
-        a: [
-            2.0 * (c * c - 1.0) / d,
-            (1.0 - SQRT_2 * c + c * c) / d,
-        ],
+        a: [2.0 * (c * c - 1.0) / d, (1.0 - SQRT_2 * c + c * c) / d],
     }
 }
 
@@ -152,7 +154,7 @@ pub fn gain_from_tau(tau: Real, dt: Real) -> Real {
     } else if tau == 0.0 {
         1.0
     } else {
-        1.0 - math::exp(-dt.max(0.0) / tau)
+        1.0 - crate::real::exp(-dt.max(0.0) / tau)
     }
 }
 

@@ -5,9 +5,9 @@
 //! while the sensor turned (a field that moves with the sensor — a magnet on it — does
 //! not keep one dip as the sensor turns; a new room's field does).
 
-use crate::real::Real;
 use super::lowpass2::{LowPass2, gain_from_tau};
 use crate::params::InertialParams;
+use crate::real::Real;
 
 #[derive(Debug, Clone)]
 pub struct MagReference {

@@ -298,135 +298,134 @@ impl Default for FirmwareParams {
     }
 }
 
-
 impl FirmwareParams {
     /// Report every parameter the firmware cannot fly with to `c`.
     pub fn check(&self, c: &mut Check<'_>) {
-            let f = self;
-            c.positive("firmware.attitude_hz", f.attitude_hz);
-            c.positive("firmware.position_hz", f.position_hz);
-            c.non_negative("firmware.dcm_kp", f.dcm_kp);
-            c.non_negative("firmware.dcm_ki", f.dcm_ki);
-            c.non_negative("firmware.dcm_kp_rest", f.dcm_kp_rest);
-            c.non_negative("firmware.dcm_ki_rest", f.dcm_ki_rest);
-            let i = &f.inertial;
-            for (name, v) in [
-                ("firmware.inertial.tau_acc_s", i.tau_acc_s),
-                ("firmware.inertial.tau_mag_s", i.tau_mag_s),
-                (
-                    "firmware.inertial.bias_sigma_init_dps",
-                    i.bias_sigma_init_dps,
-                ),
-                (
-                    "firmware.inertial.bias_sigma_motion_dps",
-                    i.bias_sigma_motion_dps,
-                ),
-                (
-                    "firmware.inertial.bias_sigma_rest_dps",
-                    i.bias_sigma_rest_dps,
-                ),
-                ("firmware.inertial.bias_forgetting_s", i.bias_forgetting_s),
-                ("firmware.inertial.bias_clip_dps", i.bias_clip_dps),
-                (
-                    "firmware.inertial.bias_vertical_forgetting",
-                    i.bias_vertical_forgetting,
-                ),
-                ("firmware.inertial.rest_gyro_dps", i.rest_gyro_dps),
-                ("firmware.inertial.rest_accel_g", i.rest_accel_g),
-                ("firmware.inertial.mag_norm_threshold", i.mag_norm_threshold),
-                (
-                    "firmware.inertial.mag_dip_threshold_deg",
-                    i.mag_dip_threshold_deg,
-                ),
-                (
-                    "firmware.inertial.mag_rejection_factor",
-                    i.mag_rejection_factor,
-                ),
-            ] {
-                c.positive(name, v);
-            }
-            for (name, v) in [
-                ("firmware.inertial.rest_min_s", i.rest_min_s),
-                ("firmware.inertial.rest_filter_tau_s", i.rest_filter_tau_s),
-                ("firmware.inertial.mag_current_tau_s", i.mag_current_tau_s),
-                ("firmware.inertial.mag_ref_tau_s", i.mag_ref_tau_s),
-                ("firmware.inertial.mag_new_s", i.mag_new_s),
-                ("firmware.inertial.mag_new_first_s", i.mag_new_first_s),
-                (
-                    "firmware.inertial.mag_new_min_rate_dps",
-                    i.mag_new_min_rate_dps,
-                ),
-                (
-                    "firmware.inertial.mag_min_undisturbed_s",
-                    i.mag_min_undisturbed_s,
-                ),
-                (
-                    "firmware.inertial.mag_max_rejection_s",
-                    i.mag_max_rejection_s,
-                ),
-            ] {
-                c.non_negative(name, v);
-            }
-            if f.accel_average_len == 0 {
-                c.fail("firmware.accel_average_len", 0.0, "must be at least 1");
-            }
-            c.positive("firmware.mag_lpf_tau_s", f.mag_lpf_tau_s);
-            c.between("firmware.vision_filter_hz", f.vision_filter_hz, 0.01, 15.0);
-            c.between("firmware.height_filter_hz", f.height_filter_hz, 0.01, 10.0);
-            for v in f.mag_hard_iron_counts {
-                c.finite("firmware.mag_hard_iron_counts", v);
-            }
-            for (n, g) in [
-                ("firmware.roll", f.roll),
-                ("firmware.pitch", f.pitch),
-                ("firmware.yaw", f.yaw),
-                ("firmware.x", f.x),
-                ("firmware.y", f.y),
-                ("firmware.z", f.z),
-            ] {
-                c.non_negative(n, g.p);
-                c.non_negative(n, g.i);
-                c.non_negative(n, g.d);
-            }
-            c.positive("firmware.attitude_out_limit_us", f.attitude_out_limit_us);
-            c.non_negative("firmware.attitude_i_limit_us", f.attitude_i_limit_us);
-            c.between("firmware.max_tilt_deg", f.max_tilt_deg, 0.0, 60.0);
-            c.non_negative("firmware.position_i_limit_deg", f.position_i_limit_deg);
-            c.non_negative("firmware.z_i_limit_us", f.z_i_limit_us);
-            c.positive("firmware.z_out_limit_us", f.z_out_limit_us);
-            c.between("firmware.hover_pwm", f.hover_pwm, 1000.0, 2000.0);
-            c.between(
-                "firmware.pwm_min_flying",
-                f.pwm_min_flying,
-                1000.0,
-                f.hover_pwm,
-            );
-            c.between("firmware.pwm_max", f.pwm_max, f.hover_pwm, 2000.0);
-            c.positive("firmware.max_climb_mps", f.max_climb_mps);
-            c.non_negative("firmware.ultrasonic_mount_m", f.ultrasonic_mount_m);
-            c.between(
-                "firmware.preflight_pwm",
-                f.preflight_pwm,
-                1000.0,
-                f.hover_pwm,
-            );
-            c.positive("firmware.preflight_ramp_s", f.preflight_ramp_s);
-            c.positive("firmware.landing_descent_mps", f.landing_descent_mps);
-            c.between("firmware.tracking_height_m", f.tracking_height_m, 0.3, 3.0);
-            c.positive("firmware.distance_step_m", f.distance_step_m);
-            c.positive("firmware.distance_min_m", f.distance_min_m);
-            c.between(
-                "firmware.distance_max_m",
-                f.distance_max_m,
-                f.distance_min_m,
-                3.0,
-            );
-            c.between(
-                "firmware.tracking_distance_m",
-                f.tracking_distance_m,
-                f.distance_min_m,
-                f.distance_max_m,
-            );
+        let f = self;
+        c.positive("firmware.attitude_hz", f.attitude_hz);
+        c.positive("firmware.position_hz", f.position_hz);
+        c.non_negative("firmware.dcm_kp", f.dcm_kp);
+        c.non_negative("firmware.dcm_ki", f.dcm_ki);
+        c.non_negative("firmware.dcm_kp_rest", f.dcm_kp_rest);
+        c.non_negative("firmware.dcm_ki_rest", f.dcm_ki_rest);
+        let i = &f.inertial;
+        for (name, v) in [
+            ("firmware.inertial.tau_acc_s", i.tau_acc_s),
+            ("firmware.inertial.tau_mag_s", i.tau_mag_s),
+            (
+                "firmware.inertial.bias_sigma_init_dps",
+                i.bias_sigma_init_dps,
+            ),
+            (
+                "firmware.inertial.bias_sigma_motion_dps",
+                i.bias_sigma_motion_dps,
+            ),
+            (
+                "firmware.inertial.bias_sigma_rest_dps",
+                i.bias_sigma_rest_dps,
+            ),
+            ("firmware.inertial.bias_forgetting_s", i.bias_forgetting_s),
+            ("firmware.inertial.bias_clip_dps", i.bias_clip_dps),
+            (
+                "firmware.inertial.bias_vertical_forgetting",
+                i.bias_vertical_forgetting,
+            ),
+            ("firmware.inertial.rest_gyro_dps", i.rest_gyro_dps),
+            ("firmware.inertial.rest_accel_g", i.rest_accel_g),
+            ("firmware.inertial.mag_norm_threshold", i.mag_norm_threshold),
+            (
+                "firmware.inertial.mag_dip_threshold_deg",
+                i.mag_dip_threshold_deg,
+            ),
+            (
+                "firmware.inertial.mag_rejection_factor",
+                i.mag_rejection_factor,
+            ),
+        ] {
+            c.positive(name, v);
+        }
+        for (name, v) in [
+            ("firmware.inertial.rest_min_s", i.rest_min_s),
+            ("firmware.inertial.rest_filter_tau_s", i.rest_filter_tau_s),
+            ("firmware.inertial.mag_current_tau_s", i.mag_current_tau_s),
+            ("firmware.inertial.mag_ref_tau_s", i.mag_ref_tau_s),
+            ("firmware.inertial.mag_new_s", i.mag_new_s),
+            ("firmware.inertial.mag_new_first_s", i.mag_new_first_s),
+            (
+                "firmware.inertial.mag_new_min_rate_dps",
+                i.mag_new_min_rate_dps,
+            ),
+            (
+                "firmware.inertial.mag_min_undisturbed_s",
+                i.mag_min_undisturbed_s,
+            ),
+            (
+                "firmware.inertial.mag_max_rejection_s",
+                i.mag_max_rejection_s,
+            ),
+        ] {
+            c.non_negative(name, v);
+        }
+        if f.accel_average_len == 0 {
+            c.fail("firmware.accel_average_len", 0.0, "must be at least 1");
+        }
+        c.positive("firmware.mag_lpf_tau_s", f.mag_lpf_tau_s);
+        c.between("firmware.vision_filter_hz", f.vision_filter_hz, 0.01, 15.0);
+        c.between("firmware.height_filter_hz", f.height_filter_hz, 0.01, 10.0);
+        for v in f.mag_hard_iron_counts {
+            c.finite("firmware.mag_hard_iron_counts", v);
+        }
+        for (n, g) in [
+            ("firmware.roll", f.roll),
+            ("firmware.pitch", f.pitch),
+            ("firmware.yaw", f.yaw),
+            ("firmware.x", f.x),
+            ("firmware.y", f.y),
+            ("firmware.z", f.z),
+        ] {
+            c.non_negative(n, g.p);
+            c.non_negative(n, g.i);
+            c.non_negative(n, g.d);
+        }
+        c.positive("firmware.attitude_out_limit_us", f.attitude_out_limit_us);
+        c.non_negative("firmware.attitude_i_limit_us", f.attitude_i_limit_us);
+        c.between("firmware.max_tilt_deg", f.max_tilt_deg, 0.0, 60.0);
+        c.non_negative("firmware.position_i_limit_deg", f.position_i_limit_deg);
+        c.non_negative("firmware.z_i_limit_us", f.z_i_limit_us);
+        c.positive("firmware.z_out_limit_us", f.z_out_limit_us);
+        c.between("firmware.hover_pwm", f.hover_pwm, 1000.0, 2000.0);
+        c.between(
+            "firmware.pwm_min_flying",
+            f.pwm_min_flying,
+            1000.0,
+            f.hover_pwm,
+        );
+        c.between("firmware.pwm_max", f.pwm_max, f.hover_pwm, 2000.0);
+        c.positive("firmware.max_climb_mps", f.max_climb_mps);
+        c.non_negative("firmware.ultrasonic_mount_m", f.ultrasonic_mount_m);
+        c.between(
+            "firmware.preflight_pwm",
+            f.preflight_pwm,
+            1000.0,
+            f.hover_pwm,
+        );
+        c.positive("firmware.preflight_ramp_s", f.preflight_ramp_s);
+        c.positive("firmware.landing_descent_mps", f.landing_descent_mps);
+        c.between("firmware.tracking_height_m", f.tracking_height_m, 0.3, 3.0);
+        c.positive("firmware.distance_step_m", f.distance_step_m);
+        c.positive("firmware.distance_min_m", f.distance_min_m);
+        c.between(
+            "firmware.distance_max_m",
+            f.distance_max_m,
+            f.distance_min_m,
+            3.0,
+        );
+        c.between(
+            "firmware.tracking_distance_m",
+            f.tracking_distance_m,
+            f.distance_min_m,
+            f.distance_max_m,
+        );
         if self.accel_average_len > MAX_ACCEL_AVERAGE_LEN {
             c.fail(
                 "firmware.accel_average_len",

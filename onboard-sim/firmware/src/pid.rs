@@ -3,8 +3,8 @@
 //! integral clamped (anti-windup) and frozen while the output saturates in the same
 //! direction, and the output limited.
 
-use crate::real::{self as math, Real};
 use crate::params::Gains;
+use crate::real::{self as math, Real};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pid {

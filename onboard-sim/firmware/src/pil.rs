@@ -34,9 +34,11 @@ pub const MAX_FRAME: usize = MAX_PAYLOAD + 3;
 /// Station bytes one tick carries at most; the host keeps the rest for the next.
 /// 115 200 baud is 11.5 bytes a millisecond: 32 is well above any real link.
 pub const MAX_UPLINK_PER_TICK: usize = 32;
-/// Downlink bytes one answer carries at most (4 Mbaud for 1 ms is 400: the UART model
-/// sends at the configured baud, and a tick is 1 ms).
+/// Downlink bytes one answer carries at most: the UART model sends baud/10 bytes a
+/// second, so a 1 ms tick at [`MAX_BAUD`] fills 150 of them.
 pub const MAX_DOWNLINK_PER_TICK: usize = 160;
+/// The fastest ground link PIL carries (one answer is one frame of 255 bytes at most).
+pub const MAX_BAUD: u32 = 1_500_000;
 
 /// Message tags.
 mod tag {
@@ -88,7 +90,8 @@ pub struct Configure {
     pub checksum: bool,
     /// 0: inertial filter, 1: DCM (`params::AttitudeEstimator`).
     pub estimator: u8,
-    /// Simulated time each tick advances, µs.
+    /// Simulated time each tick advances, µs. 0: no ticks — the MCU runs on its own
+    /// 1 kHz timer and UART0 carries the ground link's bytes raw from then on.
     pub tick_us: u32,
 }
 
@@ -102,6 +105,8 @@ pub struct Tick {
 /// MCU → host: what one tick produced.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Out {
+    /// The MCU's clock after the tick: the host checks it is its own.
+    pub now: Micros,
     pub pwm: Pwm,
     pub state: FlightMode,
     pub failsafe: Failsafe,
@@ -109,17 +114,21 @@ pub struct Out {
     pub attitude_deg: [f32; 3],
     pub distance_setpoint_m: f32,
     pub dropped_frames: u32,
-    /// Timer counts (SysTick, the core clock) spent on the samples and on the loops.
+    /// Timer counts (SysTick, the core clock) spent taking in the samples, and on the
+    /// whole tick (supervision, loops, telemetry schedule).
     pub samples_cost: u32,
     pub tick_cost: u32,
-    /// Which loops this tick ran: bit 0 attitude, bit 1 position.
-    pub loops: u8,
+    /// The attitude and position steps this tick ran, and their counts.
+    pub attitude_cost: Option<u32>,
+    pub position_cost: Option<u32>,
     /// Deepest stack seen so far, bytes (measured now and then, not every tick).
     pub stack_peak: u32,
     pub downlink: heapless::Vec<u8, MAX_DOWNLINK_PER_TICK>,
 }
 
 /// Every message, either way.
+// No heap to box the tick in: one message at a time lives on the stack (about 1 KiB).
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum Message {
     Boot(Boot),
@@ -127,7 +136,10 @@ pub enum Message {
     Tick(Tick),
     Out(Out),
     /// The MCU refused a message (its tag, and why as a short code).
-    Error { tag: u8, code: u8 },
+    Error {
+        tag: u8,
+        code: u8,
+    },
 }
 
 /// Bytes written into a fixed buffer.
@@ -407,6 +419,7 @@ impl Message {
             }
             Message::Out(o) => {
                 w.u8(tag::OUT)?;
+                w.put(&o.now.0.to_le_bytes())?;
                 o.pwm.iter().try_for_each(|p| w.u16(*p))?;
                 w.u8(o.state as u8)?;
                 w.u8(o.failsafe.0)?;
@@ -415,7 +428,11 @@ impl Message {
                 w.u32(o.dropped_frames)?;
                 w.u32(o.samples_cost)?;
                 w.u32(o.tick_cost)?;
-                w.u8(o.loops)?;
+                let loops = u8::from(o.attitude_cost.is_some())
+                    | (u8::from(o.position_cost.is_some()) << 1);
+                w.u8(loops)?;
+                w.u32(o.attitude_cost.unwrap_or(0))?;
+                w.u32(o.position_cost.unwrap_or(0))?;
                 w.u32(o.stack_peak)?;
                 w.u8(o.downlink.len() as u8)?;
                 w.put(&o.downlink)?;
@@ -457,6 +474,9 @@ impl Message {
                 while !r.is_empty() {
                     let tg = r.u8()?;
                     if tg == tag::UPLINK {
+                        if !t.uplink.is_empty() {
+                            return Err(WireError::BadValue("a second uplink"));
+                        }
                         let n = usize::from(r.u8()?);
                         t.uplink = heapless::Vec::from_slice(r.take(n)?)
                             .map_err(|_| WireError::TooLong)?;
@@ -468,6 +488,7 @@ impl Message {
                 Message::Tick(t)
             }
             tag::OUT => {
+                let at = Micros(u64::from_le_bytes(r.array()?));
                 let mut pwm = [0u16; 6];
                 for p in pwm.iter_mut() {
                     *p = r.u16()?;
@@ -481,11 +502,16 @@ impl Message {
                 let samples_cost = r.u32()?;
                 let tick_cost = r.u32()?;
                 let loops = r.u8()?;
+                let attitude = r.u32()?;
+                let position = r.u32()?;
+                let attitude_cost = (loops & 1 != 0).then_some(attitude);
+                let position_cost = (loops & 2 != 0).then_some(position);
                 let stack_peak = r.u32()?;
                 let n = usize::from(r.u8()?);
                 let downlink =
                     heapless::Vec::from_slice(r.take(n)?).map_err(|_| WireError::TooLong)?;
                 Message::Out(Out {
+                    now: at,
                     pwm,
                     state,
                     failsafe,
@@ -494,7 +520,8 @@ impl Message {
                     dropped_frames,
                     samples_cost,
                     tick_cost,
-                    loops,
+                    attitude_cost,
+                    position_cost,
                     stack_peak,
                     downlink,
                 })
@@ -763,10 +790,7 @@ mod tests {
                 Err(_) => assert!(cut != 1),
             }
         }
-        assert_eq!(
-            Message::decode(&[b'Z'], now),
-            Err(WireError::UnknownTag(b'Z'))
-        );
+        assert_eq!(Message::decode(b"Z", now), Err(WireError::UnknownTag(b'Z')));
     }
 
     proptest::proptest! {
@@ -777,6 +801,21 @@ mod tests {
                 if d.push(b) == Deframed::Frame {
                     let _ = Message::decode(d.payload(), Micros(1_000_000));
                 }
+            }
+        }
+
+        #[test]
+        fn any_payload_after_a_real_tag_decodes_or_fails_cleanly(
+            tag in proptest::sample::select(&b"BCTOE"[..]),
+            rest in proptest::collection::vec(proptest::num::u8::ANY, 0..254),
+        ) {
+            let mut payload = std::vec![tag];
+            payload.extend_from_slice(&rest);
+            if let Ok(m) = Message::decode(&payload, Micros(1_000_000)) {
+                // What decodes encodes again, to no more bytes than it came in.
+                let mut buf = [0u8; MAX_PAYLOAD];
+                let n = m.encode(Micros(1_000_000), &mut buf);
+                proptest::prop_assert!(n.is_ok_and(|n| n <= payload.len()));
             }
         }
 

@@ -1,10 +1,11 @@
 //! The firmware's number type and the maths functions `core` lacks.
 //!
-//! [`Real`] is `f32` on the flight controller (`target_os = "none"`): a Cortex-M4F has a
-//! single-precision FPU, and `f64` there is software, tens of times slower
-//! (docs/PERFORMANCE.md). On the host it is `f64`, so the simulator's flights are the
-//! ones every test and figure was measured on; `tests/native_vs_mcu.rs` bounds how far
-//! the two builds drift apart on one sample sequence.
+//! [`Real`] is `f32` on the flight controller (a bare-metal target, `target_os =
+//! "none"`; `build.rs` sets `cfg(real_f32)`): a Cortex-M4F has a single-precision FPU,
+//! and `f64` there is software (the `double` feature builds it so, as the baseline
+//! docs/PERFORMANCE.md measures). On the host it is `f64`, so the simulator's flights are the
+//! ones every test and figure was measured on; `onboard-sim/tests/pil.rs` bounds how
+//! far the two builds drift apart on one sample sequence.
 //!
 //! Where `f64` stays on both, and why:
 //! - absolute time ([`crate::clock::Micros`] is integer µs; [`crate::clock::Rate`]
@@ -12,30 +13,31 @@
 //!   first 16.7 s of a flight;
 //! - parameter errors carry the offending value as `f64` (reporting only).
 //!
-//! The functions below are `libm`'s, on both builds, so the host does not lean on its
-//! platform's maths library either (a rebuild on another machine gives the same bits).
+//! The functions below are `libm`'s on both builds, so the firmware's own maths calls do
+//! not lean on the platform's maths library (nalgebra's norms and products use `std` on
+//! the host, `libm` on the MCU).
 
 /// The firmware's floating-point type: `f32` on the MCU, `f64` on the host.
-#[cfg(target_os = "none")]
+#[cfg(real_f32)]
 pub type Real = f32;
 /// The firmware's floating-point type: `f32` on the MCU, `f64` on the host.
-#[cfg(not(target_os = "none"))]
+#[cfg(not(real_f32))]
 pub type Real = f64;
 
 /// π in [`Real`].
-#[cfg(target_os = "none")]
+#[cfg(real_f32)]
 pub const PI: Real = core::f32::consts::PI;
 /// π in [`Real`].
-#[cfg(not(target_os = "none"))]
+#[cfg(not(real_f32))]
 pub const PI: Real = core::f64::consts::PI;
 
 macro_rules! unary {
     ($($name:ident => $f64:ident, $f32:ident;)*) => {$(
         #[inline]
         pub fn $name(x: Real) -> Real {
-            #[cfg(target_os = "none")]
+            #[cfg(real_f32)]
             { libm::$f32(x) }
-            #[cfg(not(target_os = "none"))]
+            #[cfg(not(real_f32))]
             { libm::$f64(x) }
         }
     )*};
@@ -60,11 +62,11 @@ unary! {
 /// `atan2(y, x)`.
 #[inline]
 pub fn atan2(y: Real, x: Real) -> Real {
-    #[cfg(target_os = "none")]
+    #[cfg(real_f32)]
     {
         libm::atan2f(y, x)
     }
-    #[cfg(not(target_os = "none"))]
+    #[cfg(not(real_f32))]
     {
         libm::atan2(y, x)
     }
@@ -73,11 +75,11 @@ pub fn atan2(y: Real, x: Real) -> Real {
 /// `x` to the power `y`.
 #[inline]
 pub fn powf(x: Real, y: Real) -> Real {
-    #[cfg(target_os = "none")]
+    #[cfg(real_f32)]
     {
         libm::powf(x, y)
     }
-    #[cfg(not(target_os = "none"))]
+    #[cfg(not(real_f32))]
     {
         libm::pow(x, y)
     }
@@ -86,11 +88,11 @@ pub fn powf(x: Real, y: Real) -> Real {
 /// `sqrt(x² + y²)` without overflow.
 #[inline]
 pub fn hypot(x: Real, y: Real) -> Real {
-    #[cfg(target_os = "none")]
+    #[cfg(real_f32)]
     {
         libm::hypotf(x, y)
     }
-    #[cfg(not(target_os = "none"))]
+    #[cfg(not(real_f32))]
     {
         libm::hypot(x, y)
     }

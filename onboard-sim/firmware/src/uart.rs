@@ -6,8 +6,9 @@
 use crate::hal::Frame;
 use crate::real::Real;
 
-/// Acknowledgements the queue holds (a handful a command; the oldest goes first).
-pub const URGENT_QUEUE: usize = 64;
+/// Acknowledgements the queue holds: two or three a command, and a noisy uplink can
+/// decode a rejection from every few bytes. Full, the oldest is dropped and counted.
+pub const URGENT_QUEUE: usize = 256;
 /// Telemetry frames the queue has room for: a second of backlog at 115 200 baud plus
 /// two cycles. At higher bauds the backlog is shorter than a second.
 pub const TELEMETRY_QUEUE: usize = 1280;

@@ -2,6 +2,6 @@
 //! with the same surface: `Uart`, `systick`, fault reporting).
 
 pub mod fault;
+pub mod stack;
 pub mod systick;
 pub mod uart;
-pub mod stack;

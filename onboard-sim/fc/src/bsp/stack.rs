@@ -19,7 +19,9 @@ unsafe extern "C" {
     static _stack_end: u32;
 }
 
-/// Paint the window. Call first thing after reset, before interrupts are enabled.
+/// Paint the window below the stack pointer of the caller, which becomes the top the
+/// peak is measured from. Call first thing after reset, and again from the main loop
+/// to forget a deep setup; never with an interrupt enabled.
 pub fn paint() {
     let top = cortex_m::register::msp::read() & !3;
     // Only the symbol's address is taken, never its value.

@@ -49,12 +49,6 @@ impl FreeRunning {
         SYST::get_current()
     }
 
-    /// Busy-wait for `ticks` (< 2^24) counter ticks.
-    pub fn delay_ticks(&self, ticks: u32) {
-        let t0 = self.now();
-        while elapsed(t0, self.now()) < ticks {}
-    }
-
     /// Give the peripheral back, e.g. to switch to [`Millis`].
     pub fn release(self) -> SYST {
         self.syst
@@ -65,7 +59,8 @@ impl FreeRunning {
 static MILLIS: AtomicU32 = AtomicU32::new(0);
 
 pub struct Millis {
-    syst: SYST,
+    /// Owned while the interrupt runs, so nobody reprograms the timer under it.
+    _syst: SYST,
 }
 
 impl Millis {
@@ -78,18 +73,12 @@ impl Millis {
         MILLIS.store(0, Ordering::Relaxed);
         syst.enable_interrupt();
         syst.enable_counter();
-        Self { syst }
+        Self { _syst: syst }
     }
 
     #[inline]
     pub fn now_ms(&self) -> u32 {
         MILLIS.load(Ordering::Relaxed)
-    }
-
-    pub fn release(mut self) -> SYST {
-        self.syst.disable_interrupt();
-        self.syst.disable_counter();
-        self.syst
     }
 }
 

@@ -111,17 +111,6 @@ impl Uart {
             None
         }
     }
-
-    /// Returns and clears the sticky RX overrun flag (a byte arrived while
-    /// RXFULL was set, i.e. data was lost). Never set under QEMU's
-    /// back-pressure, but real hardware at 115200+ baud will set it.
-    pub fn take_rx_overrun(&mut self) -> bool {
-        let hit = self.read(STATE) & STATE_RXOVERRUN != 0;
-        if hit {
-            self.write(STATE, STATE_RXOVERRUN);
-        }
-        hit
-    }
 }
 
 impl core::fmt::Write for Uart {

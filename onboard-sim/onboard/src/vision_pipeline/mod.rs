@@ -20,12 +20,12 @@ pub mod threshold_avx2;
 
 pub use hsv::ColourThresholds;
 
-use hexa_firmware::hal::Detection;
 use crate::kinect::{
-    CAMERA_CX, CAMERA_CY, DEPTH_MAX_MM, DEPTH_MIN_MM, FRAME_HEIGHT, FRAME_WIDTH,
-    RgbdFrame, camera_fx, camera_fy,
+    CAMERA_CX, CAMERA_CY, DEPTH_MAX_MM, DEPTH_MIN_MM, FRAME_HEIGHT, FRAME_WIDTH, RgbdFrame,
+    camera_fx, camera_fy,
 };
 use blobs::Labeller;
+use hexa_firmware::hal::Detection;
 use morphology::{BitMask, Morphology};
 
 /// The pipeline's settings (defaults: SPEC §8).

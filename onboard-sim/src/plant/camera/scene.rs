@@ -175,28 +175,38 @@ impl CameraSceneParams {
         }
     }
 
+    /// The first problem, if any ([`CameraSceneParams::problems`] has them all).
     pub fn validate(&self) -> Result<(), SceneParamError> {
-        let bad = |m| Err(SceneParamError::Invalid(m));
+        match self.problems().first() {
+            Some(m) => Err(SceneParamError::Invalid(m)),
+            None => Ok(()),
+        }
+    }
+
+    /// Every problem with the scene, in the order checked.
+    pub fn problems(&self) -> Vec<&'static str> {
+        let mut out = Vec::new();
+        let mut bad = |m| out.push(m);
         if (0..3).any(|k| !ordered(self.room_min[k], self.room_max[k])) {
-            return bad("room_min must be below room_max on every axis");
+            bad("room_min must be below room_max on every axis");
         }
         let finite_pos = |v: f64| v.is_finite() && v >= 0.0;
         if !(self.target_radius_m.is_finite() && self.target_radius_m > 0.0) {
-            return bad("target_radius_m must be > 0");
+            bad("target_radius_m must be > 0");
         }
         let balls = self.spheres.iter().chain(std::iter::once(&self.distractor));
         if balls
             .into_iter()
             .any(|s| !(s.radius_m.is_finite() && s.radius_m > 0.0))
         {
-            return bad("sphere radii must be > 0");
+            bad("sphere radii must be > 0");
         }
         if self
             .boxes
             .iter()
             .any(|b| (0..3).any(|k| !ordered(b.min[k], b.max[k])))
         {
-            return bad("box min must be below max on every axis");
+            bad("box min must be below max on every axis");
         }
         let fractions = [
             self.tint_jitter,
@@ -207,19 +217,19 @@ impl CameraSceneParams {
             self.exposure_s,
         ];
         if !fractions.iter().all(|&v| finite_pos(v)) || self.tint_jitter >= 1.0 {
-            return bad("jitter, swing, noise, holes and exposure must be finite and ≥ 0");
+            bad("jitter, swing, noise, holes and exposure must be finite and ≥ 0");
         }
         if self.random_hole_fraction > 0.5 || self.lighting_swing >= 1.0 {
-            return bad("holes at most 0.5, light swing below 1");
+            bad("holes at most 0.5, light swing below 1");
         }
         let [p0, p1] = self.lighting_period_s;
         if !(p0.is_finite() && p1.is_finite() && p0 > 0.0 && p0 <= p1) {
-            return bad("lighting periods must be 0 < min ≤ max");
+            bad("lighting periods must be 0 < min ≤ max");
         }
         if self.blur_min_px.is_nan() || self.blur_min_px < 0.0 {
-            return bad("blur_min_px must be ≥ 0");
+            bad("blur_min_px must be ≥ 0");
         }
-        Ok(())
+        out
     }
 }
 

@@ -120,7 +120,6 @@ impl Vehicle<Firmware> {
     /// A vehicle at rest on the floor at the origin, motors off, flown by the firmware
     /// in this process.
     pub fn new(config: &VehicleConfig) -> Result<Vehicle, ParamErrors> {
-        config.validate()?;
         Vehicle::with_fc(config, Firmware::new(&config.firmware, config.link))
     }
 

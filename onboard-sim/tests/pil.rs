@@ -190,21 +190,10 @@ fn tokens(bytes: &[u8]) -> Vec<(TokenId, i32)> {
     out
 }
 
-/// Tokens whose value is a count, a code or a flag set: no rounding may touch them.
+/// Tokens whose value is a count, a code, a flag set or a gain (no physical unit in the
+/// dictionary), or the clock: no rounding may touch them.
 fn exact(id: TokenId) -> bool {
-    use TokenId::*;
-    matches!(
-        id,
-        FlightMode
-            | MotorsArmed
-            | FailsafeFlags
-            | Readiness
-            | Accepted
-            | Rejected
-            | RejectCode
-            | HeartbeatEcho
-            | Clock
-    ) || id.entry().name.starts_with("gain_")
+    matches!(id.entry().unit, hexa_protocol::Unit::None) || id == TokenId::Clock
 }
 
 fn compare_builds(c: &VehicleConfig, image: &Path) {

@@ -59,43 +59,26 @@ unary! {
     trunc => trunc, truncf;
 }
 
-/// `atan2(y, x)`.
-#[inline]
-pub fn atan2(y: Real, x: Real) -> Real {
-    #[cfg(real_f32)]
-    {
-        libm::atan2f(y, x)
-    }
-    #[cfg(not(real_f32))]
-    {
-        libm::atan2(y, x)
-    }
+macro_rules! binary {
+    ($($(#[$doc:meta])* $name:ident => $f64:ident, $f32:ident;)*) => {$(
+        $(#[$doc])*
+        #[inline]
+        pub fn $name(a: Real, b: Real) -> Real {
+            #[cfg(real_f32)]
+            { libm::$f32(a, b) }
+            #[cfg(not(real_f32))]
+            { libm::$f64(a, b) }
+        }
+    )*};
 }
 
-/// `x` to the power `y`.
-#[inline]
-pub fn powf(x: Real, y: Real) -> Real {
-    #[cfg(real_f32)]
-    {
-        libm::powf(x, y)
-    }
-    #[cfg(not(real_f32))]
-    {
-        libm::pow(x, y)
-    }
-}
-
-/// `sqrt(x² + y²)` without overflow.
-#[inline]
-pub fn hypot(x: Real, y: Real) -> Real {
-    #[cfg(real_f32)]
-    {
-        libm::hypotf(x, y)
-    }
-    #[cfg(not(real_f32))]
-    {
-        libm::hypot(x, y)
-    }
+binary! {
+    /// `atan2(a, b)`: the angle of the point (b, a).
+    atan2 => atan2, atan2f;
+    /// `a` to the power `b`.
+    powf => pow, powf;
+    /// `sqrt(a² + b²)` without overflow.
+    hypot => hypot, hypotf;
 }
 
 /// The remainder of `x / m` in `[0, m)` (`f64::rem_euclid`).

@@ -90,9 +90,13 @@ pub struct PilOptions {
 
 impl PilOptions {
     /// Where `cargo build -p hexa-fc --target thumbv7em-none-eabihf --profile fc` puts
-    /// the image in this workspace.
+    /// the image in this workspace (`CARGO_TARGET_DIR` honoured, a relative one taken
+    /// from the workspace root, where the build runs).
     pub fn default_image() -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/thumbv7em-none-eabihf/fc/hexa-fc")
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let target = std::env::var_os("CARGO_TARGET_DIR")
+            .map_or_else(|| root.join("target"), |t| root.join(t));
+        target.join("thumbv7em-none-eabihf/fc/hexa-fc")
     }
 }
 

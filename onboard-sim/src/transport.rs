@@ -198,6 +198,9 @@ impl Port for PipeEnd {
     }
 }
 
+/// Longest the vehicle steps between two visits to the port, wall time.
+const SERVE_EVERY: Duration = Duration::from_millis(20);
+
 /// Run `vehicle` in real time on `port` until `stop` is set or the port fails.
 ///
 /// Every millisecond of wall time: read what arrived, step the simulation up to the
@@ -245,9 +248,13 @@ pub fn run_observed<F: FlightController>(
             vehicle.receive(&buf[..n]);
         }
         let target = sim_start.saturating_add_secs(start.elapsed().as_secs_f64() * speed);
-        // After a stall (a suspended process) catch up at most a second at once.
+        // After a stall (a suspended process) catch up at most a second at once, and
+        // never for more than 20 ms of wall time without serving the port: a flight
+        // controller slower than the wall clock (the MCU in QEMU) must still hear a
+        // kill within a few tens of milliseconds, not after a second of catching up.
         let mut budget = (1000.0 * speed.max(1.0)) as u32;
-        while vehicle.now() < target && budget > 0 {
+        let serve_by = Instant::now() + SERVE_EVERY;
+        while vehicle.now() < target && budget > 0 && Instant::now() < serve_by {
             vehicle.step();
             budget -= 1;
         }

@@ -3,7 +3,8 @@
 //!
 //! 1. Every flight mode × every combination of the reported facts (`fp`, 32 values) ×
 //!    every input: the firmware's decision (its readiness through `Preconditions::judge`
-//!    and the table) against the station's button logic fed the same `fm` and `fp`.
+//!    and the table) against the station's buttons as drawn, fed the vehicle's bytes for
+//!    the same `fm` and `fp`.
 //! 2. A seeded flight through the reachable cases (boot, no heartbeat, motor test,
 //!    take-off, Tracking, Manual with and without the target, landing, a flat pack):
 //!    whenever the station's telemetry shows the firmware's current mode and readiness,
@@ -13,9 +14,12 @@
 
 use std::collections::BTreeSet;
 
+use egui_kittest::Harness;
+use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use hexa_gcs::commands::enabled;
 use hexa_gcs::link::LinkState;
 use hexa_gcs::store::TelemetryStore;
+use hexa_gcs::ui::commands::{flight_buttons_ui, kill_button_ui};
 use hexa_protocol::fsm::{Input, Preconditions, transition};
 use hexa_protocol::{Decoder, FlightMode, Link, Readiness, TokenId, push_token};
 use hexa_sim::clock::Micros;
@@ -25,29 +29,69 @@ use hexa_sim::hal::Sample;
 use hexa_sim::params::FirmwareParams;
 use hexa_sim::{LinkConfig, Vehicle, VehicleConfig};
 
-fn store_with(mode: FlightMode, fp: Readiness) -> TelemetryStore {
-    let mut s = TelemetryStore::with_cap(64);
-    s.record(0.0, TokenId::FlightMode, mode as i32);
-    s.record(0.0, TokenId::Readiness, i32::from(fp.0));
-    s
+/// The station's telemetry after the vehicle's downlink bytes for `fm` and `fp`, as the
+/// firmware's encoder writes them, went through the station's decoder.
+fn store_from_the_wire(mode: FlightMode, fp: Readiness) -> TelemetryStore {
+    let mut wire = Vec::new();
+    for (id, value) in [
+        (TokenId::FlightMode, mode as i32),
+        (TokenId::Readiness, i32::from(fp.0)),
+    ] {
+        push_token(&mut wire, Link::Downlink, id, value, true).expect("in range");
+    }
+    let mut store = TelemetryStore::with_cap(64);
+    let mut dec = Decoder::downlink();
+    dec.feed(&wire, |r| {
+        let tok = r.expect("the vehicle's own bytes decode");
+        store.record(0.0, tok.id, tok.value);
+    });
+    store
 }
 
+/// The label of the station's button for `input`.
+fn label_of(input: Input) -> &'static str {
+    if input == Input::Kill {
+        return "KILL";
+    }
+    hexa_gcs::commands::BUTTONS
+        .iter()
+        .find(|b| b.input == input)
+        .map(|b| b.label)
+        .expect("every flight input has a button")
+}
+
+/// Every flight mode × every value of the reported facts (`fp`) × every input: the
+/// station's buttons as drawn (egui, read back through the accessibility tree), fed the
+/// bytes the vehicle sends, against the vehicle's table judged on the same facts.
 #[test]
 fn every_mode_fact_combination_and_input_agrees() {
     let mut checked = 0;
     for mode in FlightMode::ALL {
         for bits in 0..=Readiness::all().0 {
             let fp = Readiness(bits);
-            let store = store_with(mode, fp);
+            let store = store_from_the_wire(mode, fp);
+            let mut h = Harness::builder()
+                .with_size(egui::vec2(900.0, 120.0))
+                .build_ui_state(
+                    |ui, store: &mut TelemetryStore| {
+                        ui.horizontal_wrapped(|ui| {
+                            kill_button_ui(ui);
+                            flight_buttons_ui(ui, store, LinkState::Connected);
+                        });
+                    },
+                    store,
+                );
+            h.run();
             for input in Input::ALL {
                 // The firmware: `Firmware::preconditions` is exactly this call on its
                 // own readiness (the seeded test below checks it end to end).
                 let vehicle = transition(mode, input, &Preconditions::judge(Some(fp), true));
-                let station = enabled(&store, LinkState::Connected, input);
+                let label = label_of(input);
+                let drawn_enabled = !h.get_by_label(label).accesskit_node().is_disabled();
                 assert_eq!(
                     vehicle.is_ok(),
-                    station,
-                    "{mode:?} fp {bits:#07b} {input:?}: vehicle {vehicle:?}"
+                    drawn_enabled,
+                    "{mode:?} fp {bits:#07b} {input:?} ('{label}'): vehicle {vehicle:?}"
                 );
                 checked += 1;
             }

@@ -399,7 +399,7 @@ impl eframe::App for StationApp {
         self.settings().save(storage);
     }
 
-    fn on_exit(&mut self) {
+    fn on_exit(&mut self, _gl: Option<&eframe::glow::Context>) {
         let tab = self.layout.tab;
         let shared = self.core.clone();
         let mut core = shared.lock();
@@ -412,9 +412,13 @@ impl eframe::App for StationApp {
 /// the settings saved last time.
 pub fn run_window(
     title: &str,
+    renderer: crate::renderer::RendererChoice,
     build: impl FnOnce(Settings) -> anyhow::Result<StationApp> + 'static,
 ) -> anyhow::Result<()> {
+    let (renderer, why) = crate::renderer::choose(renderer);
+    log::info!("renderer: {renderer:?} ({why})");
     let options = eframe::NativeOptions {
+        renderer,
         viewport: egui::ViewportBuilder::default()
             .with_title(title)
             .with_inner_size([1400.0, 900.0])
@@ -432,13 +436,28 @@ pub fn run_window(
         Box::new(move |cc| {
             let settings = Settings::load(cc.storage);
             let app = build(settings).map_err(|e| format!("{e:#}"))?;
-            if cc.wgpu_render_state.as_ref().is_some_and(|rs| {
+            let wgpu_on_cpu = cc.wgpu_render_state.as_ref().is_some_and(|rs| {
                 rs.adapter.get_info().device_type == eframe::egui_wgpu::wgpu::DeviceType::Cpu
-            }) {
+            });
+            let gl_on_cpu = cc.gl.as_ref().is_some_and(|gl| {
+                use eframe::glow::HasContext as _;
+                // SAFETY: eframe made this context current for the creation callback;
+                // reading a string parameter changes no GL state.
+                let name = unsafe { gl.get_parameter_string(eframe::glow::RENDERER) };
+                log::info!("OpenGL renderer: {name}");
+                crate::renderer::is_software_gl(&name)
+            });
+            if wgpu_on_cpu || gl_on_cpu {
                 log::info!(
-                    "software renderer: the window redraws as often as {:.1} cores of CPU allow",
+                    "software rasterizer: the window redraws as often as {:.1} cores of CPU allow",
                     crate::draw_budget::CPU_BUDGET_CORES
                 );
+                // No anti-aliasing feather: it adds a fringe of triangles to every edge,
+                // and on a CPU rasterizer the Plots tab drew 13–16 frames/s without it
+                // against 8–11 with it at the same CPU (docs/PERFORMANCE.md). Edges are
+                // a pixel harder; a GPU keeps its feathering.
+                cc.egui_ctx
+                    .tessellation_options_mut(|o| o.feathering = false);
             }
             Ok(Box::new(app))
         }),

@@ -106,7 +106,8 @@ impl SceneFault {
         SceneFault::TargetOccluded,
     ];
 
-    /// The fault's name on the vehicle's fault path (`--fault NAME=VALUE`).
+    /// The fault's name on the vehicle's fault path (`--fault NAME=VALUE`): the panel's
+    /// hover says how to set the same fault from the command line.
     pub const fn name(self) -> &'static str {
         match self {
             SceneFault::Lighting => "lighting",
@@ -143,11 +144,11 @@ impl SceneFault {
     }
 }
 
-/// A scene fault the operator asked for: `name=value` as the fault path parses it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A scene fault the operator switched on or off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FaultRequest {
-    pub name: &'static str,
-    pub value: f64,
+    pub fault: SceneFault,
+    pub on: bool,
 }
 
 #[derive(Debug, Default)]
@@ -191,10 +192,7 @@ impl CameraFeed {
 
     /// View: ask the producer to set a scene fault.
     pub fn request_fault(&self, fault: SceneFault, on: bool) {
-        self.lock().requests.push(FaultRequest {
-            name: fault.name(),
-            value: fault.value(on),
-        });
+        self.lock().requests.push(FaultRequest { fault, on });
     }
 
     /// Producer: the fault requests since the last call, oldest first.
@@ -240,12 +238,12 @@ mod tests {
             got,
             vec![
                 FaultRequest {
-                    name: "lighting",
-                    value: 0.5
+                    fault: SceneFault::Lighting,
+                    on: true
                 },
                 FaultRequest {
-                    name: "lighting",
-                    value: 1.0
+                    fault: SceneFault::Lighting,
+                    on: false
                 }
             ]
         );

@@ -13,16 +13,19 @@ pub const LONGEST_PERIOD_S: f64 = 1.0;
 /// How often the budget looks at the CPU time, s.
 const SAMPLE_EVERY_S: f64 = 2.0;
 
-/// CPU seconds the process has used (user + system), if the platform tells.
+/// CPU seconds the process has used (user + system, all threads), if the platform
+/// tells: the process CPU clock, as the benches read theirs.
 pub fn process_cpu_seconds() -> Option<f64> {
-    // Linux: fields 14 and 15 of /proc/self/stat, in USER_HZ (100 on every Linux ABI).
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    // The command name (field 2) may hold spaces; the fields after it are plain.
-    let after_name = stat.rsplit_once(')')?.1;
-    let mut fields = after_name.split_whitespace().skip(11);
-    let utime: f64 = fields.next()?.parse().ok()?;
-    let stime: f64 = fields.next()?.parse().ok()?;
-    Some((utime + stime) / 100.0)
+    #[cfg(unix)]
+    {
+        use nix::time::{ClockId, clock_gettime};
+        let t = clock_gettime(ClockId::CLOCK_PROCESS_CPUTIME_ID).ok()?;
+        Some(t.tv_sec() as f64 + t.tv_nsec() as f64 * 1e-9)
+    }
+    #[cfg(not(unix))]
+    {
+        None
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -51,7 +54,7 @@ impl DrawBudget {
     }
 
     /// Called every frame at `now` (wall seconds); asks `cpu_s` for the process's CPU
-    /// seconds only every [`SAMPLE_EVERY_S`] (on Linux it reads a `/proc` file).
+    /// seconds only every [`SAMPLE_EVERY_S`].
     pub fn observe(&mut self, now: f64, cpu_s: impl FnOnce() -> Option<f64>) {
         if self.last.is_some_and(|(t0, _)| now - t0 < SAMPLE_EVERY_S) {
             return;
@@ -157,16 +160,17 @@ mod tests {
     }
 
     #[test]
-    fn this_process_has_a_cpu_time_on_linux() {
-        if cfg!(target_os = "linux") {
-            let a = process_cpu_seconds().expect("/proc/self/stat");
+    fn this_process_has_a_cpu_time_that_counts_its_work() {
+        if cfg!(unix) {
+            let a = process_cpu_seconds().expect("the process CPU clock");
             let mut x = 0u64;
-            for k in 0..20_000_000u64 {
+            for k in 0..50_000_000u64 {
                 x = x.wrapping_add(k * k);
             }
             std::hint::black_box(x);
-            let b = process_cpu_seconds().expect("/proc/self/stat");
-            assert!(b >= a);
+            let b = process_cpu_seconds().expect("the process CPU clock");
+            // Tens of ms of work on any machine; the clock counts in ns, not ticks.
+            assert!(b > a, "{a} → {b}");
         }
     }
 }

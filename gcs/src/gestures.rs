@@ -18,32 +18,8 @@ use hexa_protocol::fsm::Input;
 use hexa_protocol::gesture::{GestureClass, GestureInput};
 use hexa_protocol::{Token, TokenId};
 
-/// Joints of a Kinect v1 skeleton (SPEC §9).
-pub const JOINTS: usize = 20;
-
-/// Bones of the skeleton, as pairs of joint indices in the SDK's order: spine and head,
-/// the arms, the legs.
-pub const BONES: [(usize, usize); 19] = [
-    (0, 1),
-    (1, 2),
-    (2, 3),
-    (2, 4),
-    (4, 5),
-    (5, 6),
-    (6, 7),
-    (2, 8),
-    (8, 9),
-    (9, 10),
-    (10, 11),
-    (0, 12),
-    (12, 13),
-    (13, 14),
-    (14, 15),
-    (0, 16),
-    (16, 17),
-    (17, 18),
-    (18, 19),
-];
+/// The skeleton's joints and bones, as the protocol names them (SPEC §9).
+pub use hexa_protocol::gesture::{BONES, JOINTS};
 
 /// Gesture events kept in the history.
 pub const HISTORY_EVENTS: usize = 200;

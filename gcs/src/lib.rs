@@ -17,6 +17,7 @@ pub mod monitor;
 pub mod motor_test;
 pub mod position_validity;
 pub mod recording;
+pub mod renderer;
 pub mod replay;
 pub mod settings;
 pub mod station;

@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 use hexa_gcs::app::{StationApp, run_window};
 use hexa_gcs::bridge::{Bridge, BridgeConfig, Endpoint};
 use hexa_gcs::recording::{self, Recording};
+use hexa_gcs::renderer::RendererChoice;
 use hexa_gcs::station::{LinkTarget, Station};
 
 #[derive(Debug, Parser)]
@@ -25,7 +26,7 @@ struct Cli {
     #[arg(long, value_name = "PATH", conflicts_with = "replay")]
     port: Option<String>,
     /// Baud rate of --port.
-    #[arg(long, default_value_t = 115_200, value_parser = clap::value_parser!(u32).range(1200..=4_000_000))]
+    #[arg(long, default_value_t = hexa_protocol::serial::DEFAULT_BAUD, value_parser = hexa_protocol::serial::parse_baud)]
     baud: u32,
     /// Open a recording (read-only).
     #[arg(long, value_name = "FILE")]
@@ -38,6 +39,10 @@ struct Cli {
     /// what drawing a long session costs on this machine.
     #[arg(long, value_name = "SECONDS", hide = true, value_parser = clap::value_parser!(u32).range(1..=86_400))]
     diag_history: Option<u32>,
+    /// Which renderer draws the window: auto is wgpu on a GPU and OpenGL (glow) when
+    /// the only adapter is a CPU rasterizer, where it draws several times cheaper.
+    #[arg(long, value_enum, default_value_t = RendererChoice::Auto)]
+    renderer: RendererChoice,
     #[command(flatten)]
     mavlink: MavlinkArgs,
     #[command(subcommand)]
@@ -110,7 +115,7 @@ enum Command {
     Monitor {
         #[arg(long, value_name = "PATH")]
         port: String,
-        #[arg(long, default_value_t = 115_200, value_parser = clap::value_parser!(u32).range(1200..=4_000_000))]
+        #[arg(long, default_value_t = hexa_protocol::serial::DEFAULT_BAUD, value_parser = hexa_protocol::serial::parse_baud)]
         baud: u32,
         /// Do not record.
         #[arg(long)]
@@ -222,7 +227,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let bridge = cli.mavlink.open()?;
             let record = !cli.no_record;
             let (port, baud, diag_history) = (cli.port, cli.baud, cli.diag_history);
-            run_window("Hexa GCS", move |settings| {
+            run_window("Hexa GCS", cli.renderer, move |settings| {
                 // gilrs is made and polled on the core thread, beside the Manual stream.
                 let gamepads: hexa_gcs::station_core::GamepadFactory = Box::new(|| {
                     hexa_gcs::joystick::gamepad::Gamepads::new()

@@ -25,8 +25,17 @@ pub fn status_line(s: &Station, now: f64) -> String {
     let silence = q
         .silence_s(now)
         .map_or("never".to_owned(), |t| format!("{:.1} s ago", t));
+    // Only when something was: a full queue is a fault, not a steady figure.
+    let drops = if q.drops.total() > 0 {
+        format!(
+            " queue-full-dropped(events={} commands={})",
+            q.drops.events, q.drops.commands
+        )
+    } else {
+        String::new()
+    };
     format!(
-        "t={now:.1} link={} mode={mode} flags={} battery={bat} rx={:.0} tok/s {:.0} B/s tx={:.0} B/s errors(syntax={} overflow={} checksum={} unknown={} range={}) heard={silence}",
+        "t={now:.1} link={} mode={mode} flags={} battery={bat} rx={:.0} tok/s {:.0} B/s tx={:.0} B/s errors(syntax={} overflow={} checksum={} unknown={} range={}) heard={silence}{drops}",
         s.link_state_at(now).label(),
         if flags.is_empty() {
             "none".into()

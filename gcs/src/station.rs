@@ -20,7 +20,9 @@ use crate::link::port::SerialConnector;
 use crate::link::quality::LinkQuality;
 #[cfg(feature = "simulator")]
 use crate::link::simulator::SimulatorConnector;
-use crate::link::{Connector, LOST_AFTER_S, LinkEvent, LinkHandle, LinkState, StationClock};
+use crate::link::{
+    Connector, LOST_AFTER_S, LinkEvent, LinkHandle, LinkState, QueueError, StationClock,
+};
 use crate::recording::Recorder;
 use crate::store::TelemetryStore;
 
@@ -296,7 +298,10 @@ impl Station {
 
     pub fn tick_at(&mut self, now: f64) {
         let events: Vec<LinkEvent> = match &self.link {
-            Some(l) => l.events.try_iter().collect(),
+            Some(l) => {
+                self.quality.drops = l.drops();
+                l.events.try_iter().collect()
+            }
             None => Vec::new(),
         };
         for e in events {
@@ -414,9 +419,10 @@ impl Station {
         for _ in 0..copies {
             push_token(&mut bytes, Link::Uplink, id, value, true)?;
         }
-        if !link.send(bytes) {
-            return Err(SendError::NotConnected);
-        }
+        link.send(bytes).map_err(|e| match e {
+            QueueError::Full => SendError::QueueFull,
+            QueueError::Closed => SendError::NotConnected,
+        })?;
         if asks_for_motion(id) {
             self.pending_kill = None;
         }
@@ -560,6 +566,8 @@ impl Drop for Station {
 pub enum SendError {
     #[error("not connected")]
     NotConnected,
+    #[error("not sent: the link's write queue is full (the port is not taking writes)")]
+    QueueFull,
     #[error(transparent)]
     Encode(#[from] EncodeError),
     #[error("{0}")]

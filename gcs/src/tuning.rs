@@ -48,13 +48,27 @@ pub const THESIS_LOOPS: [(&str, Option<LoopAxis>, f64, f64, f64); 5] = [
     ("Z", Some(LoopAxis::Z), 33.57, 10.16, 32.58),
 ];
 
-/// The thesis's metrics for a loop, computed from its identified transfer function.
+/// The thesis's metrics for a loop, computed from its identified transfer function
+/// once per run: the exact step response is thousands of matrix products, and computed
+/// every frame it held the Tuning tab to 5 frames/s on a software rasterizer.
 pub fn thesis_metrics(axis: LoopAxis) -> Option<StepInfo> {
-    let (_, _, b, a1, a0) = THESIS_LOOPS.iter().find(|l| l.1 == Some(axis))?;
-    TransferFunction::new(&[*b], &[1.0, *a1, *a0])
-        .ok()?
-        .step_info()
-        .ok()
+    static METRICS: std::sync::OnceLock<Vec<(LoopAxis, Option<StepInfo>)>> =
+        std::sync::OnceLock::new();
+    METRICS
+        .get_or_init(|| {
+            THESIS_LOOPS
+                .iter()
+                .filter_map(|&(_, axis, b, a1, a0)| {
+                    let info = TransferFunction::new(&[b], &[1.0, a1, a0])
+                        .ok()
+                        .and_then(|tf| tf.step_info().ok());
+                    axis.map(|a| (a, info))
+                })
+                .collect()
+        })
+        .iter()
+        .find(|(a, _)| *a == axis)
+        .and_then(|(_, info)| *info)
 }
 
 pub fn axis_label(a: LoopAxis) -> &'static str {

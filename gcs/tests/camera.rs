@@ -82,7 +82,7 @@ fn a_published_frame_reaches_the_panel_and_is_uploaded_only_when_it_changes() {
 }
 
 #[test]
-fn the_fault_toggles_ask_the_simulator_by_name() {
+fn the_fault_toggles_ask_the_simulator_on_then_off() {
     let feed = CameraFeed::new();
     let producer = feed.clone();
     producer.publish(synthetic_frame(1.0));
@@ -92,12 +92,18 @@ fn the_fault_toggles_ask_the_simulator_by_name() {
     h.run();
     h.get_by_label(SceneFault::Distractor.label()).click();
     h.run();
-    let names: Vec<(&str, f64)> = producer
+    let asked: Vec<(SceneFault, bool)> = producer
         .take_fault_requests()
         .iter()
-        .map(|r| (r.name, r.value))
+        .map(|r| (r.fault, r.on))
         .collect();
-    assert_eq!(names, vec![("distractor", 1.0), ("distractor", 0.0)]);
+    assert_eq!(
+        asked,
+        vec![
+            (SceneFault::Distractor, true),
+            (SceneFault::Distractor, false)
+        ]
+    );
 }
 
 #[test]

@@ -218,3 +218,40 @@ fn without_the_simulator_the_bare_command_asks_for_a_port_or_a_replay() {
         Some(hexa_gcs::station::NO_SIMULATOR)
     );
 }
+
+/// The station links the simulated vehicle, not hexa-sim's tools: imu-eval's peer
+/// filters (`ahrs`, `vqf-rs`) stay out of the binary a user installs. (`image` is
+/// eframe's own, for PNG icons, so it is in the station whatever hexa-sim does.)
+#[test]
+fn the_station_links_the_vehicle_not_the_simulators_tools() {
+    let out = Command::new(env!("CARGO"))
+        .args([
+            "tree",
+            "-p",
+            "hexa-gcs",
+            "-e",
+            "normal",
+            "--prefix",
+            "none",
+            "-f",
+            "{p}",
+            "--offline",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("cargo tree runs");
+    let tree = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "cargo tree: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let has = |name: &str| tree.lines().any(|l| l.starts_with(&format!("{name} v")));
+    assert!(
+        has("hexa-sim"),
+        "the embedded simulator is in the station:\n{tree}"
+    );
+    for tool in ["ahrs", "vqf-rs"] {
+        assert!(!has(tool), "the station links {tool}");
+    }
+}

@@ -1,6 +1,7 @@
 //! The station core on its own thread, with no window and no frame drawn: heartbeats,
 //! the Manual stream and kill repeats keep their rates; a stalled core lets the
-//! vehicle's own failsafe act.
+//! vehicle's own failsafe act. The rates are held exactly on a driven (manual) clock;
+//! on the wall clock, loosely.
 
 mod common;
 
@@ -87,16 +88,19 @@ fn heartbeat_seqs(wire: &str) -> Vec<i64> {
         .collect()
 }
 
+/// The rates themselves are held on a driven clock below, exactly; this is the loose
+/// check that the real thing, on the wall clock, keeps them with no frame drawn. Its
+/// bounds allow a busy machine's late wake-ups (CI shares its cores), not a lost stream.
 #[test]
-fn ten_seconds_without_a_frame_heartbeats_and_manual_stream_keep_their_rates() {
+fn without_a_frame_the_core_thread_keeps_heartbeats_and_the_manual_stream_going() {
     let (fake, station) = Fake::connected_station();
     let core = SharedCore::new(StationCore::new(station));
-    let vehicle = fake_vehicle(fake.clone(), Duration::from_secs(11), |_| {
+    let vehicle = fake_vehicle(fake.clone(), Duration::from_secs(6), |_| {
         (FlightMode::Manual, 1)
     });
     let thread = CoreThread::spawn(core.clone(), Some(still_pad())).expect("core thread");
     // No window, no frame: only the core thread runs.
-    thread::sleep(Duration::from_secs(10));
+    thread::sleep(Duration::from_secs(5));
     drop(thread);
     let _ = vehicle.join();
 
@@ -108,13 +112,9 @@ fn ten_seconds_without_a_frame_heartbeats_and_manual_stream_keep_their_rates() {
         hb.len(),
         max_gap(&hb)
     );
-    assert!(
-        (97..=102).contains(&hb.len()),
-        "{} heartbeats in 10 s",
-        hb.len()
-    );
-    assert!((rate - 10.0).abs() < 0.1, "heartbeat rate {rate:.3} Hz");
-    assert!(max_gap(&hb) < 0.2, "heartbeat gap {:.3} s", max_gap(&hb));
+    assert!(span > 4.5, "heartbeats throughout: {span:.2} s");
+    assert!((rate - 10.0).abs() < 1.0, "heartbeat rate {rate:.3} Hz");
+    assert!(max_gap(&hb) < 0.5, "heartbeat gap {:.3} s", max_gap(&hb));
     let seqs = heartbeat_seqs(&fake.sent_text());
     assert_eq!(seqs.len(), hb.len(), "every heartbeat reached the port");
     assert!(
@@ -122,7 +122,7 @@ fn ten_seconds_without_a_frame_heartbeats_and_manual_stream_keep_their_rates() {
         "sequence numbers consecutive: {seqs:?}"
     );
 
-    // The stick stream in Manual: 25 Hz of Rx Ry Rz Tc throughout.
+    // The stick stream in Manual: Rx Ry Rz Tc throughout, near 25 Hz.
     for id in [
         TokenId::ManualRoll,
         TokenId::ManualPitch,
@@ -139,17 +139,17 @@ fn ten_seconds_without_a_frame_heartbeats_and_manual_stream_keep_their_rates() {
             max_gap(&t)
         );
         assert!(
-            span > 9.5,
+            span > 4.5,
             "{} streamed throughout: {span:.2} s",
             id.entry().name
         );
         assert!(
-            (rate - 25.0).abs() < 0.25,
+            (rate - 25.0).abs() < 2.5,
             "{} at {rate:.3} Hz",
             id.entry().name
         );
         assert!(
-            max_gap(&t) < 0.1,
+            max_gap(&t) < 0.25,
             "{} gap {:.3} s",
             id.entry().name,
             max_gap(&t)
@@ -265,8 +265,8 @@ fn a_stalled_core_stops_heartbeats_and_the_embedded_vehicle_lands_within_its_sec
     );
 }
 
-#[test]
-fn on_a_driven_clock_heartbeats_sit_exactly_on_their_grid_and_a_stall_skips_slots() {
+/// A core on a manual clock over a fake port, the port opened at t = 0.
+fn driven_core() -> (Fake, hexa_gcs::link::StationClock, StationCore) {
     let fake = Fake::default();
     fake.with(|l| l.plugged = true);
     let clock = hexa_gcs::link::StationClock::manual();
@@ -279,7 +279,7 @@ fn on_a_driven_clock_heartbeats_sit_exactly_on_their_grid_and_a_stall_skips_slot
         },
     );
     let mut core = StationCore::new(station);
-    // Wait (in wall time) until the link thread has opened the port, at t = 0.
+    // Wait (in wall time) until the link thread has opened the port.
     let start = Instant::now();
     while !core.station.is_connected()
         || core.station.link_state() == hexa_gcs::link::LinkState::Connecting
@@ -288,6 +288,80 @@ fn on_a_driven_clock_heartbeats_sit_exactly_on_their_grid_and_a_stall_skips_slot
         assert!(start.elapsed() < Duration::from_secs(2), "port opened");
         thread::sleep(Duration::from_millis(5));
     }
+    (fake, clock, core)
+}
+
+#[test]
+fn on_a_driven_clock_the_manual_stream_sits_exactly_on_its_25_hz_grid() {
+    let (fake, clock, mut core) = driven_core();
+    // The vehicle reports Manual (the link thread takes it in, in wall time).
+    fake.with(|l| {
+        l.to_station
+            .extend(format!("[fm{}][fa1][ct1500]", FlightMode::Manual as i32).bytes())
+    });
+    let start = Instant::now();
+    while core.station.mode() != Some(FlightMode::Manual) {
+        core.step(clock.now(), &[]);
+        assert!(start.elapsed() < Duration::from_secs(2), "mode reported");
+        thread::sleep(Duration::from_millis(5));
+    }
+    let mut pad = StillPad { sent: false };
+    let mut events = Vec::new();
+    // 10 s in steps of 7 ms (not a divisor of 40 ms), the pad read at every step. A
+    // millisecond of wall time a step lets the link thread keep up with the writes (its
+    // queue is bounded; the stream alone would fill it in 10 s of clock).
+    for _ in 0..(10.0f64 / 0.007).round() as u32 {
+        clock.advance(0.007);
+        events.clear();
+        pad.poll(&mut events);
+        core.step(clock.now(), &events);
+        thread::sleep(Duration::from_millis(1));
+    }
+    assert_eq!(
+        core.station.quality.drops.commands, 0,
+        "every write was queued"
+    );
+    for id in [
+        TokenId::ManualRoll,
+        TokenId::ManualPitch,
+        TokenId::ManualYawRate,
+        TokenId::ManualThrottle,
+    ] {
+        let t = sent_times_of(&core, id);
+        let name = id.entry().name;
+        // From the first step to the last: 10 s of a 40 ms grid.
+        assert!((249..=251).contains(&t.len()), "{name}: {} sent", t.len());
+        // Each goes out at the first step on or after its slot, so none is off the
+        // first one's 40 ms grid by more than a step: the stream never drifts.
+        let first = t[0];
+        for (k, at) in t.iter().enumerate() {
+            let off = at - (first + k as f64 * 0.04);
+            assert!(
+                off.abs() <= 0.007 + 1e-6,
+                "{name} #{k} at {at:.6} s is {off:.6} s off its slot"
+            );
+        }
+    }
+    assert!(
+        fake.sent_text().contains("Tc1000*"),
+        "throttle stick at the bottom"
+    );
+}
+
+/// Times of every command of `id` a core sent (no thread).
+fn sent_times_of(core: &StationCore, id: TokenId) -> Vec<f64> {
+    core.station
+        .store
+        .commands()
+        .iter()
+        .filter(|c| c.id == id)
+        .map(|c| c.t)
+        .collect()
+}
+
+#[test]
+fn on_a_driven_clock_heartbeats_sit_exactly_on_their_grid_and_a_stall_skips_slots() {
+    let (_fake, clock, mut core) = driven_core();
     // 5 s in steps of 7 ms (not a divisor of 100 ms), then a 0.35 s stall, then 2 s more.
     let mut run = |secs: f64| {
         for _ in 0..(secs / 0.007).round() as u32 {

@@ -5,7 +5,7 @@ mod common;
 use std::time::{Duration, Instant};
 
 use common::Fake;
-use hexa_gcs::link::{LOST_AFTER_S, LinkState};
+use hexa_gcs::link::{LOST_AFTER_S, LinkEvent, LinkHandle, LinkState, QueueError, StationClock};
 use hexa_gcs::station::{LinkTarget, Station};
 
 /// Tick the station until `pred` holds, feeding `[tm…]` tokens while `talking`.
@@ -156,5 +156,147 @@ fn typed_commands_are_checked_before_anything_is_sent() {
     assert!(
         out.contains("Pr4500*") && out.contains("Dr800*"),
         "sent with checksums: {out}"
+    );
+}
+
+/// Wait (wall time) until the fake's downlink bytes have all been read.
+fn drained(fake: &Fake) {
+    let start = Instant::now();
+    while fake.with(|l| !l.to_station.is_empty()) {
+        assert!(
+            start.elapsed() < Duration::from_secs(5),
+            "the link read it all"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    // The last read's events.
+    std::thread::sleep(Duration::from_millis(50));
+}
+
+#[test]
+fn a_station_that_stops_taking_events_costs_a_bounded_queue_and_what_is_dropped_is_counted() {
+    let fake = Fake::default();
+    fake.with(|l| l.plugged = true);
+    const QUEUE: usize = 500;
+    let link =
+        LinkHandle::spawn_with_queues(Box::new(fake.clone()), StationClock::new(), None, QUEUE, 8)
+            .expect("link thread");
+    // 5000 tokens while nobody takes the events.
+    let tokens = 5000u64;
+    fake.with(|l| {
+        for k in 0..tokens {
+            l.to_station.extend(format!("[tm{k}]").bytes());
+        }
+    });
+    drained(&fake);
+    let queued: Vec<LinkEvent> = link.events.try_iter().collect();
+    let drops = link.drops();
+    assert!(
+        queued.len() <= QUEUE && queued.len() >= QUEUE / 2,
+        "{} events held",
+        queued.len()
+    );
+    assert!(matches!(queued[0], LinkEvent::Port { open: true, .. }));
+    // Every event is either held or counted: the port's, one per token, one per read.
+    assert!(
+        queued.len() as u64 + drops.events > tokens,
+        "{} held + {} dropped for {tokens} tokens",
+        queued.len(),
+        drops.events
+    );
+    assert_eq!(drops.commands, 0);
+    // Flooded again, the port's own event still gets through: it has a reserve.
+    fake.with(|l| {
+        for k in 0..tokens {
+            l.to_station.extend(format!("[tm{k}]").bytes());
+        }
+    });
+    drained(&fake);
+    fake.with(|l| l.plugged = false);
+    std::thread::sleep(Duration::from_millis(100));
+    let queued: Vec<LinkEvent> = link.events.try_iter().collect();
+    assert!(
+        queued
+            .iter()
+            .any(|e| matches!(e, LinkEvent::Port { open: false, .. })),
+        "the unplug reached the station through a full queue"
+    );
+    assert!(
+        link.drops().events > drops.events,
+        "the second flood dropped too"
+    );
+}
+
+#[test]
+fn a_port_that_stops_taking_writes_fills_a_bounded_queue_and_sends_then_fail() {
+    let fake = Fake::default();
+    fake.with(|l| {
+        l.plugged = true;
+        l.writes_stalled = true;
+    });
+    const QUEUE: usize = 8;
+    let link = LinkHandle::spawn_with_queues(
+        Box::new(fake.clone()),
+        StationClock::new(),
+        None,
+        500,
+        QUEUE,
+    )
+    .expect("link thread");
+    std::thread::sleep(Duration::from_millis(50));
+    let mut results = vec![link.send(b"Hb0;".to_vec())];
+    // The thread takes the first into its write, which stalls.
+    let start = Instant::now();
+    while link.queued_writes() > 0 {
+        assert!(
+            start.elapsed() < Duration::from_secs(2),
+            "the write was taken"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    results.extend((1..20).map(|k| link.send(format!("Hb{k};").into_bytes())));
+    let refused = results
+        .iter()
+        .filter(|r| **r == Err(QueueError::Full))
+        .count();
+    // One in the stalled write, QUEUE waiting, the rest refused and counted.
+    assert_eq!(refused, 20 - QUEUE - 1, "{results:?}");
+    assert_eq!(link.drops().commands, refused as u64);
+    // The port takes writes again: everything queued goes out, in order.
+    fake.with(|l| l.writes_stalled = false);
+    let start = Instant::now();
+    while fake.with(|l| l.from_station.len()) < "Hb0;".len() * (QUEUE + 1) {
+        assert!(
+            start.elapsed() < Duration::from_secs(2),
+            "queued writes went out"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let sent = fake.with(|l| String::from_utf8_lossy(&l.from_station).into_owned());
+    let expected: String = (0..=QUEUE).map(|k| format!("Hb{k};")).collect();
+    assert_eq!(sent, expected);
+}
+
+#[test]
+fn the_station_shows_what_its_link_dropped() {
+    let (fake, mut station) = Fake::connected_station();
+    // The core stalls (no tick) while the vehicle sends more than the queue holds.
+    let tokens = hexa_gcs::link::EVENT_QUEUE as u64 + 10_000;
+    fake.with(|l| {
+        for k in 0..tokens {
+            l.to_station.extend(format!("[tm{}]", k % 1000).bytes());
+        }
+    });
+    drained(&fake);
+    station.tick();
+    let drops = station.quality.drops;
+    assert!(drops.events >= 10_000, "{drops:?}");
+    let line = hexa_gcs::monitor::status_line(&station, station.clock.now());
+    assert!(
+        line.contains(&format!(
+            "queue-full-dropped(events={} commands=0)",
+            drops.events
+        )),
+        "{line}"
     );
 }

@@ -9,7 +9,7 @@ use hexa_gcs::store::TelemetryStore;
 use hexa_gcs::ui::plot_scale::{
     self, GridLayout, MIN_CELL_HEIGHT, MIN_CELL_WIDTH, Y_LABEL_PX, grid_layout, y_range,
 };
-use hexa_gcs::ui::plots::{PlotView, groups, plots_tab_ui};
+use hexa_gcs::ui::plots::{PlotView, groups, plot_group_ui, plots_tab_ui, without_flat_interiors};
 use hexa_protocol::TokenId;
 use proptest::prelude::*;
 
@@ -199,4 +199,100 @@ fn the_plots_tab_shows_every_group_with_its_legend_above_the_plot() {
     h.get_by_label("est_roll").click();
     h.run();
     assert!(h.state().1.hidden_series.is_empty());
+}
+
+/// A 19-minute flight as a replay opens it: the whole flight in view, paused at its
+/// end. The vehicle travels 1.63 m north of the target and back; vision is lost for the
+/// first and last 20 s on the ground and for 0.4 s mid-flight.
+fn store_with_a_long_flight() -> (TelemetryStore, f64) {
+    let mut store = TelemetryStore::default();
+    let end = 19.0 * 60.0;
+    for k in 0..=(end as i32 * 10) {
+        let t = f64::from(k) * 0.1;
+        let travel = (t / end * std::f64::consts::PI).sin();
+        store.record(t, TokenId::PosX, (-1630.0 * travel) as i32);
+        store.record(t, TokenId::PosY, 40);
+        store.record(t, TokenId::PosZ, (-1000.0 * travel.min(0.5) * 2.0) as i32);
+        store.record(t, TokenId::SetX, -1500);
+        let lost = t < 20.0 || t > end - 20.0 || (600.0..600.4).contains(&t);
+        store.record(t, TokenId::PosValid, i32::from(!lost));
+    }
+    (store, end)
+}
+
+#[test]
+fn a_long_replay_keeps_the_position_axis_on_the_flight() {
+    let (store, end) = store_with_a_long_flight();
+    let group = groups()
+        .into_iter()
+        .find(|g| g.short == "Position")
+        .expect("a Position group");
+    let view = PlotView {
+        window_s: end,
+        paused_at: Some(end),
+        ..PlotView::default()
+    };
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(900.0, 320.0))
+        .build_ui_state(
+            move |ui,
+                  (store, view, bounds): &mut (
+                TelemetryStore,
+                PlotView,
+                Option<egui_plot::PlotBounds>,
+            )| {
+                *bounds = Some(plot_group_ui(ui, store, &group, view, end));
+            },
+            (store, view, None),
+        );
+    // A replay stays open for many frames: whatever the plot's bounds do, they do it
+    // frame after frame (they once grew by a margin each frame, to ±250 m).
+    for _ in 0..120 {
+        h.step();
+    }
+    let bounds = h.state().2.expect("drawn");
+    let (lo, hi) = (bounds.min()[1], bounds.max()[1]);
+    assert!(
+        lo <= -1.63 && hi >= 0.04,
+        "the flight's -1.63…0.04 m is in view: {lo}…{hi}"
+    );
+    assert!(
+        hi - lo < 2.0 * 1.67,
+        "the flight fills the plot, not a sliver of it: {lo}…{hi} m"
+    );
+    h.snapshot("plots_long_replay");
+}
+
+proptest! {
+    /// Dropping the interior points of flat runs draws the same line: every point
+    /// dropped lies on the segment between the two kept points around it, and the ends
+    /// and every change of value are kept.
+    #[test]
+    fn flat_runs_lose_their_interior_points_and_nothing_else(
+        levels in proptest::collection::vec(0i32..4, 1..300),
+    ) {
+        let pts: Vec<[f64; 2]> = levels
+            .iter()
+            .enumerate()
+            .map(|(k, v)| [k as f64, f64::from(*v)])
+            .collect();
+        let kept = without_flat_interiors(pts.clone());
+        prop_assert_eq!(kept.first(), pts.first());
+        prop_assert_eq!(kept.last(), pts.last());
+        for p in &pts {
+            // The kept segment over p's time holds p's value.
+            let i = kept.partition_point(|k| k[0] < p[0]);
+            let on = if kept[i.min(kept.len() - 1)][0] == p[0] {
+                kept[i][1] == p[1]
+            } else {
+                let (a, b) = (kept[i - 1], kept[i]);
+                a[1] == p[1] && b[1] == p[1]
+            };
+            prop_assert!(on, "{:?} is off the kept line {:?}", p, kept);
+        }
+        // Nothing but flat interiors goes: no three kept points in a row are level.
+        for w in kept.windows(3) {
+            prop_assert!(!(w[0][1] == w[1][1] && w[1][1] == w[2][1]), "{:?}", w);
+        }
+    }
 }

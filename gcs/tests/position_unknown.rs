@@ -6,8 +6,9 @@ use egui_kittest::kittest::Queryable as _;
 use hexa_gcs::position_validity::{PositionValidity, unknown_spans};
 use hexa_gcs::store::TelemetryStore;
 use hexa_gcs::ui::plots::{PlotView, groups, plot_group_ui, validity_runs};
-use hexa_gcs::ui::xy_view::xy_view_ui;
+use hexa_gcs::ui::xy_view::{place_label, xy_view_ui};
 use hexa_protocol::TokenId;
+use proptest::prelude::*;
 
 /// A minute of a vehicle that loses the target at 40 s and finds it again at 50 s.
 fn store_losing_the_target() -> TelemetryStore {
@@ -99,10 +100,44 @@ fn the_position_plot_draws_the_unknown_span_without_panicking() {
         .build_ui_state(
             move |ui, (store, view): &mut (TelemetryStore, PlotView)| {
                 view.window_s = 60.0;
-                plot_group_ui(ui, store, &group, view, 60.0)
+                plot_group_ui(ui, store, &group, view, 60.0);
             },
             (store, PlotView::default()),
         );
     h.run();
     assert!(h.query_by_label("Position vs setpoint (m) plot").is_some());
+}
+
+proptest! {
+    /// The vehicle holds its setpoint most of a flight, so their markers often share
+    /// pixels: wherever the two are, the second label never covers the first (nor the
+    /// target's, already placed above right of the centre).
+    #[test]
+    fn the_vehicle_and_setpoint_labels_never_cover_each_other(
+        vx in 0.0f32..260.0, vy in 0.0f32..260.0,
+        dx in -80.0f32..80.0, dy in -80.0f32..80.0,
+    ) {
+        let target = egui::Rect::from_min_size(egui::pos2(138.0, 108.0), egui::vec2(36.0, 14.0));
+        let vehicle = place_label(egui::pos2(vx, vy), egui::vec2(44.0, 14.0), &[target]);
+        let setpoint = place_label(
+            egui::pos2(vx + dx, vy + dy),
+            egui::vec2(50.0, 14.0),
+            &[target, vehicle],
+        );
+        prop_assert!(!setpoint.intersects(vehicle), "{setpoint:?} over {vehicle:?}");
+        prop_assert!(!setpoint.intersects(target), "{setpoint:?} over the target's {target:?}");
+    }
+}
+
+#[test]
+fn a_setpoint_on_the_vehicle_labels_beside_it() {
+    let at = egui::pos2(100.0, 100.0);
+    let vehicle = place_label(at, egui::vec2(44.0, 14.0), &[]);
+    let setpoint = place_label(at, egui::vec2(50.0, 14.0), &[vehicle]);
+    // Same marker, other side: read apart, and both still next to it.
+    assert!(
+        vehicle.min.x > at.x && setpoint.max.x < at.x,
+        "{vehicle:?} {setpoint:?}"
+    );
+    assert!((vehicle.min.y - setpoint.min.y).abs() < 1.0);
 }

@@ -4,7 +4,9 @@
 //! `cargo bench -p hexa-sim --bench vision`:
 //! - `threshold/packed` vs `threshold/float_reference`: RGB → HSV → three thresholds →
 //!   AND, ours (exact integers, no division, 16 pixels a step on AVX2, into the packed
-//!   mask) vs the straightforward `f64` formula into a byte mask;
+//!   mask) vs the straightforward `f64` formula into a byte mask; `threshold/
+//!   packed_portable` is the same integer formula by the portable loop, so the AVX2
+//!   lanes' gain stands apart from the formula's;
 //! - `morphology/packed` vs `morphology/imageproc`: opening then closing, 3×3, on the
 //!   packed mask (copied in first) vs on a byte image; `morphology/unpack` is what the
 //!   station's Camera panel costs on top, once a frame it shows;
@@ -82,6 +84,10 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("threshold");
     g.bench_function("packed", |b| {
         b.iter(|| hsv::threshold_packed(black_box(&frame.rgb), W, H, &t, &mut packed))
+    });
+    // The same integer formula by the portable loop: what the AVX2 lanes alone gain.
+    g.bench_function("packed_portable", |b| {
+        b.iter(|| hsv::threshold_packed_portable(black_box(&frame.rgb), W, H, &t, &mut packed))
     });
     g.bench_function("float_reference", |b| {
         b.iter(|| hsv::reference::threshold_into_f64(black_box(&frame.rgb), &t, &mut mask))

@@ -57,23 +57,12 @@ pub enum GesturesCommand {
         #[arg(long, value_name = "EVENTS.csv")]
         out: Option<PathBuf>,
         /// The sensor's pitch while recording, degrees (nose up positive), −60 … 60.
-        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_tilt)]
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = crate::cli_args::number_in(-60.0..=60.0, "°"))]
         sensor_pitch_deg: f64,
         /// The sensor's roll while recording, degrees (right side down positive), −60 … 60.
-        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_tilt)]
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = crate::cli_args::number_in(-60.0..=60.0, "°"))]
         sensor_roll_deg: f64,
     },
-}
-
-fn parse_tilt(s: &str) -> Result<f64, String> {
-    let v: f64 = s
-        .parse()
-        .map_err(|_| format!("`{s}` is not a number of degrees"))?;
-    if v.is_finite() && v.abs() <= 60.0 {
-        Ok(v)
-    } else {
-        Err(format!("{v}° is outside −60 … 60"))
-    }
 }
 
 /// Noise windows `train` makes when the data hold none.

@@ -10,6 +10,8 @@
 //! - [`vehicle::Vehicle`] joins them at 1 kHz off a [`clock::SimClock`]; the seeded
 //!   RNG makes a run bit-for-bit repeatable. Its flight controller is the firmware in
 //!   this process, or the `hexa-fc` image in QEMU ([`pil`]).
+//! - [`seen`] is what the onboard computer saw and made of it, one public view for a
+//!   station's panels (camera frame and mask, skeleton, verdict, the operator's cue).
 
 pub mod clock;
 pub mod faults;
@@ -23,6 +25,7 @@ pub mod params;
 pub mod pil;
 pub mod plant;
 pub mod script;
+pub mod seen;
 pub mod skeleton_csv;
 pub mod skeleton_recording;
 pub mod transport;

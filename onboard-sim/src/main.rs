@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+mod cli_args;
 mod gestures_cli;
 mod imu_eval_cli;
 mod vision_cli;
@@ -59,7 +60,7 @@ struct Common {
     faults: Vec<Fault>,
     /// `serve`/`pty`: run simulated time this many times faster than the wall clock
     /// (for tests that do not measure timing).
-    #[arg(long, global = true, default_value_t = 1.0, value_parser = parse_speed)]
+    #[arg(long, global = true, default_value_t = 1.0, value_parser = cli_args::number_in(0.1..=50.0, "×"))]
     speed: f64,
     /// The firmware's attitude filter: `inertial` (the flight default) or the thesis's
     /// `dcm` (docs/IMU.md compares them).
@@ -85,7 +86,7 @@ struct Common {
     #[arg(long, global = true, value_name = "MODEL.json")]
     gesture_model: Option<PathBuf>,
     /// Link baud rate (8N1); the telemetry schedule is sized to it.
-    #[arg(long, global = true, default_value_t = 115_200, value_parser = clap::value_parser!(u32).range(1200..=4_000_000))]
+    #[arg(long, global = true, default_value_t = hexa_protocol::serial::DEFAULT_BAUD, value_parser = hexa_protocol::serial::parse_baud)]
     baud: u32,
 }
 
@@ -287,13 +288,6 @@ fn parse_room(s: &str) -> Result<[f64; 4], String> {
         }
         [_, _, _, _] => Err(format!("`{s}`: need XMIN < XMAX and YMIN < YMAX, finite")),
         _ => Err(format!("`{s}`: four numbers, XMIN,YMIN,XMAX,YMAX")),
-    }
-}
-
-fn parse_speed(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if (0.1..=50.0).contains(&v) => Ok(v),
-        _ => Err(format!("'{s}' is not a speed factor between 0.1 and 50")),
     }
 }
 

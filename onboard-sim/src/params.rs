@@ -297,7 +297,8 @@ impl VehicleConfig {
         for why in s.camera_scene.problems() {
             c.fail("sensors.camera_scene", f64::NAN, why);
         }
-        c.between("link.baud", f64::from(self.link.baud), 300.0, 4_000_000.0);
+        let (lo, hi) = hexa_protocol::serial::BAUD_RANGE.into_inner();
+        c.between("link.baud", f64::from(self.link.baud), lo.into(), hi.into());
         self.firmware.check(&mut c);
         if errors.is_empty() {
             Ok(())

@@ -25,15 +25,8 @@ pub struct RenderArgs {
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Seconds of flight to render (30 frames a second), up to 600.
-    #[arg(long, default_value_t = 2.0, value_parser = parse_seconds)]
+    #[arg(long, default_value_t = 2.0, value_parser = crate::cli_args::number_in((std::ops::Bound::Excluded(0.0), std::ops::Bound::Included(600.0)), " s"))]
     pub seconds: f64,
-}
-
-fn parse_seconds(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v > 0.0 && v <= 600.0 => Ok(v),
-        _ => Err(format!("'{s}' is not a duration between 0 and 600 s")),
-    }
 }
 
 /// Frames a second.

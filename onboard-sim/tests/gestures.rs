@@ -298,6 +298,47 @@ fn performed_gestures_fire_once_at_the_right_time() {
     }
 }
 
+/// The public view of what the onboard computer saw (all a station's panels read) says
+/// what the recogniser and the camera got: the operator's cue, a verdict over the
+/// model's classes, the skeleton's joints, and the newest processed frame with its mask.
+#[test]
+fn the_seen_view_reports_the_skeleton_the_verdict_and_the_frame() {
+    let mut b = Bench::new(5);
+    b.run(3.0);
+    assert!(b.v.perform_gesture(Gesture::Proceed));
+    b.run(1.5);
+    let s = b.v.seen_skeleton().expect("a skeleton");
+    assert_eq!(s.operator_cue, "proceed");
+    assert!(!s.noisy);
+    assert!(
+        s.joints.iter().filter(|j| j.is_some()).count() >= 15,
+        "{:?}",
+        s.joints
+    );
+    assert!(
+        b.v.now().as_secs_f64() - s.t.as_secs_f64() < 0.05,
+        "the newest frame"
+    );
+    let verdict = s.verdict.expect("a verdict after 4.5 s");
+    assert_eq!(verdict.classes.len(), verdict.probabilities.len());
+    let total: f64 = verdict.probabilities.iter().sum();
+    assert!((total - 1.0).abs() < 1e-6, "probabilities sum to {total}");
+    // Every third frame of the 30-frame window is checked for a human.
+    assert_eq!(verdict.sampled_frames, 10);
+    assert!(verdict.human && verdict.human_frames <= verdict.sampled_frames);
+    let f = b.v.seen_frame().expect("the rendered camera's frames");
+    assert_eq!((f.width, f.height, f.rgb.len()), (640, 480, 640 * 480 * 3));
+    assert!(f.processed && f.seq > 100, "{} frames", f.seq);
+    let mask = f.mask();
+    assert_eq!(mask.len(), 640 * 480);
+    let set = mask.iter().filter(|&&m| m == 255).count();
+    assert!(
+        set >= f.area_px as usize,
+        "the largest blob ({} px) is in the mask ({set} px)",
+        f.area_px
+    );
+}
+
 /// A flick of a gesture, half a second in a stream of idle — no more than one window's
 /// verdict can be of it — never fires: the debounce wants several in a row.
 #[test]

@@ -36,6 +36,12 @@ fn ok(o: Output) -> Output {
 
 /// docs/GESTURES.md's command rebuilds `assets/gestures/default_model.json` exactly,
 /// well within the 5 minutes the issue allows for 2 000 windows (these are 5 000), and prints Table A.1.
+///
+/// Exactly holds where the shipped model was built: x86-64 Linux with glibc, as CI runs.
+/// The people's motions, the normal draws and the training call the platform's maths
+/// library (`exp`, `sin`, `ln`…), which may round a last bit differently elsewhere
+/// (macOS, musl, Windows) and so draw a different, equally good model. There the test
+/// says so and checks the model loads and is the same size instead.
 #[test]
 fn the_shipped_model_is_rebuilt_byte_for_byte_by_its_command() {
     let d = tempdir("rebuild");
@@ -70,10 +76,27 @@ fn the_shipped_model_is_rebuilt_byte_for_byte_by_its_command() {
     assert!(took < 300.0, "train took {took:.0} s");
     let built = std::fs::read(&model).expect("model written");
     let shipped = std::fs::read(SHIPPED).expect("shipped model");
-    assert!(
-        built == shipped,
-        "the shipped model is not what its command builds"
-    );
+    if cfg!(all(
+        target_arch = "x86_64",
+        target_os = "linux",
+        target_env = "gnu"
+    )) {
+        assert!(
+            built == shipped,
+            "the shipped model is not what its command builds"
+        );
+    } else {
+        eprintln!(
+            "the shipped model's bytes hold on x86-64 Linux glibc, where it was built; \
+             here only its shape is compared"
+        );
+        let load = |p: &std::path::Path| {
+            hexa_sim::onboard::gestures::GestureModel::load(p).expect("a model that loads")
+        };
+        let (a, b) = (load(&model), load(std::path::Path::new(SHIPPED)));
+        assert_eq!(a.kernel.centres.len(), b.kernel.centres.len());
+        assert_eq!(a.network.classes, b.network.classes);
+    }
     std::fs::remove_dir_all(&d).ok();
 }
 
@@ -582,6 +605,6 @@ fn stream_bad_files_exit_2_with_a_message() {
         "75",
     ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("outside −60 … 60"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("outside -60 … 60°"), "{}", stderr(&o));
     std::fs::remove_dir_all(&d).ok();
 }

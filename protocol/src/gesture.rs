@@ -10,6 +10,84 @@ use crate::fsm::Input;
 /// number.
 pub const WINDOW_FRAMES: usize = 30;
 
+/// Joints of a Kinect SDK v1 skeleton (SPEC §9): the tracker's report, the recogniser's
+/// input and the station's drawing all count them, name them and join them from here.
+pub const JOINTS: usize = 20;
+
+/// The joints' names, in the SDK's order (the skeleton CSVs' column stems).
+pub const JOINT_NAMES: [&str; JOINTS] = [
+    "hip_center",
+    "spine",
+    "shoulder_center",
+    "head",
+    "shoulder_left",
+    "elbow_left",
+    "wrist_left",
+    "hand_left",
+    "shoulder_right",
+    "elbow_right",
+    "wrist_right",
+    "hand_right",
+    "hip_left",
+    "knee_left",
+    "ankle_left",
+    "foot_left",
+    "hip_right",
+    "knee_right",
+    "ankle_right",
+    "foot_right",
+];
+
+/// Index of each joint in a skeleton frame, in the SDK's order.
+pub mod joint {
+    pub const HIP_CENTER: usize = 0;
+    pub const SPINE: usize = 1;
+    pub const SHOULDER_CENTER: usize = 2;
+    pub const HEAD: usize = 3;
+    pub const SHOULDER_LEFT: usize = 4;
+    pub const ELBOW_LEFT: usize = 5;
+    pub const WRIST_LEFT: usize = 6;
+    pub const HAND_LEFT: usize = 7;
+    pub const SHOULDER_RIGHT: usize = 8;
+    pub const ELBOW_RIGHT: usize = 9;
+    pub const WRIST_RIGHT: usize = 10;
+    pub const HAND_RIGHT: usize = 11;
+    pub const HIP_LEFT: usize = 12;
+    pub const KNEE_LEFT: usize = 13;
+    pub const ANKLE_LEFT: usize = 14;
+    pub const FOOT_LEFT: usize = 15;
+    pub const HIP_RIGHT: usize = 16;
+    pub const KNEE_RIGHT: usize = 17;
+    pub const ANKLE_RIGHT: usize = 18;
+    pub const FOOT_RIGHT: usize = 19;
+}
+
+/// The skeleton's bones, as pairs of joints: spine and head, the arms, the legs.
+pub const BONES: [(usize, usize); 19] = {
+    use joint::*;
+    [
+        (HIP_CENTER, SPINE),
+        (SPINE, SHOULDER_CENTER),
+        (SHOULDER_CENTER, HEAD),
+        (SHOULDER_CENTER, SHOULDER_LEFT),
+        (SHOULDER_LEFT, ELBOW_LEFT),
+        (ELBOW_LEFT, WRIST_LEFT),
+        (WRIST_LEFT, HAND_LEFT),
+        (SHOULDER_CENTER, SHOULDER_RIGHT),
+        (SHOULDER_RIGHT, ELBOW_RIGHT),
+        (ELBOW_RIGHT, WRIST_RIGHT),
+        (WRIST_RIGHT, HAND_RIGHT),
+        (HIP_CENTER, HIP_LEFT),
+        (HIP_LEFT, KNEE_LEFT),
+        (KNEE_LEFT, ANKLE_LEFT),
+        (ANKLE_LEFT, FOOT_LEFT),
+        (HIP_CENTER, HIP_RIGHT),
+        (HIP_RIGHT, KNEE_RIGHT),
+        (KNEE_RIGHT, ANKLE_RIGHT),
+        (ANKLE_RIGHT, FOOT_RIGHT),
+    ]
+};
+
 /// A gesture class of the flight label set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum GestureClass {

@@ -11,6 +11,7 @@
 //!   codes of the gesture tokens.
 //! - [`decimal`]: exact decimal text of wire values (`Entry::decimal`), no floats.
 //! - [`reference`]: the protocol document, generated from the table.
+//! - [`serial`]: the line's baud rates, one range for every program.
 //!
 //! `no_std`; the `std` feature adds `io::Write` helpers.
 //!
@@ -32,6 +33,7 @@ pub mod encode;
 pub mod fsm;
 pub mod gesture;
 pub mod reference;
+pub mod serial;
 
 pub use codes::{Failsafe, FlightMode, MotorState, Readiness, RejectReason};
 pub use decimal::Decimal;

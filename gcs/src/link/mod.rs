@@ -1,6 +1,9 @@
 //! The link: a thread that owns the port, decodes what arrives, writes what the
 //! command sender queued, records both directions, and reconnects when the port comes
-//! back. It talks to the station only through two crossbeam channels.
+//! back. It talks to the station only through two bounded crossbeam channels: a station
+//! that stops taking events (a stalled core) costs a known amount of memory, not all of
+//! it, and what a full queue turned away is counted and shown (`LinkDrops`). The
+//! recording is written on this thread, so it keeps every byte either way.
 
 #[cfg(feature = "simulator")]
 pub mod camera_bridge;
@@ -15,7 +18,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crossbeam_channel::{Receiver, Sender};
+use crossbeam_channel::{Receiver, Sender, TrySendError};
 use hexa_protocol::{DecodeError, Decoder, Token};
 
 use crate::recording::{Direction, Recorder};
@@ -55,6 +58,68 @@ impl LinkState {
 pub const LOST_AFTER_S: f64 = 0.75;
 /// How often a failed port is tried again, s.
 pub const RETRY_EVERY_S: f64 = 0.25;
+
+/// Events the link thread holds for the station at most: some 20 s of a full 115 200
+/// baud downlink (about 2 500 events a second), a few MB. Past it, data events are
+/// dropped and counted; the port's own events keep a reserve of their own.
+pub const EVENT_QUEUE: usize = 65_536;
+/// Room kept in the event queue for the port's events (opened, failed), which data
+/// never crowds out: a station that catches up must learn the port's state.
+const PORT_EVENT_RESERVE: usize = 64;
+/// Writes the station may queue for the port at most: seconds of commands at any rate
+/// the station sends them. A port that takes no writes makes `send` fail, counted.
+pub const COMMAND_QUEUE: usize = 1024;
+
+/// What the link's full queues turned away since the link was opened.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LinkDrops {
+    /// Events the station was not taking (the recording still has their bytes).
+    pub events: u64,
+    /// Writes the port was not taking (each one's `send` failed).
+    pub commands: u64,
+}
+
+impl LinkDrops {
+    pub fn total(&self) -> u64 {
+        self.events + self.commands
+    }
+}
+
+#[derive(Debug, Default)]
+struct DropCounters {
+    events: AtomicU64,
+    commands: AtomicU64,
+}
+
+/// The link thread's end of the event queue.
+struct EventQueue {
+    tx: Sender<LinkEvent>,
+    capacity: usize,
+    drops: Arc<DropCounters>,
+}
+
+impl EventQueue {
+    /// Queue `e` unless the queue is full (data events leave the port's reserve free);
+    /// a dropped event is counted, never waited for: this thread also writes the kill.
+    fn offer(&self, e: LinkEvent) {
+        let is_port = matches!(e, LinkEvent::Port { .. });
+        let room = if is_port {
+            self.capacity
+        } else {
+            self.capacity.saturating_sub(PORT_EVENT_RESERVE)
+        };
+        if self.tx.len() >= room {
+            self.drops.events.fetch_add(1, Ordering::Relaxed);
+            return;
+        }
+        match self.tx.try_send(e) {
+            Ok(()) | Err(TrySendError::Disconnected(_)) => {}
+            Err(TrySendError::Full(_)) => {
+                self.drops.events.fetch_add(1, Ordering::Relaxed);
+            }
+        }
+    }
+}
 
 /// What the link thread tells the station. Times are seconds on the station clock.
 #[derive(Debug, Clone, PartialEq)]
@@ -130,10 +195,20 @@ impl Default for StationClock {
     }
 }
 
+/// Why a write was not queued for the port.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum QueueError {
+    #[error("the link's write queue is full: the port is not taking writes")]
+    Full,
+    #[error("the link thread has stopped")]
+    Closed,
+}
+
 /// A running link thread.
 pub struct LinkHandle {
     pub events: Receiver<LinkEvent>,
     commands: Sender<Vec<u8>>,
+    drops: Arc<DropCounters>,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
     pub description: String,
@@ -146,26 +221,66 @@ impl LinkHandle {
         clock: StationClock,
         recorder: Option<Recorder>,
     ) -> io::Result<LinkHandle> {
-        let (ev_tx, ev_rx) = crossbeam_channel::unbounded();
-        let (cmd_tx, cmd_rx) = crossbeam_channel::unbounded();
+        LinkHandle::spawn_with_queues(connector, clock, recorder, EVENT_QUEUE, COMMAND_QUEUE)
+    }
+
+    /// [`spawn`](Self::spawn) with queues of the given sizes (tests fill small ones).
+    pub fn spawn_with_queues(
+        connector: Box<dyn Connector>,
+        clock: StationClock,
+        recorder: Option<Recorder>,
+        event_queue: usize,
+        command_queue: usize,
+    ) -> io::Result<LinkHandle> {
+        let event_queue = event_queue.max(PORT_EVENT_RESERVE + 1);
+        let (ev_tx, ev_rx) = crossbeam_channel::bounded(event_queue);
+        let (cmd_tx, cmd_rx) = crossbeam_channel::bounded(command_queue.max(1));
+        let drops = Arc::new(DropCounters::default());
+        let events = EventQueue {
+            tx: ev_tx,
+            capacity: event_queue,
+            drops: drops.clone(),
+        };
         let stop = Arc::new(AtomicBool::new(false));
         let description = connector.describe();
         let s = stop.clone();
         let thread = std::thread::Builder::new()
             .name("hexa-link".into())
-            .spawn(move || link_thread(connector, clock, recorder, ev_tx, cmd_rx, s))?;
+            .spawn(move || link_thread(connector, clock, recorder, events, cmd_rx, s))?;
         Ok(LinkHandle {
             events: ev_rx,
             commands: cmd_tx,
+            drops,
             stop,
             thread: Some(thread),
             description,
         })
     }
 
-    /// Queue bytes for the port (the command sender's only way out).
-    pub fn send(&self, bytes: Vec<u8>) -> bool {
-        self.commands.send(bytes).is_ok()
+    /// Queue bytes for the port (the command sender's only way out). Fails, counted,
+    /// when the queue is full (the port has stopped taking writes) or the thread ended.
+    pub fn send(&self, bytes: Vec<u8>) -> Result<(), QueueError> {
+        match self.commands.try_send(bytes) {
+            Ok(()) => Ok(()),
+            Err(TrySendError::Full(_)) => {
+                self.drops.commands.fetch_add(1, Ordering::Relaxed);
+                Err(QueueError::Full)
+            }
+            Err(TrySendError::Disconnected(_)) => Err(QueueError::Closed),
+        }
+    }
+
+    /// Writes queued for the port and not yet taken by the link thread.
+    pub fn queued_writes(&self) -> usize {
+        self.commands.len()
+    }
+
+    /// What the full queues turned away so far.
+    pub fn drops(&self) -> LinkDrops {
+        LinkDrops {
+            events: self.drops.events.load(Ordering::Relaxed),
+            commands: self.drops.commands.load(Ordering::Relaxed),
+        }
     }
 
     /// Stop the thread and wait for it (the recording is flushed and closed); returns
@@ -193,7 +308,7 @@ fn link_thread(
     mut connector: Box<dyn Connector>,
     clock: StationClock,
     mut recorder: Option<Recorder>,
-    events: Sender<LinkEvent>,
+    events: EventQueue,
     commands: Receiver<Vec<u8>>,
     stop: Arc<AtomicBool>,
 ) {
@@ -207,7 +322,7 @@ fn link_thread(
                 let detail = e.to_string();
                 if detail != last_error {
                     log::warn!("link: {}: {detail}", connector.describe());
-                    let _ = events.send(LinkEvent::Port {
+                    events.offer(LinkEvent::Port {
                         t: clock.now(),
                         open: false,
                         detail: detail.clone(),
@@ -223,7 +338,7 @@ fn link_thread(
         last_error.clear();
         decoder.reset_stream();
         log::info!("link: {} open", connector.describe());
-        let _ = events.send(LinkEvent::Port {
+        events.offer(LinkEvent::Port {
             t: clock.now(),
             open: true,
             detail: connector.describe(),
@@ -238,7 +353,7 @@ fn link_thread(
                     if let Some(r) = recorder.as_mut() {
                         r.write(Direction::Tx, clock.now(), &bytes);
                     }
-                    let _ = events.send(LinkEvent::Sent {
+                    events.offer(LinkEvent::Sent {
                         t: clock.now(),
                         bytes,
                     });
@@ -252,14 +367,14 @@ fn link_thread(
                     if let Some(r) = recorder.as_mut() {
                         r.write(Direction::Rx, t, &buf[..n]);
                     }
-                    let _ = events.send(LinkEvent::Received { t, bytes: n });
+                    events.offer(LinkEvent::Received { t, bytes: n });
                     let noise_before = decoder.counters().noise;
                     decoder.feed(&buf[..n], |result| {
-                        let _ = events.send(LinkEvent::Decoded { t, result });
+                        events.offer(LinkEvent::Decoded { t, result });
                     });
                     let noise = decoder.counters().noise - noise_before;
                     if noise > 0 {
-                        let _ = events.send(LinkEvent::Noise { t, bytes: noise });
+                        events.offer(LinkEvent::Noise { t, bytes: noise });
                     }
                 }
                 Err(e) => break Some(e),
@@ -274,7 +389,7 @@ fn link_thread(
                 if let Some(r) = recorder.as_mut() {
                     r.write(Direction::Tx, t, &bytes);
                 }
-                let _ = events.send(LinkEvent::Sent { t, bytes });
+                events.offer(LinkEvent::Sent { t, bytes });
             }
             if let Some(e) = write_err {
                 break Some(e);
@@ -285,7 +400,7 @@ fn link_thread(
         };
         if let Some(e) = failure {
             log::warn!("link: {} failed: {e}", connector.describe());
-            let _ = events.send(LinkEvent::Port {
+            events.offer(LinkEvent::Port {
                 t: clock.now(),
                 open: false,
                 detail: e.to_string(),

@@ -16,6 +16,9 @@ pub struct LinkQuality {
     tokens: VecDeque<f64>,
     pub bytes_received: u64,
     pub bytes_sent: u64,
+    /// What the link's full queues turned away (a station that stopped taking events,
+    /// a port that stopped taking writes).
+    pub drops: super::LinkDrops,
 }
 
 const WINDOW_S: f64 = 1.0;

@@ -9,8 +9,6 @@ use std::time::Duration;
 use hexa_sim::clock::Micros;
 use hexa_sim::faults::Fault;
 use hexa_sim::onboard::gestures::GestureModel;
-use hexa_sim::onboard::gestures::features::WINDOW;
-use hexa_sim::onboard::gestures::model::HUMAN_STRIDE;
 use hexa_sim::transport::{self, PipeEnd, Port as _};
 use hexa_sim::{Vehicle, VehicleConfig};
 
@@ -154,33 +152,24 @@ impl OperatorBridge {
     }
 
     fn snapshot(&mut self, v: &Vehicle) -> Option<OperatorSnapshot> {
-        let (t, frame) = v.last_skeleton()?;
-        if self.published == Some(t) {
+        let seen = v.seen_skeleton()?;
+        if self.published == Some(seen.t) {
             return None;
         }
-        self.published = Some(t);
-        let joints = std::array::from_fn(|j| frame.tracked(j).then_some(frame.joints[j]));
-        let recogniser = v.onboard().gestures();
-        let verdict = recogniser.and_then(|r| {
-            let last = r.last.as_ref()?;
-            Some(VerdictDetail {
-                classes: r.model().network.classes.clone(),
-                probabilities: last.probabilities.iter().map(|p| *p as f32).collect(),
-                human: last.human,
-                human_frames: u8::try_from(last.human_frames).unwrap_or(u8::MAX),
-                sampled_frames: u8::try_from(WINDOW.div_ceil(HUMAN_STRIDE)).unwrap_or(u8::MAX),
-            })
+        self.published = Some(seen.t);
+        let count = |n: usize| u8::try_from(n).unwrap_or(u8::MAX);
+        let verdict = seen.verdict.map(|r| VerdictDetail {
+            classes: r.classes,
+            probabilities: r.probabilities.iter().map(|p| *p as f32).collect(),
+            human: r.human,
+            human_frames: count(r.human_frames),
+            sampled_frames: count(r.sampled_frames),
         });
-        let now = v.now().as_secs_f64();
-        let performing = v
-            .operator()
-            .map_or("idle", |o| o.gesture_at(now).label())
-            .to_owned();
         Some(OperatorSnapshot {
-            t: t.as_secs_f64(),
-            joints,
-            performing,
-            noise: v.skeleton_noise(),
+            t: seen.t.as_secs_f64(),
+            joints: seen.joints,
+            performing: seen.operator_cue.to_owned(),
+            noise: seen.noisy,
             verdict,
         })
     }

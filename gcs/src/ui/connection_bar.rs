@@ -18,7 +18,7 @@ impl Default for ConnectionForm {
     fn default() -> ConnectionForm {
         ConnectionForm {
             path: String::new(),
-            baud: 115_200,
+            baud: hexa_protocol::serial::DEFAULT_BAUD,
             ports: Vec::new(),
             last_refresh: f64::NEG_INFINITY,
         }
@@ -117,6 +117,17 @@ pub fn connection_bar_ui(
             "syntax {} · overflow {} · checksum {} · unknown {} · range {} · noise bytes {}",
             c.syntax, c.overflow, c.checksum, c.unknown, c.range, c.noise
         ));
+        if q.drops.total() > 0 {
+            ui.label(
+                egui::RichText::new(format!("queue full: {} dropped", q.drops.total()))
+                    .color(super::palette::BAD),
+            )
+            .on_hover_text(format!(
+                "{} events the station was not taking in time (a stalled station; the \
+                 recording has their bytes) · {} commands the port was not taking",
+                q.drops.events, q.drops.commands
+            ));
+        }
         match q.silence_s(now) {
             Some(s) => ui.label(format!("heard {s:.1} s ago")),
             None => ui.label("never heard"),

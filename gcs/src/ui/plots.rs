@@ -43,6 +43,10 @@ const UNKNOWN_COLOR: Color32 = Color32::from_gray(110);
 const UNKNOWN_FILL: Color32 = Color32::from_rgba_premultiplied(40, 40, 40, 60);
 /// The label of such a span.
 pub const UNKNOWN_LABEL: &str = "position unknown";
+/// An unknown span is drawn at least this many pixel columns wide.
+const MIN_SPAN_COLUMNS: f64 = 3.0;
+/// A span is labelled when it is at least this wide, px (the label's width, small text).
+const UNKNOWN_LABEL_PX: f64 = 90.0;
 
 /// One line in a plot.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -385,14 +389,14 @@ fn legend_entry_ui(ui: &mut egui::Ui, s: &PlotSeries, hidden: &mut HashSet<Token
     }
 }
 
-/// One plot filling the rest of its cell.
+/// One plot filling the rest of its cell; returns the bounds it was drawn with.
 pub fn plot_group_ui(
     ui: &mut egui::Ui,
     store: &TelemetryStore,
     group: &PlotGroup,
     view: &mut PlotView,
     now: f64,
-) {
+) -> egui_plot::PlotBounds {
     legend_ui(ui, group, &mut view.hidden_series);
     let (t0, t1) = time_range(view, now);
     let columns = ui.available_width().max(10.0) as usize;
@@ -437,6 +441,7 @@ pub fn plot_group_ui(
             let greyed = s.id.entry().group == Group::Position;
             for (run, known) in validity_runs(pts, &unknown, greyed) {
                 let color = if known { s.color } else { UNKNOWN_COLOR };
+                let run = without_flat_interiors(run);
                 let mut line = Line::new(s.id.entry().name, PlotPoints::new(run)).color(color);
                 if s.dashed {
                     line = line.style(LineStyle::dashed_loose());
@@ -444,27 +449,38 @@ pub fn plot_group_ui(
                 p.line(line);
             }
         }
-        let (lo, hi) = if follow {
-            // Ours, not egui_plot's auto-bounds: those collapse onto a flat signal and
-            // leave a single tick ("0") or none.
+        // The data's range, ours, not egui_plot's auto-bounds: those collapse onto a
+        // flat signal and leave a single tick ("0") or none.
+        let (lo, hi) = plot_scale::y_range(values, group.min_span);
+        if follow {
             p.set_plot_bounds_x(t0..=t1);
-            let (lo, hi) = plot_scale::y_range(values, group.min_span);
             p.set_plot_bounds_y(lo..=hi);
-            (lo, hi)
-        } else {
-            (p.plot_bounds().min()[1], p.plot_bounds().max()[1])
-        };
-        for (a, b) in &unknown {
-            let corners = vec![[*a, lo], [*b, lo], [*b, hi], [*a, hi]];
+        }
+        // The unknown spans are drawn over the data's range, never over the plot's
+        // bounds: paused (a replay), egui_plot fits its bounds to every item, so a
+        // span as tall as the bounds made them grow by a margin each frame (the
+        // Position axis of a 19-minute replay ended at ±250 m). Each span is at least
+        // three pixel columns wide, so a short loss of vision shows in a long view.
+        let column_s = (v1 - v0) / columns as f64;
+        for (a, b) in unknown
+            .iter()
+            .map(|&(a, b)| (a, b.max(a + MIN_SPAN_COLUMNS * column_s)))
+        {
+            let corners = vec![[a, lo], [b, lo], [b, hi], [a, hi]];
             p.polygon(
                 Polygon::new(UNKNOWN_LABEL, PlotPoints::new(corners))
                     .fill_color(UNKNOWN_FILL)
                     .stroke(egui::Stroke::NONE),
             );
+            // Labelled where the label fits in the span, so a long view of many short
+            // losses is not written over.
+            if (b - a) / column_s < UNKNOWN_LABEL_PX {
+                continue;
+            }
             p.text(
                 Text::new(
                     UNKNOWN_LABEL,
-                    PlotPoint::new(*a, hi),
+                    PlotPoint::new(a, hi),
                     egui::RichText::new(UNKNOWN_LABEL)
                         .small()
                         .color(UNKNOWN_COLOR),
@@ -499,6 +515,26 @@ pub fn plot_group_ui(
     shown.response.widget_info(|| {
         egui::WidgetInfo::labeled(egui::Role::Figure, true, format!("{} plot", group.title))
     });
+    *shown.transform.bounds()
+}
+
+/// `pts` without the points inside a run of equal values: the line through what is
+/// left passes through every point dropped, so the plot looks the same with fewer
+/// segments. A held setpoint, a quantised cell voltage or a motor at idle is one
+/// segment, not two a pixel column (on a CPU rasterizer each segment costs its
+/// triangles' setup).
+pub fn without_flat_interiors(pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    let mut out: Vec<[f64; 2]> = Vec::with_capacity(pts.len());
+    for p in pts {
+        match out.as_slice() {
+            [.., a, b] if a[1] == b[1] && b[1] == p[1] => {
+                let last = out.len() - 1;
+                out[last] = p;
+            }
+            _ => out.push(p),
+        }
+    }
+    out
 }
 
 /// The group plots the relative position, whose validity the vehicle reports.

@@ -52,26 +52,21 @@ pub fn xy_view_ui(ui: &mut egui::Ui, store: &TelemetryStore, size: f32) {
     }
     let target = to_screen(0.0, 0.0);
     painter.circle_filled(target, 6.0, egui::Color32::from_rgb(220, 50, 50));
-    painter.text(
+    let target_label = painter.text(
         target + egui::vec2(8.0, -8.0),
         egui::Align2::LEFT_BOTTOM,
         "target",
         egui::FontId::proportional(12.0),
         ui.visuals().text_color(),
     );
-    if let Some((n, e)) = setpoint {
-        let p = to_screen(n, e);
+    let label_font = egui::FontId::proportional(12.0);
+    let text_color = ui.visuals().text_color();
+    let setpoint_px = setpoint.map(|(n, e)| to_screen(n, e));
+    if let Some(p) = setpoint_px {
         painter.circle_stroke(
             p,
             8.0,
             egui::Stroke::new(1.5, egui::Color32::from_rgb(80, 200, 120)),
-        );
-        painter.text(
-            p + egui::vec2(10.0, 8.0),
-            egui::Align2::LEFT_TOP,
-            "setpoint",
-            egui::FontId::proportional(12.0),
-            ui.visuals().text_color(),
         );
     }
     if let Some((n, e)) = vehicle {
@@ -93,13 +88,17 @@ pub fn xy_view_ui(ui: &mut egui::Ui, store: &TelemetryStore, size: f32) {
         };
         painter.circle_filled(p, 7.0, colour);
         painter.line_segment([p, p + fwd * 14.0], egui::Stroke::new(2.5, colour));
-        painter.text(
-            p + egui::vec2(9.0, 6.0),
-            egui::Align2::LEFT_TOP,
-            "vehicle",
-            egui::FontId::proportional(12.0),
-            ui.visuals().text_color(),
-        );
+    }
+    // Labels last, placed so that neither covers the other: the vehicle holds its
+    // setpoint most of a flight, and the two markers then sit on the same pixels.
+    let mut taken = vec![target_label];
+    let vehicle_px = vehicle.map(|(n, e)| to_screen(n, e));
+    for (at, text) in [(vehicle_px, "vehicle"), (setpoint_px, "setpoint")] {
+        let Some(at) = at else { continue };
+        let galley = painter.layout_no_wrap(text.to_owned(), label_font.clone(), text_color);
+        let rect = place_label(at, galley.size(), &taken);
+        painter.galley(rect.min, galley, text_color);
+        taken.push(rect);
     }
     if validity == PositionValidity::Unknown {
         painter.text(
@@ -117,4 +116,27 @@ pub fn xy_view_ui(ui: &mut egui::Ui, store: &TelemetryStore, size: f32) {
         egui::FontId::proportional(11.0),
         ui.visuals().weak_text_color(),
     );
+}
+
+/// Where a marker's label goes: the first place around the marker at `at` whose `size`
+/// rectangle overlaps none of the labels already `taken` — below right, below left,
+/// above right, above left, then the same a line further out, twice; below right when
+/// every place is taken.
+pub fn place_label(at: egui::Pos2, size: egui::Vec2, taken: &[egui::Rect]) -> egui::Rect {
+    // Clear of a marker's 8 px radius.
+    const OFF: f32 = 10.0;
+    let candidates = (0..3).flat_map(|ring| {
+        let dy = 6.0 + ring as f32 * (size.y + 2.0);
+        [
+            egui::pos2(at.x + OFF, at.y + dy),
+            egui::pos2(at.x - OFF - size.x, at.y + dy),
+            egui::pos2(at.x + OFF, at.y - dy - size.y),
+            egui::pos2(at.x - OFF - size.x, at.y - dy - size.y),
+        ]
+    });
+    let first = egui::Rect::from_min_size(egui::pos2(at.x + OFF, at.y + 6.0), size);
+    candidates
+        .map(|min| egui::Rect::from_min_size(min, size))
+        .find(|r| taken.iter().all(|t| !t.intersects(*r)))
+        .unwrap_or(first)
 }

@@ -14,6 +14,8 @@ pub struct Line {
     pub to_station: VecDeque<u8>,
     pub from_station: Vec<u8>,
     pub opens: u32,
+    /// Writes block while this is set (a port, or a USB adapter, that stopped taking them).
+    pub writes_stalled: bool,
 }
 
 #[derive(Clone, Default)]
@@ -47,6 +49,9 @@ impl StationPort for FakePort {
     }
 
     fn write_all(&mut self, bytes: &[u8]) -> io::Result<()> {
+        while self.0.with(|l| l.writes_stalled && l.plugged) {
+            std::thread::sleep(Duration::from_millis(2));
+        }
         self.0.with(|l| {
             if !l.plugged {
                 return Err(io::Error::new(io::ErrorKind::BrokenPipe, "unplugged"));

@@ -14,7 +14,7 @@ pub struct LinkConfig {
 impl Default for LinkConfig {
     fn default() -> LinkConfig {
         LinkConfig {
-            baud: 115_200,
+            baud: hexa_protocol::serial::DEFAULT_BAUD,
             strict: false,
             checksum: true,
         }

@@ -13,54 +13,8 @@ pub const FRAME_HEIGHT: usize = 480;
 pub const DEPTH_MIN_MM: u16 = 800;
 pub const DEPTH_MAX_MM: u16 = 4000;
 
-/// Joints of a Kinect SDK v1 skeleton, in the SDK's order (SPEC §9).
-pub const JOINT_NAMES: [&str; JOINTS] = [
-    "hip_center",
-    "spine",
-    "shoulder_center",
-    "head",
-    "shoulder_left",
-    "elbow_left",
-    "wrist_left",
-    "hand_left",
-    "shoulder_right",
-    "elbow_right",
-    "wrist_right",
-    "hand_right",
-    "hip_left",
-    "knee_left",
-    "ankle_left",
-    "foot_left",
-    "hip_right",
-    "knee_right",
-    "ankle_right",
-    "foot_right",
-];
-pub const JOINTS: usize = 20;
-
-/// Index of each joint in [`SkeletonFrame::joints`].
-pub mod joint {
-    pub const HIP_CENTER: usize = 0;
-    pub const SPINE: usize = 1;
-    pub const SHOULDER_CENTER: usize = 2;
-    pub const HEAD: usize = 3;
-    pub const SHOULDER_LEFT: usize = 4;
-    pub const ELBOW_LEFT: usize = 5;
-    pub const WRIST_LEFT: usize = 6;
-    pub const HAND_LEFT: usize = 7;
-    pub const SHOULDER_RIGHT: usize = 8;
-    pub const ELBOW_RIGHT: usize = 9;
-    pub const WRIST_RIGHT: usize = 10;
-    pub const HAND_RIGHT: usize = 11;
-    pub const HIP_LEFT: usize = 12;
-    pub const KNEE_LEFT: usize = 13;
-    pub const ANKLE_LEFT: usize = 14;
-    pub const FOOT_LEFT: usize = 15;
-    pub const HIP_RIGHT: usize = 16;
-    pub const KNEE_RIGHT: usize = 17;
-    pub const ANKLE_RIGHT: usize = 18;
-    pub const FOOT_RIGHT: usize = 19;
-}
+/// The skeleton's joints, their names and order: the protocol's, one table for both ends.
+pub use hexa_protocol::gesture::{BONES, JOINT_NAMES, JOINTS, joint};
 
 /// Skeleton frames arrive at this rate, Hz.
 pub const SKELETON_RATE_HZ: f64 = 30.0;

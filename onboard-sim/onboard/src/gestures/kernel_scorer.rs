@@ -69,20 +69,7 @@ impl KernelScorer {
 
     /// The kernel score f(x) = Σ αᵢ K(x, xᵢ) of each point.
     pub fn scores<const N: usize>(&self, xs: &[[f64; HUMAN_FEATURES]; N]) -> [f64; N] {
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked above), all the function requires.
-            return unsafe { self.scores_avx2(xs) };
-        }
-        self.scores_any(xs)
-    }
-
-    /// The same loop in eight lanes instead of four; no fused multiply-adds, so the
-    /// same numbers as the baseline build.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn scores_avx2<const N: usize>(&self, xs: &[[f64; HUMAN_FEATURES]; N]) -> [f64; N] {
-        self.scores_any(xs)
+        scores_multiversioned(self, xs)
     }
 
     #[inline(always)]
@@ -234,4 +221,15 @@ mod tests {
             }
         }
     }
+}
+
+/// [`KernelScorer::scores`] compiled for the x86-64 baseline and for AVX2 (eight lanes
+/// instead of four), the CPU's pick at run time; no fused multiply-adds, so both give
+/// the same numbers. A free function: `multiversion` cannot clone methods.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn scores_multiversioned<const N: usize>(
+    scorer: &KernelScorer,
+    xs: &[[f64; HUMAN_FEATURES]; N],
+) -> [f64; N] {
+    scorer.scores_any(xs)
 }

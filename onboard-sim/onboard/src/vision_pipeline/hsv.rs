@@ -163,14 +163,39 @@ pub fn threshold_packed(
     thresholds: &ColourThresholds,
     out: &mut BitMask,
 ) {
+    threshold_packed_on(rgb, width, height, thresholds, out, true);
+}
+
+/// [`threshold_packed`] by the portable integer loop only, whatever the CPU: the same
+/// mask (a unit test holds them equal), for the benches to weigh the AVX2 lanes alone.
+pub fn threshold_packed_portable(
+    rgb: &[u8],
+    width: usize,
+    height: usize,
+    thresholds: &ColourThresholds,
+    out: &mut BitMask,
+) {
+    threshold_packed_on(rgb, width, height, thresholds, out, false);
+}
+
+fn threshold_packed_on(
+    rgb: &[u8],
+    width: usize,
+    height: usize,
+    thresholds: &ColourThresholds,
+    out: &mut BitMask,
+    lanes_if_any: bool,
+) {
     out.reset(width, height);
     if width == 0 {
         return;
     }
     let limits = Limits::new(thresholds);
     let full = width / 64;
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = lanes_if_any;
     #[cfg(target_arch = "x86_64")]
-    let simd = std::is_x86_feature_detected!("avx2").then(|| {
+    let simd = (lanes_if_any && std::is_x86_feature_detected!("avx2")).then(|| {
         let t = thresholds;
         SectorLimits::new(t.hue_from, t.hue_to, t.sat_min, t.val_min)
     });
@@ -339,7 +364,7 @@ mod tests {
     /// or take every hue, red-only bands (the AVX2 pass's shortcut) of either kind,
     /// with the saturation and value floors at their extremes.
     #[test]
-    fn packed_pass_equals_the_exact_formula_on_every_colour() {
+    fn packed_pass_equals_the_exact_formula_on_every_colour_on_both_paths() {
         let side = 4096;
         let rgb: Vec<u8> = (0..1u32 << 24)
             .flat_map(|c| [(c >> 16) as u8, (c >> 8) as u8, c as u8])
@@ -367,12 +392,21 @@ mod tests {
                 sat_min,
                 val_min,
             };
-            threshold_packed(&rgb, side, side, &t, &mut bits);
-            let mut wrong = 0usize;
-            for (i, &hsv) in exact.iter().enumerate() {
-                wrong += usize::from(bits.get(i % side, i / side) != t.accepts(hsv));
+            // The CPU's path (AVX2 lanes where it has them) and the portable loop.
+            for (path, run) in [
+                (
+                    "lanes",
+                    threshold_packed as fn(&[u8], usize, usize, &ColourThresholds, &mut BitMask),
+                ),
+                ("portable", threshold_packed_portable),
+            ] {
+                run(&rgb, side, side, &t, &mut bits);
+                let mut wrong = 0usize;
+                for (i, &hsv) in exact.iter().enumerate() {
+                    wrong += usize::from(bits.get(i % side, i / side) != t.accepts(hsv));
+                }
+                assert_eq!(wrong, 0, "{path}: {t:?}");
             }
-            assert_eq!(wrong, 0, "{t:?}");
         }
     }
 

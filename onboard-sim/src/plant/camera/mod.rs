@@ -180,24 +180,7 @@ impl CameraRenderer {
         t_s: f64,
         out: &mut RgbdFrame,
     ) -> RenderTruth {
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked above), all the function requires.
-            return unsafe { self.render_avx2(pose, target_ned, t_s, out) };
-        }
-        self.render_frame(pose, target_ned, t_s, out)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn render_avx2(
-        &mut self,
-        pose: &CameraPose,
-        target_ned: Vector3<f64>,
-        t_s: f64,
-        out: &mut RgbdFrame,
-    ) -> RenderTruth {
-        self.render_frame(pose, target_ned, t_s, out)
+        render_multiversioned(self, pose, target_ned, t_s, out)
     }
 
     /// The frame; inlined into both versions of [`Self::render`], as are the loops it
@@ -340,4 +323,18 @@ mod tests {
             assert!(a.rgb == b.rgb && a.depth_mm == b.depth_mm, "frame {k}");
         }
     }
+}
+
+/// [`CameraRenderer::render`] compiled for the x86-64 baseline and for AVX2, the CPU's pick at
+/// run time (`multiversion` detects it once). A free function: the crate cannot clone
+/// methods.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn render_multiversioned(
+    camera: &mut CameraRenderer,
+    pose: &CameraPose,
+    target_ned: Vector3<f64>,
+    t_s: f64,
+    out: &mut RgbdFrame,
+) -> RenderTruth {
+    camera.render_frame(pose, target_ned, t_s, out)
 }

@@ -9,7 +9,7 @@ use hexa_gcs::store::TelemetryStore;
 use hexa_gcs::ui::plot_scale::{
     self, GridLayout, MIN_CELL_HEIGHT, MIN_CELL_WIDTH, Y_LABEL_PX, grid_layout, y_range,
 };
-use hexa_gcs::ui::plots::{PlotView, groups, plot_group_ui, plots_tab_ui, without_flat_interiors};
+use hexa_gcs::ui::plots::{PlotView, groups, plot_group_ui, plots_tab_ui};
 use hexa_protocol::TokenId;
 use proptest::prelude::*;
 
@@ -261,38 +261,4 @@ fn a_long_replay_keeps_the_position_axis_on_the_flight() {
         "the flight fills the plot, not a sliver of it: {lo}…{hi} m"
     );
     h.snapshot("plots_long_replay");
-}
-
-proptest! {
-    /// Dropping the interior points of flat runs draws the same line: every point
-    /// dropped lies on the segment between the two kept points around it, and the ends
-    /// and every change of value are kept.
-    #[test]
-    fn flat_runs_lose_their_interior_points_and_nothing_else(
-        levels in proptest::collection::vec(0i32..4, 1..300),
-    ) {
-        let pts: Vec<[f64; 2]> = levels
-            .iter()
-            .enumerate()
-            .map(|(k, v)| [k as f64, f64::from(*v)])
-            .collect();
-        let kept = without_flat_interiors(pts.clone());
-        prop_assert_eq!(kept.first(), pts.first());
-        prop_assert_eq!(kept.last(), pts.last());
-        for p in &pts {
-            // The kept segment over p's time holds p's value.
-            let i = kept.partition_point(|k| k[0] < p[0]);
-            let on = if kept[i.min(kept.len() - 1)][0] == p[0] {
-                kept[i][1] == p[1]
-            } else {
-                let (a, b) = (kept[i - 1], kept[i]);
-                a[1] == p[1] && b[1] == p[1]
-            };
-            prop_assert!(on, "{:?} is off the kept line {:?}", p, kept);
-        }
-        // Nothing but flat interiors goes: no three kept points in a row are level.
-        for w in kept.windows(3) {
-            prop_assert!(!(w[0][1] == w[1][1] && w[1][1] == w[2][1]), "{:?}", w);
-        }
-    }
 }

@@ -441,7 +441,6 @@ pub fn plot_group_ui(
             let greyed = s.id.entry().group == Group::Position;
             for (run, known) in validity_runs(pts, &unknown, greyed) {
                 let color = if known { s.color } else { UNKNOWN_COLOR };
-                let run = without_flat_interiors(run);
                 let mut line = Line::new(s.id.entry().name, PlotPoints::new(run)).color(color);
                 if s.dashed {
                     line = line.style(LineStyle::dashed_loose());
@@ -516,25 +515,6 @@ pub fn plot_group_ui(
         egui::WidgetInfo::labeled(egui::Role::Figure, true, format!("{} plot", group.title))
     });
     *shown.transform.bounds()
-}
-
-/// `pts` without the points inside a run of equal values: the line through what is
-/// left passes through every point dropped, so the plot looks the same with fewer
-/// segments. A held setpoint, a quantised cell voltage or a motor at idle is one
-/// segment, not two a pixel column (on a CPU rasterizer each segment costs its
-/// triangles' setup).
-pub fn without_flat_interiors(pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
-    let mut out: Vec<[f64; 2]> = Vec::with_capacity(pts.len());
-    for p in pts {
-        match out.as_slice() {
-            [.., a, b] if a[1] == b[1] && b[1] == p[1] => {
-                let last = out.len() - 1;
-                out[last] = p;
-            }
-            _ => out.push(p),
-        }
-    }
-    out
 }
 
 /// The group plots the relative position, whose validity the vehicle reports.

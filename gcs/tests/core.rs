@@ -64,16 +64,17 @@ fn fake_vehicle(
     })
 }
 
+/// The stick stream in Manual.
+const MANUAL_STREAM: [TokenId; 4] = [
+    TokenId::ManualRoll,
+    TokenId::ManualPitch,
+    TokenId::ManualYawRate,
+    TokenId::ManualThrottle,
+];
+
 /// Times (station clock) of every command of `id` the station sent.
 fn sent_times(core: &SharedCore, id: TokenId) -> Vec<f64> {
-    core.lock()
-        .station
-        .store
-        .commands()
-        .iter()
-        .filter(|c| c.id == id)
-        .map(|c| c.t)
-        .collect()
+    sent_times_of(&core.lock(), id)
 }
 
 fn max_gap(times: &[f64]) -> f64 {
@@ -123,12 +124,7 @@ fn without_a_frame_the_core_thread_keeps_heartbeats_and_the_manual_stream_going(
     );
 
     // The stick stream in Manual: Rx Ry Rz Tc throughout, near 25 Hz.
-    for id in [
-        TokenId::ManualRoll,
-        TokenId::ManualPitch,
-        TokenId::ManualYawRate,
-        TokenId::ManualThrottle,
-    ] {
+    for id in MANUAL_STREAM {
         let t = sent_times(&core, id);
         let span = t.last().copied().unwrap_or(0.0) - t.first().copied().unwrap_or(0.0);
         let rate = (t.len() as f64 - 1.0) / span;
@@ -321,12 +317,7 @@ fn on_a_driven_clock_the_manual_stream_sits_exactly_on_its_25_hz_grid() {
         core.station.quality.drops.commands, 0,
         "every write was queued"
     );
-    for id in [
-        TokenId::ManualRoll,
-        TokenId::ManualPitch,
-        TokenId::ManualYawRate,
-        TokenId::ManualThrottle,
-    ] {
+    for id in MANUAL_STREAM {
         let t = sent_times_of(&core, id);
         let name = id.entry().name;
         // From the first step to the last: 10 s of a 40 ms grid.

@@ -419,7 +419,12 @@ impl Station {
         for _ in 0..copies {
             push_token(&mut bytes, Link::Uplink, id, value, true)?;
         }
-        link.send(bytes).map_err(|e| match e {
+        let queued = if id == TokenId::Kill {
+            link.send_urgent(bytes)
+        } else {
+            link.send(bytes)
+        };
+        queued.map_err(|e| match e {
             QueueError::Full => SendError::QueueFull,
             QueueError::Closed => SendError::NotConnected,
         })?;
@@ -450,7 +455,16 @@ impl Station {
     /// times at once, then repeated until the vehicle reports Ground with motors off
     /// (see `kill.rs`).
     pub fn kill(&mut self) -> Result<(), SendError> {
-        self.send_copies(TokenId::Kill, 1, KILL_COPIES)?;
+        match self.send_copies(TokenId::Kill, 1, KILL_COPIES) {
+            Ok(()) => {}
+            // Queued behind a port that takes no writes even in the kill's places: the
+            // repeats try again until the vehicle confirms (or the repeats give up).
+            Err(SendError::QueueFull) => {
+                self.pending_kill = Some(PendingKill::new(self.clock.now()));
+                return Err(SendError::QueueFull);
+            }
+            Err(e) => return Err(e),
+        }
         self.pending_kill = Some(PendingKill::new(self.clock.now()));
         Ok(())
     }

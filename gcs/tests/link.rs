@@ -5,7 +5,9 @@ mod common;
 use std::time::{Duration, Instant};
 
 use common::Fake;
-use hexa_gcs::link::{LOST_AFTER_S, LinkEvent, LinkHandle, LinkState, QueueError, StationClock};
+use hexa_gcs::link::{
+    KILL_RESERVE, LOST_AFTER_S, LinkEvent, LinkHandle, LinkState, QueueError, StationClock,
+};
 use hexa_gcs::station::{LinkTarget, Station};
 
 /// Tick the station until `pred` holds, feeding `[tm…]` tokens while `talking`.
@@ -228,13 +230,15 @@ fn a_station_that_stops_taking_events_costs_a_bounded_queue_and_what_is_dropped_
 }
 
 #[test]
-fn a_port_that_stops_taking_writes_fills_a_bounded_queue_and_sends_then_fail() {
+fn a_port_that_stops_taking_writes_fills_a_bounded_queue_and_sends_then_fail_but_kills() {
     let fake = Fake::default();
     fake.with(|l| {
         l.plugged = true;
         l.writes_stalled = true;
     });
-    const QUEUE: usize = 8;
+    const QUEUE: usize = 40;
+    // What ordinary commands may fill; the rest is the kill's.
+    const ORDINARY: usize = QUEUE - KILL_RESERVE;
     let link = LinkHandle::spawn_with_queues(
         Box::new(fake.clone()),
         StationClock::new(),
@@ -254,18 +258,25 @@ fn a_port_that_stops_taking_writes_fills_a_bounded_queue_and_sends_then_fail() {
         );
         std::thread::sleep(Duration::from_millis(2));
     }
-    results.extend((1..20).map(|k| link.send(format!("Hb{k};").into_bytes())));
+    let sends = 2 * QUEUE;
+    results.extend((1..sends).map(|k| link.send(format!("Hb{k};").into_bytes())));
     let refused = results
         .iter()
         .filter(|r| **r == Err(QueueError::Full))
         .count();
-    // One in the stalled write, QUEUE waiting, the rest refused and counted.
-    assert_eq!(refused, 20 - QUEUE - 1, "{results:?}");
+    // One in the stalled write, the ordinary places filled, the rest refused, counted.
+    assert_eq!(refused, sends - ORDINARY - 1, "{results:?}");
     assert_eq!(link.drops().commands, refused as u64);
-    // The port takes writes again: everything queued goes out, in order.
+    // A kill still gets in, behind what was queued.
+    assert_eq!(link.send_urgent(b"Kk1;".to_vec()), Ok(()));
+    // The port takes writes again: everything queued goes out, in order, the kill last.
     fake.with(|l| l.writes_stalled = false);
+    let expected: String = (0..=ORDINARY)
+        .map(|k| format!("Hb{k};"))
+        .chain(["Kk1;".to_owned()])
+        .collect();
     let start = Instant::now();
-    while fake.with(|l| l.from_station.len()) < "Hb0;".len() * (QUEUE + 1) {
+    while fake.with(|l| l.from_station.len()) < expected.len() {
         assert!(
             start.elapsed() < Duration::from_secs(2),
             "queued writes went out"
@@ -273,7 +284,6 @@ fn a_port_that_stops_taking_writes_fills_a_bounded_queue_and_sends_then_fail() {
         std::thread::sleep(Duration::from_millis(5));
     }
     let sent = fake.with(|l| String::from_utf8_lossy(&l.from_station).into_owned());
-    let expected: String = (0..=QUEUE).map(|k| format!("Hb{k};")).collect();
     assert_eq!(sent, expected);
 }
 
@@ -299,4 +309,37 @@ fn the_station_shows_what_its_link_dropped() {
         )),
         "{line}"
     );
+}
+
+#[test]
+fn a_write_queue_full_of_stale_commands_still_takes_the_kill() {
+    let (fake, mut station) = Fake::connected_station();
+    let start = Instant::now();
+    while station.link_state() == LinkState::Connecting {
+        station.tick();
+        assert!(start.elapsed() < Duration::from_secs(2), "port opened");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    fake.with(|l| l.writes_stalled = true);
+    let refused = (0..2 * hexa_gcs::link::COMMAND_QUEUE as i32)
+        .filter(|k| {
+            matches!(
+                station.send(hexa_protocol::TokenId::Heartbeat, *k),
+                Err(hexa_gcs::station::SendError::QueueFull)
+            )
+        })
+        .count();
+    assert!(refused > 0, "the queue filled");
+    // The kill has places of its own: queued, and repeated until confirmed.
+    assert!(station.kill().is_ok(), "the kill was queued");
+    assert!(station.kill_pending());
+    fake.with(|l| l.writes_stalled = false);
+    let start = Instant::now();
+    while !fake.sent_text().contains("Kk1*") {
+        assert!(
+            start.elapsed() < Duration::from_secs(3),
+            "the kill went out"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
 }

@@ -69,6 +69,9 @@ const PORT_EVENT_RESERVE: usize = 64;
 /// Writes the station may queue for the port at most: seconds of commands at any rate
 /// the station sends them. A port that takes no writes makes `send` fail, counted.
 pub const COMMAND_QUEUE: usize = 1024;
+/// Room kept in the write queue for kills ([`LinkHandle::send_urgent`]): a queue full of
+/// stale commands never refuses the kill.
+pub const KILL_RESERVE: usize = 16;
 
 /// What the link's full queues turned away since the link was opened.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -208,6 +211,7 @@ pub enum QueueError {
 pub struct LinkHandle {
     pub events: Receiver<LinkEvent>,
     commands: Sender<Vec<u8>>,
+    command_capacity: usize,
     drops: Arc<DropCounters>,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
@@ -234,7 +238,8 @@ impl LinkHandle {
     ) -> io::Result<LinkHandle> {
         let event_queue = event_queue.max(PORT_EVENT_RESERVE + 1);
         let (ev_tx, ev_rx) = crossbeam_channel::bounded(event_queue);
-        let (cmd_tx, cmd_rx) = crossbeam_channel::bounded(command_queue.max(1));
+        let command_capacity = command_queue.max(KILL_RESERVE + 1);
+        let (cmd_tx, cmd_rx) = crossbeam_channel::bounded(command_capacity);
         let drops = Arc::new(DropCounters::default());
         let events = EventQueue {
             tx: ev_tx,
@@ -250,6 +255,7 @@ impl LinkHandle {
         Ok(LinkHandle {
             events: ev_rx,
             commands: cmd_tx,
+            command_capacity,
             drops,
             stop,
             thread: Some(thread),
@@ -259,7 +265,17 @@ impl LinkHandle {
 
     /// Queue bytes for the port (the command sender's only way out). Fails, counted,
     /// when the queue is full (the port has stopped taking writes) or the thread ended.
+    /// The last few places are the kill's ([`send_urgent`](Self::send_urgent)).
     pub fn send(&self, bytes: Vec<u8>) -> Result<(), QueueError> {
+        if self.commands.len() + KILL_RESERVE >= self.command_capacity {
+            self.drops.commands.fetch_add(1, Ordering::Relaxed);
+            return Err(QueueError::Full);
+        }
+        self.send_urgent(bytes)
+    }
+
+    /// [`send`](Self::send) for a kill: it may take the places kept for it.
+    pub fn send_urgent(&self, bytes: Vec<u8>) -> Result<(), QueueError> {
         match self.commands.try_send(bytes) {
             Ok(()) => Ok(()),
             Err(TrySendError::Full(_)) => {

@@ -124,6 +124,7 @@ proptest! {
             egui::vec2(50.0, 14.0),
             &[target, vehicle],
         );
+        prop_assert!(!vehicle.intersects(target), "{vehicle:?} over the target's {target:?}");
         prop_assert!(!setpoint.intersects(vehicle), "{setpoint:?} over {vehicle:?}");
         prop_assert!(!setpoint.intersects(target), "{setpoint:?} over the target's {target:?}");
     }

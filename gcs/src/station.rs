@@ -455,18 +455,13 @@ impl Station {
     /// times at once, then repeated until the vehicle reports Ground with motors off
     /// (see `kill.rs`).
     pub fn kill(&mut self) -> Result<(), SendError> {
-        match self.send_copies(TokenId::Kill, 1, KILL_COPIES) {
-            Ok(()) => {}
-            // Queued behind a port that takes no writes even in the kill's places: the
-            // repeats try again until the vehicle confirms (or the repeats give up).
-            Err(SendError::QueueFull) => {
-                self.pending_kill = Some(PendingKill::new(self.clock.now()));
-                return Err(SendError::QueueFull);
-            }
-            Err(e) => return Err(e),
+        let sent = self.send_copies(TokenId::Kill, 1, KILL_COPIES);
+        // Refused even in the kill's places of a full write queue (a port that takes no
+        // writes), it is still repeated until the vehicle confirms or the repeats give up.
+        if matches!(sent, Ok(()) | Err(SendError::QueueFull)) {
+            self.pending_kill = Some(PendingKill::new(self.clock.now()));
         }
-        self.pending_kill = Some(PendingKill::new(self.clock.now()));
-        Ok(())
+        sent
     }
 
     /// A kill is being repeated, waiting for the vehicle's confirmation.

@@ -74,7 +74,15 @@ fn bad_input_exits_2_with_a_message() {
             vec!["--port".into(), "/dev/no-such-port".into()],
             "does not exist",
         ),
-        (vec!["--baud".into(), "7".into()], "invalid value"),
+        (
+            vec!["--baud".into(), "7".into()],
+            "7 baud is outside 1200…4000000",
+        ),
+        (vec!["--baud".into(), "fast".into()], "not a baud rate"),
+        (
+            vec!["--renderer".into(), "vulkan".into()],
+            "possible values: auto, wgpu, glow",
+        ),
         (vec!["--frobnicate".into()], "unexpected argument"),
     ];
     for (args, needle) in cases {

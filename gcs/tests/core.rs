@@ -64,13 +64,14 @@ fn fake_vehicle(
     })
 }
 
-/// The stick stream in Manual.
-const MANUAL_STREAM: [TokenId; 4] = [
-    TokenId::ManualRoll,
-    TokenId::ManualPitch,
-    TokenId::ManualYawRate,
-    TokenId::ManualThrottle,
-];
+/// The stick stream in Manual, as the dictionary groups it (Rx Ry Rz Tc).
+fn manual_stream() -> Vec<TokenId> {
+    let ids: Vec<TokenId> = TokenId::on(hexa_protocol::Link::Uplink)
+        .filter(|t| t.entry().group == hexa_protocol::Group::ManualReference)
+        .collect();
+    assert_eq!(ids.len(), 4, "{ids:?}");
+    ids
+}
 
 /// Times (station clock) of every command of `id` the station sent.
 fn sent_times(core: &SharedCore, id: TokenId) -> Vec<f64> {
@@ -124,7 +125,7 @@ fn without_a_frame_the_core_thread_keeps_heartbeats_and_the_manual_stream_going(
     );
 
     // The stick stream in Manual: Rx Ry Rz Tc throughout, near 25 Hz.
-    for id in MANUAL_STREAM {
+    for id in manual_stream() {
         let t = sent_times(&core, id);
         let span = t.last().copied().unwrap_or(0.0) - t.first().copied().unwrap_or(0.0);
         let rate = (t.len() as f64 - 1.0) / span;
@@ -317,7 +318,7 @@ fn on_a_driven_clock_the_manual_stream_sits_exactly_on_its_25_hz_grid() {
         core.station.quality.drops.commands, 0,
         "every write was queued"
     );
-    for id in MANUAL_STREAM {
+    for id in manual_stream() {
         let t = sent_times_of(&core, id);
         let name = id.entry().name;
         // From the first step to the last: 10 s of a 40 ms grid.

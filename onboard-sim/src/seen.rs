@@ -12,6 +12,7 @@ use crate::clock::Micros;
 use crate::fc::FlightController;
 use crate::firmware::real::wide;
 use crate::onboard::gestures::model::HUMAN_STRIDE;
+use crate::onboard::vision::OnboardVision;
 use crate::vehicle::Vehicle;
 
 /// The newest frame the onboard computer processed.
@@ -36,11 +37,9 @@ pub struct SeenFrame<'a> {
     /// Wall-clock time of the pipeline on this machine (a diagnostic, never an input of
     /// the simulation).
     pub pipeline: Duration,
-    vehicle_mask: MaskSource<'a>,
+    /// Where the mask is made, on demand.
+    vision: &'a OnboardVision,
 }
-
-#[derive(Debug, Clone, Copy)]
-struct MaskSource<'a>(&'a crate::onboard::vision::OnboardVision);
 
 impl SeenFrame<'_> {
     /// The frame's colour mask after opening and closing, a byte a pixel (255 = target
@@ -48,7 +47,7 @@ impl SeenFrame<'_> {
     /// not shown costs nothing.
     pub fn mask(&self) -> Vec<u8> {
         if self.processed {
-            self.vehicle_mask.0.mask()
+            self.vision.mask()
         } else {
             vec![0; self.width * self.height]
         }
@@ -102,7 +101,7 @@ impl<F: FlightController> Vehicle<F> {
             centre_px: detection.map(|d| (wide(d.px), wide(d.py))),
             depth_m: detection.map(|d| wide(d.depth_m)),
             pipeline: last.pipeline,
-            vehicle_mask: MaskSource(vision),
+            vision,
         })
     }
 

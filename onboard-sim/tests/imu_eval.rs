@@ -96,7 +96,10 @@ fn bad_files_are_errors_for_that_file() {
     let missing = dir.join("missing.csv");
     std::fs::write(&missing, "t_s,gyr_x\n0,0\n").expect("write");
     let e = hexa_sim::imu_eval::load(&missing).expect_err("missing columns");
-    assert!(e.to_string().contains("missing column 'gyr_y'"), "{e}");
+    assert!(
+        e.to_string().contains("line 2") && e.to_string().contains("missing field `gyr_y`"),
+        "{e}"
+    );
     let header = "t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,opt_qw,opt_qx,opt_qy,opt_qz,movement\n";
     let nan = dir.join("nan.csv");
     std::fs::write(
@@ -109,6 +112,20 @@ fn bad_files_are_errors_for_that_file() {
             .expect_err("NaN")
             .to_string()
             .contains("NaN")
+    );
+    // A word where a number belongs: the line, the column and the text.
+    let word = dir.join("word.csv");
+    std::fs::write(
+        &word,
+        format!("{header}0,0,0,zero,0,0,9.8,20,0,-40,1,0,0,0,1\n"),
+    )
+    .expect("write");
+    let e = hexa_sim::imu_eval::load(&word)
+        .expect_err("word")
+        .to_string();
+    assert!(
+        e.contains("line 2") && e.contains("gyr_z") && e.contains("'zero'"),
+        "{e}"
     );
     // An infinite sample as well: the row and the column are named, exit 2 below.
     let inf = dir.join("inf.csv");

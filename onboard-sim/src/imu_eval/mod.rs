@@ -45,17 +45,19 @@ pub struct Trial {
 pub enum EvalError {
     #[error("{0}")]
     Io(String),
-    #[error("missing column '{0}'")]
-    MissingColumn(&'static str),
+    /// A row the CSV reader could not take as a recording's row: a column missing from
+    /// the header (named by the message), or a row of the wrong length.
+    #[error("line {line}: {message}")]
+    Row { line: u64, message: String },
     #[error("line {line}: '{value}' in column {column} is not a number")]
     BadNumber {
-        line: usize,
-        column: &'static str,
+        line: u64,
+        column: String,
         value: String,
     },
     #[error("line {line}: `{value}` in the IMU data ({column}): not a finite number")]
     NotFinite {
-        line: usize,
+        line: u64,
         column: &'static str,
         value: String,
     },
@@ -65,75 +67,94 @@ pub enum EvalError {
     Empty,
 }
 
-const IMU_COLUMNS: [&str; 10] = [
-    "t_s", "gyr_x", "gyr_y", "gyr_z", "acc_x", "acc_y", "acc_z", "mag_x", "mag_y", "mag_z",
-];
-const OPT_COLUMNS: [&str; 4] = ["opt_qw", "opt_qx", "opt_qy", "opt_qz"];
+/// One row of a trial as the BROAD export names its columns (the csv crate matches
+/// fields to the header by name). The reference and the phase flag are optional: an
+/// empty or unreadable reference is a sample without one, as the dataset marks frames
+/// the optical system lost.
+#[derive(Debug, serde::Deserialize)]
+struct Row {
+    t_s: f64,
+    gyr_x: f64,
+    gyr_y: f64,
+    gyr_z: f64,
+    acc_x: f64,
+    acc_y: f64,
+    acc_z: f64,
+    mag_x: f64,
+    mag_y: f64,
+    mag_z: f64,
+    #[serde(deserialize_with = "csv::invalid_option")]
+    opt_qw: Option<f64>,
+    #[serde(deserialize_with = "csv::invalid_option")]
+    opt_qx: Option<f64>,
+    #[serde(deserialize_with = "csv::invalid_option")]
+    opt_qy: Option<f64>,
+    #[serde(deserialize_with = "csv::invalid_option")]
+    opt_qz: Option<f64>,
+    #[serde(deserialize_with = "csv::invalid_option")]
+    movement: Option<f64>,
+}
+
+impl Row {
+    /// The IMU values with their columns' names, in the file's order.
+    fn imu(&self) -> [(&'static str, f64); 10] {
+        [
+            ("t_s", self.t_s),
+            ("gyr_x", self.gyr_x),
+            ("gyr_y", self.gyr_y),
+            ("gyr_z", self.gyr_z),
+            ("acc_x", self.acc_x),
+            ("acc_y", self.acc_y),
+            ("acc_z", self.acc_z),
+            ("mag_x", self.mag_x),
+            ("mag_y", self.mag_y),
+            ("mag_z", self.mag_z),
+        ]
+    }
+
+    /// The optical reference when all four components are there and finite.
+    fn reference(&self) -> Option<UnitQuaternion<f64>> {
+        let [w, x, y, z] = [self.opt_qw?, self.opt_qx?, self.opt_qy?, self.opt_qz?];
+        [w, x, y, z]
+            .iter()
+            .all(|c| c.is_finite())
+            .then(|| UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)))
+    }
+}
 
 pub fn load(path: &Path) -> Result<Trial, EvalError> {
-    let mut rdr = csv::Reader::from_path(path).map_err(|e| EvalError::Io(e.to_string()))?;
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| EvalError::Io(e.to_string()))?;
     let headers = rdr
         .headers()
         .map_err(|e| EvalError::Io(e.to_string()))?
         .clone();
-    let col = |name: &'static str| {
-        headers
-            .iter()
-            .position(|h| h.trim() == name)
-            .ok_or(EvalError::MissingColumn(name))
-    };
-    let imu: Vec<usize> = IMU_COLUMNS
-        .iter()
-        .map(|c| col(c))
-        .collect::<Result<_, _>>()?;
-    let opt: Vec<usize> = OPT_COLUMNS
-        .iter()
-        .map(|c| col(c))
-        .collect::<Result<_, _>>()?;
-    let movement = col("movement")?;
     let mut trial = Trial::default();
-    for (i, rec) in rdr.records().enumerate() {
-        let line = i + 2;
-        let rec = rec.map_err(|e| EvalError::Io(format!("line {line}: {e}")))?;
-        let mut v = [0.0f64; 10];
-        for (k, &c) in imu.iter().enumerate() {
-            let s = rec.get(c).unwrap_or("").trim();
-            let x: f64 = s.parse().map_err(|_| EvalError::BadNumber {
+    for rec in rdr.records() {
+        let rec = rec.map_err(|e| EvalError::Io(e.to_string()))?;
+        let line = rec.position().map_or(0, csv::Position::line);
+        let row: Row = rec
+            .deserialize(Some(&headers))
+            .map_err(|e| row_error(&e, line, &headers, &rec))?;
+        let imu = row.imu();
+        // NaN and ±inf alike: one infinite sample turns every estimate after it
+        // into NaN.
+        if let Some((column, x)) = imu.iter().find(|(_, x)| !x.is_finite()) {
+            return Err(EvalError::NotFinite {
                 line,
-                column: IMU_COLUMNS[k],
-                value: s.to_owned(),
-            })?;
-            // NaN and ±inf alike: one infinite sample turns every estimate after it
-            // into NaN.
-            if !x.is_finite() {
-                return Err(EvalError::NotFinite {
-                    line,
-                    column: IMU_COLUMNS[k],
-                    value: s.to_owned(),
-                });
-            }
-            v[k] = x;
+                column,
+                value: x.to_string(),
+            });
         }
-        let q: Option<Vec<f64>> = opt
-            .iter()
-            .map(|&c| {
-                rec.get(c)
-                    .and_then(|s| s.trim().parse::<f64>().ok())
-                    .filter(|x| x.is_finite())
-            })
-            .collect();
-        let q = q.map(|q| UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])));
-        let m = rec
-            .get(movement)
-            .and_then(|s| s.trim().parse::<f64>().ok())
-            .unwrap_or(0.0)
-            > 0.5;
+        let v = imu.map(|(_, x)| x);
         trial.t.push(v[0]);
         trial.gyr.push(Vector3::new(v[1], v[2], v[3]));
         trial.acc.push(Vector3::new(v[4], v[5], v[6]));
         trial.mag.push(Vector3::new(v[7], v[8], v[9]));
-        trial.opt.push(q);
-        trial.movement.push(m);
+        trial.opt.push(row.reference());
+        trial.movement.push(row.movement.unwrap_or(0.0) > 0.5);
     }
     if trial.t.is_empty() {
         return Err(EvalError::Empty);
@@ -147,6 +168,30 @@ pub fn load(path: &Path) -> Result<Trial, EvalError> {
         return Err(EvalError::NoMovement);
     }
     Ok(trial)
+}
+
+/// The reader's complaint about one row, in the file's terms: which column, which text.
+fn row_error(
+    e: &csv::Error,
+    line: u64,
+    headers: &csv::StringRecord,
+    rec: &csv::StringRecord,
+) -> EvalError {
+    if let csv::ErrorKind::Deserialize { err, .. } = e.kind()
+        && let csv::DeserializeErrorKind::ParseFloat(_) = err.kind()
+        && let Some(i) = err.field().and_then(|i| usize::try_from(i).ok())
+    {
+        return EvalError::BadNumber {
+            line,
+            column: headers.get(i).unwrap_or("?").to_owned(),
+            value: rec.get(i).unwrap_or("").to_owned(),
+        };
+    }
+    let message = match e.kind() {
+        csv::ErrorKind::Deserialize { err, .. } => err.kind().to_string(),
+        _ => e.to_string(),
+    };
+    EvalError::Row { line, message }
 }
 
 /// NED → ENU as a rotation: x_enu = y_ned, y_enu = x_ned, z_enu = −z_ned.

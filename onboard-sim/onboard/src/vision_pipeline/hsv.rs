@@ -163,7 +163,7 @@ pub fn threshold_packed(
     thresholds: &ColourThresholds,
     out: &mut BitMask,
 ) {
-    threshold_packed_on(rgb, width, height, thresholds, out, true);
+    threshold_packed_dispatched(rgb, width, height, thresholds, out);
 }
 
 /// [`threshold_packed`] by the portable integer loop only, whatever the CPU: the same
@@ -175,16 +175,43 @@ pub fn threshold_packed_portable(
     thresholds: &ColourThresholds,
     out: &mut BitMask,
 ) {
-    threshold_packed_on(rgb, width, height, thresholds, out, false);
+    threshold_rows(rgb, width, height, thresholds, out, |_, _| false);
 }
 
-fn threshold_packed_on(
+/// The AVX2 lanes where the CPU has them (`multiversion` detects it once, as for the
+/// camera renderer and the gesture scorer), the portable loop elsewhere. In the AVX2
+/// clone the compiler knows the feature is on, so calling the lanes needs no `unsafe`.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn threshold_packed_dispatched(
     rgb: &[u8],
     width: usize,
     height: usize,
     thresholds: &ColourThresholds,
     out: &mut BitMask,
-    lanes_if_any: bool,
+) {
+    multiversion::target::match_target! {
+        "x86_64+avx2" => {
+            let t = thresholds;
+            let lanes = SectorLimits::new(t.hue_from, t.hue_to, t.sat_min, t.val_min);
+            threshold_rows(rgb, width, height, thresholds, out, |whole, words| {
+                threshold_avx2::threshold_words(&lanes, whole, words);
+                true
+            });
+        }
+        _ => threshold_rows(rgb, width, height, thresholds, out, |_, _| false),
+    }
+}
+
+/// Row by row: `whole_words` thresholds a row's whole 64-pixel words if it can (and says
+/// so); the portable loop does them otherwise, and always the row's last partial word.
+#[inline(always)]
+fn threshold_rows(
+    rgb: &[u8],
+    width: usize,
+    height: usize,
+    thresholds: &ColourThresholds,
+    out: &mut BitMask,
+    mut whole_words: impl FnMut(&[u8], &mut [u64]) -> bool,
 ) {
     out.reset(width, height);
     if width == 0 {
@@ -192,27 +219,13 @@ fn threshold_packed_on(
     }
     let limits = Limits::new(thresholds);
     let full = width / 64;
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = lanes_if_any;
-    #[cfg(target_arch = "x86_64")]
-    let simd = (lanes_if_any && std::is_x86_feature_detected!("avx2")).then(|| {
-        let t = thresholds;
-        SectorLimits::new(t.hue_from, t.hue_to, t.sat_min, t.val_min)
-    });
     for (row, px) in rgb.chunks_exact(3 * width).take(height).enumerate() {
         let words = out.row_mut(row);
         let (whole, tail) = px.split_at(3 * 64 * full);
-        #[cfg(target_arch = "x86_64")]
-        let whole = match &simd {
-            Some(s) => {
-                // SAFETY: the CPU has AVX2 (checked above), all the function requires.
-                unsafe { threshold_avx2::threshold_words(s, whole, &mut words[..full]) };
-                &[]
+        if !whole_words(whole, &mut words[..full]) {
+            for (chunk, word) in whole.chunks_exact(3 * 64).zip(words.iter_mut()) {
+                *word = scalar_word(&limits, chunk);
             }
-            None => whole,
-        };
-        for (chunk, word) in whole.chunks_exact(3 * 64).zip(words.iter_mut()) {
-            *word = scalar_word(&limits, chunk);
         }
         if !tail.is_empty() {
             words[full] = scalar_word(&limits, tail);

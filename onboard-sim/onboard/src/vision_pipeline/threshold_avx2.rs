@@ -237,7 +237,8 @@ fn bits32<const RED_ONLY: bool>(px: &[u8; 96], k: &Lanes) -> u32 {
 ///
 /// # Safety
 ///
-/// The CPU must have AVX2 (`is_x86_feature_detected!("avx2")`); nothing else.
+/// The CPU must have AVX2, nothing else. Code compiled for AVX2 (the multiversioned
+/// dispatcher in [`super::hsv`]) calls it without `unsafe`: the compiler knows.
 #[target_feature(enable = "avx2")]
 pub fn threshold_words(limits: &SectorLimits, rgb: &[u8], words: &mut [u64]) {
     let k = lanes(limits);

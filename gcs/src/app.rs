@@ -217,9 +217,16 @@ impl StationApp {
             let shared = self.core.clone();
             let mut core = shared.lock();
             let now = self.now(&core);
-            egui::Panel::top("top").show(ui, |ui| self.top_ui(ui, &mut core, now));
+            let side =
+                crate::renderer::panel_frame(ui.ctx(), egui::Frame::side_top_panel(ui.style()));
+            let central =
+                crate::renderer::panel_frame(ui.ctx(), egui::Frame::central_panel(ui.style()));
+            egui::Panel::top("top")
+                .frame(side)
+                .show(ui, |ui| self.top_ui(ui, &mut core, now));
             if self.layout.show_views {
                 egui::Panel::right("views")
+                    .frame(side)
                     .default_size(300.0)
                     .show(ui, |ui| {
                         ui.heading("Attitude");
@@ -230,6 +237,7 @@ impl StationApp {
             }
             if self.layout.show_console {
                 egui::Panel::bottom("console")
+                    .frame(side)
                     .resizable(true)
                     .default_size(180.0)
                     .show(ui, |ui| {
@@ -237,7 +245,7 @@ impl StationApp {
                         ui::console::console_ui(ui, &mut core.station, &mut self.console);
                     });
             }
-            egui::CentralPanel::default().show(ui, |ui| {
+            egui::CentralPanel::default().frame(central).show(ui, |ui| {
                 ui.horizontal(|ui| {
                     for t in [
                         Tab::Plots,
@@ -389,6 +397,10 @@ impl eframe::App for StationApp {
         ctx.request_repaint_after(self.redraw_after(focused, minimised));
     }
 
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        crate::renderer::clear_color(visuals)
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.frame_ui(ui);
         let now = self.core().station.clock.now();
@@ -452,12 +464,10 @@ pub fn run_window(
                     "software rasterizer: the window redraws as often as {:.1} cores of CPU allow",
                     crate::draw_budget::CPU_BUDGET_CORES
                 );
-                // No anti-aliasing feather: it adds a fringe of triangles to every edge,
-                // and on a CPU rasterizer the Plots tab drew 13–16 frames/s without it
-                // against 8–11 with it at the same CPU (docs/PERFORMANCE.md). Edges are
-                // a pixel harder; a GPU keeps its feathering.
-                cc.egui_ctx
-                    .tessellation_options_mut(|o| o.feathering = false);
+                // No anti-aliasing feather, no panel fills, the plots' series painted
+                // on the CPU (`renderer::draw_on_cpu`; docs/PERFORMANCE.md). Edges are a
+                // pixel harder; a GPU keeps egui's drawing.
+                crate::renderer::draw_on_cpu(&cc.egui_ctx);
             }
             Ok(Box::new(app))
         }),

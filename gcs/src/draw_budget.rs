@@ -2,12 +2,17 @@
 //! or two; on a CPU rasterizer (Mesa llvmpipe on a VM, or a laptop without GPU drivers)
 //! it was measured at 100–200 ms of CPU, so 30 Hz would take every core of the machine
 //! the link, the core thread and the embedded vehicle share. [`DrawBudget`] watches the
-//! process's CPU time and stretches the redraw period until the station stays within
-//! [`CPU_BUDGET_CORES`]; it shortens it again, down to the focused rate, when drawing
-//! gets cheap. No duty of the station depends on it: they run on the core thread.
+//! process's CPU time and steers the redraw period so the station uses
+//! [`TARGET_CORES`], under [`CPU_BUDGET_CORES`]; down to the focused rate when drawing
+//! is cheap. No duty of the station depends on it: they run on the core thread.
 
 /// What the whole station process may use, in cores, averaged over a few seconds.
 pub const CPU_BUDGET_CORES: f64 = 0.8;
+/// What the redraw period is steered to: under the budget by the spread of a 2 s
+/// reading of a steady window (a few per cent), so the average stays within it.
+pub const TARGET_CORES: f64 = 0.75;
+/// Readings within this fraction of the target leave the period alone (no hunting).
+const DEADBAND: f64 = 0.05;
 /// The longest redraw period the budget will choose while the window is visible, s.
 pub const LONGEST_PERIOD_S: f64 = 1.0;
 /// How often the budget looks at the CPU time, s.
@@ -68,11 +73,15 @@ impl DrawBudget {
         let dt = now - t0;
         let used = ((cpu - c0) / dt).max(0.0);
         self.used_cores = Some(used);
-        if used > CPU_BUDGET_CORES {
-            // Drawing dominates the process: scale the period with the overshoot.
-            self.period_s *= (used / CPU_BUDGET_CORES).min(4.0);
-        } else if used < 0.6 * CPU_BUDGET_CORES {
-            self.period_s *= 0.8;
+        // Steered towards the target, not merely kept under the budget: a window that
+        // stopped anywhere below it (the old rule left 0.48–0.8 cores alone) drew up to
+        // 1.7 times fewer frames than the budget pays for. Scaling the period by the
+        // ratio converges without overshoot: the part of the CPU that does not draw
+        // (the link, the embedded vehicle) does not scale with it. Faster by at most
+        // a fifth per reading, slower at once.
+        let ratio = used / TARGET_CORES;
+        if (ratio - 1.0).abs() > DEADBAND {
+            self.period_s *= ratio.clamp(0.8, 4.0);
         }
         self.period_s = self.period_s.clamp(self.shortest_s, LONGEST_PERIOD_S);
     }
@@ -129,12 +138,46 @@ mod tests {
             b.observe(t, || Some(cpu));
         }
         assert!((b.period_s() - 1.0 / 30.0).abs() < 1e-12);
-        // Within budget: left alone.
+        // At the target: left alone.
         let before = b.period_s();
         t += 2.0;
-        cpu += 2.0 * 0.7;
+        cpu += 2.0 * TARGET_CORES * 1.02;
         b.observe(t, || Some(cpu));
         assert_eq!(b.period_s(), before);
+    }
+
+    /// A window whose frames cost `frame_s` of CPU beside `rest` cores of other work,
+    /// drawn every period: where the budget settles it, in cores.
+    fn settle(frame_s: f64, rest: f64) -> (f64, f64) {
+        let mut b = DrawBudget::new(1.0 / 30.0);
+        let (mut t, mut cpu) = (0.0, 0.0);
+        let mut used = 0.0;
+        b.observe(t, || Some(cpu));
+        for _ in 0..60 {
+            used = rest + frame_s / b.period_s();
+            t += 2.0;
+            cpu += 2.0 * used;
+            b.observe(t, || Some(cpu));
+        }
+        (used, b.period_s())
+    }
+
+    #[test]
+    fn the_period_settles_where_the_process_uses_its_target() {
+        // 50 ms a frame and 0.08 core of link and vehicle: 13.4 frames/s at 0.75 cores.
+        // The old rule stopped anywhere from 0.48 to 0.8 cores (it stopped a window
+        // measured this way at 0.62 cores and 14.4 frames/s).
+        for (frame_s, rest) in [(0.050, 0.08), (0.030, 0.08), (0.120, 0.0), (0.045, 0.3)] {
+            let (used, period) = settle(frame_s, rest);
+            assert!(
+                (used - TARGET_CORES).abs() <= DEADBAND * TARGET_CORES + 1e-9,
+                "{frame_s} s a frame: {used} cores at a period of {period} s"
+            );
+            assert!(used <= CPU_BUDGET_CORES);
+        }
+        // A window cheap enough draws at its full rate, under the target.
+        let (used, period) = settle(0.005, 0.08);
+        assert!((period - 1.0 / 30.0).abs() < 1e-12 && used < TARGET_CORES);
     }
 
     #[test]

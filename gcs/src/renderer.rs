@@ -74,6 +74,46 @@ pub fn is_software_gl(renderer: &str) -> bool {
     .any(|s| r.contains(s))
 }
 
+/// Where a frame's cost on a CPU rasterizer goes, and what the window does about it
+/// once [`draw_on_cpu`] has said so. llvmpipe shades every pixel a triangle covers
+/// (blended, through egui's texture sampler), so the cost is the area painted and the
+/// triangles of thin lines; its clear is a fill of memory. On such a window:
+/// - no anti-aliasing feather (a fringe of triangles on every edge);
+/// - the panels paint no background: the clear colour is the panels' own, so a
+///   whole window of fill (1.26 Mpx of the 2.26 the Plots tab painted) is gone;
+/// - the plots' series are painted into an image on the CPU (`ui/trace.rs`).
+///
+/// A GPU keeps all three as egui draws them.
+pub fn draw_on_cpu(ctx: &egui::Context) {
+    ctx.tessellation_options_mut(|o| o.feathering = false);
+    ctx.data_mut(|d| d.insert_temp(cpu_key(), true));
+}
+
+/// Whether [`draw_on_cpu`] was said for this context.
+pub fn draws_on_cpu(ctx: &egui::Context) -> bool {
+    ctx.data(|d| d.get_temp::<bool>(cpu_key())).unwrap_or(false)
+}
+
+fn cpu_key() -> egui::Id {
+    egui::Id::unique("hexa-gcs-draws-on-cpu")
+}
+
+/// A panel's frame: egui's, without its background fill on a CPU rasterizer (the clear
+/// colour, [`clear_color`], is the same colour).
+pub fn panel_frame(ctx: &egui::Context, frame: egui::Frame) -> egui::Frame {
+    if draws_on_cpu(ctx) {
+        frame.fill(egui::Color32::TRANSPARENT)
+    } else {
+        frame
+    }
+}
+
+/// The colour the window is cleared to: the panels' fill, so a panel that paints none
+/// looks the same.
+pub fn clear_color(visuals: &egui::Visuals) -> [f32; 4] {
+    visuals.panel_fill.to_normalized_gamma_f32()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -84,5 +124,21 @@ mod tests {
         assert!(is_software_gl("Google SwiftShader"));
         assert!(!is_software_gl("NVIDIA GeForce RTX 3060/PCIe/SSE2"));
         assert!(!is_software_gl("Mesa Intel(R) UHD Graphics 620 (KBL GT2)"));
+    }
+
+    #[test]
+    fn a_cpu_rasterizer_gets_panels_without_fills_and_no_feather() {
+        let ctx = egui::Context::default();
+        let frame = egui::Frame::central_panel(&ctx.global_style());
+        assert!(!draws_on_cpu(&ctx));
+        assert_eq!(panel_frame(&ctx, frame), frame, "a GPU keeps egui's panels");
+        assert!(ctx.tessellation_options(|o| o.feathering));
+        draw_on_cpu(&ctx);
+        assert!(draws_on_cpu(&ctx));
+        assert!(!ctx.tessellation_options(|o| o.feathering));
+        assert_eq!(panel_frame(&ctx, frame).fill, egui::Color32::TRANSPARENT);
+        // What the panel would have painted is what the window is cleared to.
+        let visuals = ctx.global_style().visuals.clone();
+        assert_eq!(clear_color(&visuals), frame.fill.to_normalized_gamma_f32());
     }
 }

@@ -262,3 +262,76 @@ fn a_long_replay_keeps_the_position_axis_on_the_flight() {
     );
     h.snapshot("plots_long_replay");
 }
+
+/// Where a colour is drawn inside `rect` (points; the harness draws one pixel a point):
+/// how many pixels are within a small distance of it, and their mean row.
+fn colour_in(
+    h: &mut Harness<'_, (TelemetryStore, PlotView)>,
+    rect: egui::Rect,
+    colour: [u8; 3],
+) -> (usize, f64) {
+    let image = h.render().expect("a wgpu adapter (software is enough)");
+    let (mut n, mut rows) = (0usize, 0.0);
+    for y in rect.min.y.ceil() as u32..(rect.max.y as u32).min(image.height()) {
+        for x in rect.min.x.ceil() as u32..(rect.max.x as u32).min(image.width()) {
+            let p = image.get_pixel(x, y).0;
+            let d: i32 = (0..3)
+                .map(|c| (i32::from(p[c]) - i32::from(colour[c])).abs())
+                .sum();
+            if d < 60 {
+                n += 1;
+                rows += f64::from(y);
+            }
+        }
+    }
+    (n, if n > 0 { rows / n as f64 } else { f64::NAN })
+}
+
+#[test]
+fn on_a_cpu_rasterizer_the_series_are_painted_where_the_lines_were() {
+    let build = |on_cpu: bool| {
+        let (store, now) = store_with_a_minute_of_flight();
+        let gs = groups();
+        let mut h = Harness::builder()
+            .with_size(egui::vec2(1080.0, 560.0))
+            .build_ui_state(
+                move |ui, (store, view): &mut (TelemetryStore, PlotView)| {
+                    plots_tab_ui(ui, store, &gs, view, now)
+                },
+                (store, PlotView::default()),
+            );
+        if on_cpu {
+            hexa_gcs::renderer::draw_on_cpu(&h.ctx);
+        }
+        h.run();
+        h
+    };
+    let mut lines = build(false);
+    let mut painted = build(true);
+    // The est_roll / gyro_x / pos_x red, the accel_z blue, each in its own plot.
+    for (plot, colour) in [
+        ("Attitude vs reference (°) plot", [235, 90, 80]),
+        ("Angular rates (°/s) plot", [235, 90, 80]),
+        ("Accelerations (g) plot", [80, 150, 245]),
+        ("Position vs setpoint (m) plot", [235, 90, 80]),
+    ] {
+        let rect = lines.get_by_label(plot).rect();
+        assert_eq!(
+            rect,
+            painted.get_by_label(plot).rect(),
+            "{plot}: same layout"
+        );
+        let (n_line, y_line) = colour_in(&mut lines, rect, colour);
+        let (n_paint, y_paint) = colour_in(&mut painted, rect, colour);
+        assert!(n_line > 50, "{plot}: the line is drawn ({n_line} px)");
+        assert!(
+            (0.5..=2.0).contains(&(n_paint as f64 / n_line as f64)),
+            "{plot}: {n_paint} px painted against {n_line} px of line"
+        );
+        assert!(
+            (y_paint - y_line).abs() < 3.0,
+            "{plot}: painted around row {y_paint:.1}, the line around {y_line:.1}"
+        );
+    }
+    painted.snapshot("plots_tab_on_cpu");
+}

@@ -41,7 +41,7 @@ fn the_unknown_span_is_where_the_vehicle_said_so() {
         .iter()
         .map(|(t, v)| [t, f64::from(v)])
         .collect();
-    let runs = validity_runs(pts, &spans, true);
+    let runs = validity_runs(pts, |p| p[0], &spans, true);
     let kinds: Vec<bool> = runs.iter().map(|(_, known)| *known).collect();
     assert_eq!(kinds, vec![true, false, true]);
     assert!(

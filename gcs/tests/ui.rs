@@ -356,3 +356,74 @@ fn every_control_of_every_tab_is_named() {
     println!("{walked} controls walked over four tabs");
     assert!(unnamed.is_empty(), "controls without a name: {unnamed:?}");
 }
+
+/// Triangles and the area they cover (each pixel once per triangle over it) of one
+/// whole-window frame, 1400×900.
+fn frame_cost(ctx: &egui::Context, app: &mut StationApp) -> (usize, f64) {
+    let mut cost = (0, 0.0);
+    for _ in 0..3 {
+        let input = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(1400.0, 900.0),
+            )),
+            ..Default::default()
+        };
+        let mut out = ctx.run_ui(input, |ui| app.frame_ui(ui));
+        // No renderer here to take the textures (the plots' images on a CPU rasterizer).
+        out.textures_delta.clear();
+        let (mut triangles, mut area) = (0, 0.0);
+        for p in ctx.tessellate(out.shapes, out.pixels_per_point) {
+            if let egui::epaint::Primitive::Mesh(m) = &p.primitive {
+                triangles += m.indices.len() / 3;
+                for t in m.indices.chunks_exact(3) {
+                    let [a, b, c] = [t[0], t[1], t[2]].map(|i| m.vertices[i as usize].pos);
+                    area += f64::from(((b - a).x * (c - a).y - (b - a).y * (c - a).x).abs()) / 2.0;
+                }
+            }
+        }
+        cost = (triangles, area);
+    }
+    cost
+}
+
+/// What a CPU rasterizer pays for (docs/PERFORMANCE.md): on one, the window covers
+/// less than itself (no panel paints a background under everything) and the plots'
+/// lines are images, not thousands of triangles.
+#[test]
+fn on_a_cpu_rasterizer_a_frame_is_cheap_to_rasterize() {
+    let flying = || {
+        let mut station = hexa_gcs::station::Station::new();
+        let mut x: u32 = 7;
+        for k in 0..1500u32 {
+            let t = f64::from(k) / 50.0;
+            for id in TokenId::on(hexa_protocol::Link::Downlink) {
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                station.store.record(t, id, (x % 400) as i32 - 200);
+            }
+        }
+        let mut app = StationApp::new(station);
+        app.fixed_now = Some(30.0);
+        app
+    };
+    let gpu = egui::Context::default();
+    let (gpu_triangles, gpu_area) = frame_cost(&gpu, &mut flying());
+    let cpu = egui::Context::default();
+    hexa_gcs::renderer::draw_on_cpu(&cpu);
+    let (cpu_triangles, cpu_area) = frame_cost(&cpu, &mut flying());
+    let window = 1400.0 * 900.0;
+    assert!(
+        gpu_area > window,
+        "egui's frame paints the window and more: {gpu_area}"
+    );
+    assert!(
+        cpu_area < window,
+        "{cpu_area} px against a window of {window}"
+    );
+    assert!(
+        cpu_triangles * 10 < gpu_triangles,
+        "{cpu_triangles} triangles against egui's {gpu_triangles}"
+    );
+}

@@ -17,6 +17,7 @@ pub mod plots;
 pub mod replay;
 pub mod status;
 pub mod tabs;
+pub mod trace;
 pub mod tuning;
 pub mod xy_view;
 

@@ -14,8 +14,9 @@ use egui_plot::{Line, LineStyle, Plot, PlotPoint, PlotPoints, Polygon, Text, VLi
 use hexa_protocol::{Group, TokenId};
 
 use super::plot_scale::{self, X_LABEL_PX, Y_LABEL_PX};
+use super::trace::{HoverPoints, RasterTraces, plot_texture};
 use crate::position_validity::{in_spans, unknown_spans};
-use crate::store::{ColumnCache, TelemetryStore};
+use crate::store::{Column, ColumnCache, TelemetryStore};
 
 /// x/roll, y/pitch, z/yaw: the usual red, green, blue, bright enough on dark grey.
 const AXIS_COLORS: [Color32; 3] = [
@@ -308,16 +309,8 @@ pub fn time_range(view: &PlotView, now: f64) -> (f64, f64) {
     (end - view.window_s, end)
 }
 
-/// Points for one series: a min and a max per pixel column.
-pub fn series_points(
-    store: &TelemetryStore,
-    id: TokenId,
-    t0: f64,
-    t1: f64,
-    columns: usize,
-    cache: &mut ColumnCache,
-) -> Vec<[f64; 2]> {
-    let cols = store.series(id).decimate_cached(cache, t0, t1, columns);
+/// A series' columns as the points of a line: a min and a max per pixel column.
+pub fn column_points(cols: &[Column]) -> Vec<[f64; 2]> {
     let mut pts = Vec::with_capacity(cols.len() * 2);
     for c in cols {
         pts.push([c.t, f64::from(c.min)]);
@@ -419,6 +412,11 @@ pub fn plot_group_ui(
         .auto_bounds([false, true]);
     let cache = &mut view.cache;
     let hidden = &view.hidden_series;
+    // Without feathering (a CPU rasterizer) the series are painted into an image on the
+    // CPU: llvmpipe's cost is the triangles of their lines (`trace.rs`). The groups
+    // list solid series before dashed ones, so references stay on top either way.
+    let raster_texture = crate::renderer::draws_on_cpu(ui.ctx())
+        .then(|| plot_texture(ui.ctx(), egui::Id::unique(("plot-series", group.title))));
     let shown = plot.show(ui, |p| {
         let (v0, v1) = if follow {
             (t0, t1)
@@ -426,6 +424,8 @@ pub fn plot_group_ui(
             (p.plot_bounds().min()[0], p.plot_bounds().max()[0])
         };
         let mut values = Vec::new();
+        let column_s = (v1 - v0) / columns as f64;
+        let mut raster = raster_texture.map(|t| RasterTraces::new(t, column_s));
         let unknown = if shows_position(group) {
             unknown_spans(store, v0, v1)
         } else {
@@ -433,20 +433,27 @@ pub fn plot_group_ui(
         };
         for s in group.series.iter().filter(|s| !hidden.contains(&s.id)) {
             let cache = cache.entry((group.title, s.id)).or_default();
-            let pts = series_points(store, s.id, v0, v1, columns, cache);
-            if pts.is_empty() {
-                continue;
-            }
-            values.extend(pts.iter().map(|p| p[1]));
+            let cols = store.series(s.id).decimate_cached(cache, v0, v1, columns);
+            values.extend(cols.iter().flat_map(|c| [c.min, c.max].map(f64::from)));
             let greyed = s.id.entry().group == Group::Position;
-            for (run, known) in validity_runs(pts, &unknown, greyed) {
+            let name = s.id.entry().name;
+            for (run, known) in validity_runs(cols, |c| c.t, &unknown, greyed) {
                 let color = if known { s.color } else { UNKNOWN_COLOR };
-                let mut line = Line::new(s.id.entry().name, PlotPoints::new(run)).color(color);
-                if s.dashed {
-                    line = line.style(LineStyle::dashed_loose());
+                if let Some(raster) = raster.as_mut() {
+                    p.add(HoverPoints::new(name, &run, color));
+                    raster.push(run, color, s.dashed);
+                    continue;
                 }
-                p.line(line);
+                let line = Line::new(name, PlotPoints::new(column_points(&run))).color(color);
+                p.line(if s.dashed {
+                    line.style(LineStyle::dashed_loose())
+                } else {
+                    line
+                });
             }
+        }
+        if let Some(raster) = raster {
+            p.add(raster);
         }
         // The data's range, ours, not egui_plot's auto-bounds: those collapse onto a
         // flat signal and leave a single tick ("0") or none.
@@ -460,7 +467,6 @@ pub fn plot_group_ui(
         // span as tall as the bounds made them grow by a margin each frame (the
         // Position axis of a 19-minute replay ended at ±250 m). Each span is at least
         // three pixel columns wide, so a short loss of vision shows in a long view.
-        let column_s = (v1 - v0) / columns as f64;
         for (a, b) in unknown
             .iter()
             .map(|&(a, b)| (a, b.max(a + MIN_SPAN_COLUMNS * column_s)))
@@ -525,20 +531,24 @@ fn shows_position(group: &PlotGroup) -> bool {
         .any(|s| s.id.entry().group == Group::Position)
 }
 
-/// `pts` cut into runs that are all measured or all unknown (`greyed` series only;
-/// others are one measured run). Neighbouring runs share their boundary point so the
-/// line stays continuous.
-pub fn validity_runs(
-    pts: Vec<[f64; 2]>,
+/// `items` (in time order; `time` gives each one's) cut into runs that are all measured
+/// or all unknown (`greyed` series only; others are one measured run). Neighbouring
+/// runs share their boundary item so the line stays continuous.
+pub fn validity_runs<P: Copy>(
+    items: Vec<P>,
+    time: impl Fn(&P) -> f64,
     unknown: &[(f64, f64)],
     greyed: bool,
-) -> Vec<(Vec<[f64; 2]>, bool)> {
-    if !greyed || unknown.is_empty() {
-        return vec![(pts, true)];
+) -> Vec<(Vec<P>, bool)> {
+    if items.is_empty() {
+        return Vec::new();
     }
-    let mut runs: Vec<(Vec<[f64; 2]>, bool)> = Vec::new();
-    for p in pts {
-        let known = !in_spans(unknown, p[0]);
+    if !greyed || unknown.is_empty() {
+        return vec![(items, true)];
+    }
+    let mut runs: Vec<(Vec<P>, bool)> = Vec::new();
+    for p in items {
+        let known = !in_spans(unknown, time(&p));
         match runs.last_mut() {
             Some((run, k)) if *k == known => run.push(p),
             Some((run, _)) => {

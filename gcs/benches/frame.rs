@@ -44,16 +44,7 @@ fn app_with(seconds: f64) -> StationApp {
 }
 
 fn frame(ctx: &egui::Context, app: &mut StationApp) -> usize {
-    let input = egui::RawInput {
-        screen_rect: Some(egui::Rect::from_min_size(
-            egui::Pos2::ZERO,
-            egui::vec2(1600.0, 1000.0),
-        )),
-        ..Default::default()
-    };
-    let out = ctx.run_ui(input, |ui| app.frame_ui(ui));
-    let prims = ctx.tessellate(out.shapes, out.pixels_per_point);
-    prims.len()
+    app.headless_frame(ctx, egui::vec2(1600.0, 1000.0)).len()
 }
 
 fn bench(c: &mut Criterion) {

@@ -59,32 +59,10 @@ fn measure(drawing: Drawing) -> (usize, f64) {
         Drawing::OnCpu => hexa_gcs::renderer::draw_on_cpu(&ctx),
     }
     let mut app = app();
-    let mut result = (0, 0.0);
-    for _ in 0..3 {
-        let input = egui::RawInput {
-            screen_rect: Some(egui::Rect::from_min_size(
-                egui::Pos2::ZERO,
-                egui::Vec2::from(SIZE),
-            )),
-            ..Default::default()
-        };
-        let mut out = ctx.run_ui(input, |ui| app.frame_ui(ui));
-        // No renderer here to take the textures (the plots' images on a CPU rasterizer).
-        out.textures_delta.clear();
-        let primitives = ctx.tessellate(out.shapes, out.pixels_per_point);
-        let (mut triangles, mut area) = (0, 0.0);
-        for p in &primitives {
-            if let egui::epaint::Primitive::Mesh(m) = &p.primitive {
-                triangles += m.indices.len() / 3;
-                for t in m.indices.chunks_exact(3) {
-                    let [a, b, c] = [t[0], t[1], t[2]].map(|i| m.vertices[i as usize].pos);
-                    area += f64::from(((b - a).x * (c - a).y - (b - a).y * (c - a).x).abs()) / 2.0;
-                }
-            }
-        }
-        result = (triangles, area);
+    for _ in 0..2 {
+        app.headless_frame(&ctx, egui::Vec2::from(SIZE));
     }
-    result
+    hexa_gcs::renderer::raster_load(&app.headless_frame(&ctx, egui::Vec2::from(SIZE)))
 }
 
 fn main() {

@@ -187,6 +187,23 @@ impl StationApp {
         self.layout.tab = tab;
     }
 
+    /// One whole-window frame without a window (benches, tests, examples): laid out at
+    /// `size` points and tessellated. The textures it would upload are dropped: there is
+    /// no renderer to take them.
+    pub fn headless_frame(
+        &mut self,
+        ctx: &egui::Context,
+        size: egui::Vec2,
+    ) -> Vec<egui::ClippedPrimitive> {
+        let input = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, size)),
+            ..Default::default()
+        };
+        let mut out = ctx.run_ui(input, |ui| self.frame_ui(ui));
+        out.textures_delta.clear();
+        ctx.tessellate(out.shapes, out.pixels_per_point)
+    }
+
     /// One frame of the whole window.
     pub fn frame_ui(&mut self, ui: &mut egui::Ui) {
         // Space is KILL wherever the focus is: take it before any widget sees it.

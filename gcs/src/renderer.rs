@@ -114,6 +114,27 @@ pub fn clear_color(visuals: &egui::Visuals) -> [f32; 4] {
     visuals.panel_fill.to_normalized_gamma_f32()
 }
 
+/// What a tessellated frame asks a rasterizer for: its triangles, and the area they
+/// cover in points² (a pixel counted once for every triangle over it). On a CPU
+/// rasterizer a frame's cost follows both (docs/PERFORMANCE.md, `examples/frame_fill.rs`).
+pub fn raster_load(primitives: &[egui::ClippedPrimitive]) -> (usize, f64) {
+    let (mut triangles, mut area) = (0, 0.0);
+    for p in primitives {
+        let egui::epaint::Primitive::Mesh(m) = &p.primitive else {
+            continue;
+        };
+        for t in m.indices.chunks_exact(3) {
+            let corner = |k: usize| m.vertices.get(t[k] as usize).map(|v| v.pos);
+            let (Some(a), Some(b), Some(c)) = (corner(0), corner(1), corner(2)) else {
+                continue;
+            };
+            triangles += 1;
+            area += f64::from(((b - a).x * (c - a).y - (b - a).y * (c - a).x).abs()) / 2.0;
+        }
+    }
+    (triangles, area)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

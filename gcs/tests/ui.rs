@@ -357,34 +357,13 @@ fn every_control_of_every_tab_is_named() {
     assert!(unnamed.is_empty(), "controls without a name: {unnamed:?}");
 }
 
-/// Triangles and the area they cover (each pixel once per triangle over it) of one
-/// whole-window frame, 1400×900.
+/// Triangles and area of one whole-window frame, 1400×900, after two to settle the
+/// layout.
 fn frame_cost(ctx: &egui::Context, app: &mut StationApp) -> (usize, f64) {
-    let mut cost = (0, 0.0);
-    for _ in 0..3 {
-        let input = egui::RawInput {
-            screen_rect: Some(egui::Rect::from_min_size(
-                egui::Pos2::ZERO,
-                egui::vec2(1400.0, 900.0),
-            )),
-            ..Default::default()
-        };
-        let mut out = ctx.run_ui(input, |ui| app.frame_ui(ui));
-        // No renderer here to take the textures (the plots' images on a CPU rasterizer).
-        out.textures_delta.clear();
-        let (mut triangles, mut area) = (0, 0.0);
-        for p in ctx.tessellate(out.shapes, out.pixels_per_point) {
-            if let egui::epaint::Primitive::Mesh(m) = &p.primitive {
-                triangles += m.indices.len() / 3;
-                for t in m.indices.chunks_exact(3) {
-                    let [a, b, c] = [t[0], t[1], t[2]].map(|i| m.vertices[i as usize].pos);
-                    area += f64::from(((b - a).x * (c - a).y - (b - a).y * (c - a).x).abs()) / 2.0;
-                }
-            }
-        }
-        cost = (triangles, area);
+    for _ in 0..2 {
+        app.headless_frame(ctx, egui::vec2(1400.0, 900.0));
     }
-    cost
+    hexa_gcs::renderer::raster_load(&app.headless_frame(ctx, egui::vec2(1400.0, 900.0)))
 }
 
 /// What a CPU rasterizer pays for (docs/PERFORMANCE.md): on one, the window covers

@@ -412,9 +412,10 @@ pub fn plot_group_ui(
         .auto_bounds([false, true]);
     let cache = &mut view.cache;
     let hidden = &view.hidden_series;
-    // Without feathering (a CPU rasterizer) the series are painted into an image on the
-    // CPU: llvmpipe's cost is the triangles of their lines (`trace.rs`). The groups
-    // list solid series before dashed ones, so references stay on top either way.
+    // On a CPU rasterizer (`renderer::draw_on_cpu`) the series are painted into an
+    // image on the CPU: one rectangle for llvmpipe to shade, whatever the noise in the
+    // data, where a line is a thin triangle pair per sample column (`trace.rs`). The
+    // groups list solid series before dashed ones, so references stay on top either way.
     let raster_texture = crate::renderer::draws_on_cpu(ui.ctx())
         .then(|| plot_texture(ui.ctx(), egui::Id::unique(("plot-series", group.title))));
     let shown = plot.show(ui, |p| {

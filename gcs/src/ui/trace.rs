@@ -2,15 +2,16 @@
 //!
 //! Why: the plots decimate every series to a min and a max per pixel column. Drawn as
 //! a line that is a zig-zag of thin triangles, and Mesa's llvmpipe (no GPU) shades
-//! every 4×4 pixel block a triangle touches, once per triangle: a block inside a noisy
-//! series' envelope is shaded for each of the columns' triangles that cross it. The
-//! series were a third of the Plots tab's frame (19.9 frames/s without them, 13–14 with
-//! them, at the same CPU; docs/PERFORMANCE.md); drawing them as a band of two
-//! triangles a column changed nothing. Painting each column's span straight into an
-//! image costs the CPU a few hundred thousand pixel writes and llvmpipe one textured
-//! rectangle per plot. It is used only where egui's feathering is off (the software
-//! rasterizer, `app.rs`): the image has no anti-aliased edge, so a GPU keeps the
-//! feathered line.
+//! every 4×4 pixel block a triangle touches, once per triangle, so a noisy series costs
+//! more than a quiet one. Painted straight into an image, the series cost the CPU a few
+//! hundred thousand pixel writes and llvmpipe one textured rectangle per plot, whatever
+//! they show. Measured on the Plots tab (docs/PERFORMANCE.md): alone it changed little
+//! (the panels' background fills were most of the frame); with the fills gone it keeps
+//! the frame at 28–41 ms where lines took 34–49 ms and rising as the plots filled with
+//! flight, and the main thread at 0.14 cores where lines took 0.23. Drawing the lines
+//! as a band of two triangles a column instead of four changed nothing. It is used
+//! only on a CPU rasterizer (`renderer::draw_on_cpu`): the image has no anti-aliased
+//! edge, so a GPU keeps the feathered line.
 //!
 //! Neighbouring columns' spans are joined (a rising edge is one continuous stroke, not
 //! two bars) and every span is at least a line's width tall (a flat run still shows).
@@ -110,6 +111,10 @@ impl Canvas {
     /// least one row), clipped to the image.
     fn fill(&mut self, x0: f32, x1: f32, top: f32, bottom: f32, color: Color32) {
         let [w, h] = self.size;
+        // Wholly outside (a zoomed or panned plot): nothing, not a line along the edge.
+        if bottom < 0.0 || top >= h as f32 || x1 < 0.0 || x0 >= w as f32 {
+            return;
+        }
         let clamp = |v: f32, n: usize| (v.max(0.0) as usize).min(n);
         let (xa, xb) = (clamp(x0.round(), w), clamp(x1.round(), w));
         let xb = if xb == xa && xa < w { xa + 1 } else { xb };
@@ -406,6 +411,23 @@ mod tests {
             px.iter().all(|&(x, y)| x < 10 && (7..=8).contains(&y)),
             "{px:?}"
         );
+    }
+
+    #[test]
+    fn a_span_outside_the_frame_paints_nothing_at_its_edge() {
+        let mut canvas = Canvas::new([20, 20]);
+        for (a, b) in [(-30.0, -5.0), (25.0, 40.0)] {
+            let mut run: Vec<ScreenColumn> = (0..10).map(|x| column(x as f32, a, b)).collect();
+            join_spans(&mut run, 1.5);
+            canvas.paint_run(&run, 1.0, Color32::RED, None);
+        }
+        for x in [-5.0, 30.0] {
+            canvas.paint_run(&[column(x, 5.0, 6.0)], 1.0, Color32::RED, None);
+        }
+        assert!(painted(&canvas, Color32::RED).is_empty());
+        // A span that crosses the edge is painted up to it.
+        canvas.paint_run(&[column(3.0, -10.0, 2.0)], 1.0, Color32::RED, None);
+        assert_eq!(painted(&canvas, Color32::RED), vec![(3, 0), (3, 1)]);
     }
 
     #[test]

@@ -80,7 +80,7 @@ pub fn is_software_gl(renderer: &str) -> bool {
 /// triangles of thin lines; its clear is a fill of memory. On such a window:
 /// - no anti-aliasing feather (a fringe of triangles on every edge);
 /// - the panels paint no background: the clear colour is the panels' own, so a
-///   whole window of fill (1.26 Mpx of the 2.26 the Plots tab painted) is gone;
+///   whole window of fill (1.26 Mpx of the 2.19 a Plots tab frame painted) is gone;
 /// - the plots' series are painted into an image on the CPU (`ui/trace.rs`).
 ///
 /// A GPU keeps all three as egui draws them.

@@ -45,8 +45,9 @@ pub struct Trial {
 pub enum EvalError {
     #[error("{0}")]
     Io(String),
-    /// A row the CSV reader could not take as a recording's row: a column missing from
-    /// the header (named by the message), or a row of the wrong length.
+    /// A row the CSV reader could not take as a recording's row, as the reader says it:
+    /// a column missing from the header is named (`missing field \`gyr_y\``). A row of
+    /// the wrong length is the reader's own error ([`EvalError::Io`]).
     #[error("line {line}: {message}")]
     Row { line: u64, message: String },
     #[error("line {line}: '{value}' in column {column} is not a number")]

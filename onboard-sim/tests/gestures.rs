@@ -233,9 +233,10 @@ fn other_motions_of_a_family_never_trained_on_rarely_command() {
     );
 }
 
-/// Each flight gesture performed for 3 s between idle spells, as an operator does,
-/// fires its input — once, within the gesture, and nothing else fires — for held-out
-/// people; a gesture held on for 10 s fires once.
+/// Each flight gesture performed once — one stroke of the person's — between idle
+/// spells, as an operator does, fires its input: once, within the stroke or within half
+/// a second of its end, and nothing else fires, for held-out people. (Strokes repeated
+/// at a real tempo: tests/gesture_strokes.rs.)
 #[test]
 fn performed_gestures_fire_once_at_the_right_time() {
     let m = model();
@@ -250,9 +251,10 @@ fn performed_gestures_fire_once_at_the_right_time() {
         let mut t = 2.0;
         for _ in 0..2 {
             for g in [Gesture::TakeoffLanding, Gesture::Proceed, Gesture::Retreat] {
-                acts.push((Motion::Gesture(g), operator::PERFORM_S));
-                spans.push((g, t, t + operator::PERFORM_S));
-                t += operator::PERFORM_S;
+                let stroke = person.tempo.stroke(g, 0).duration_s();
+                acts.push((Motion::Gesture(g), stroke));
+                spans.push((g, t, t + stroke));
+                t += stroke;
                 let idle = rng.random_range(2.0..4.0);
                 acts.push((Motion::Gesture(Gesture::Idle), idle));
                 t += idle;
@@ -283,19 +285,6 @@ fn performed_gestures_fire_once_at_the_right_time() {
     println!("{fired_right} of {performed} performed gestures fired once and right; {extra} wrong");
     assert!(rate >= 0.9, "{fired_right} of {performed}");
     assert_eq!(extra, 0);
-    // Held on for 10 s, a gesture fires once.
-    for g in [Gesture::TakeoffLanding, Gesture::Proceed, Gesture::Retreat] {
-        let person = Person::random(&mut rng);
-        let acts = [
-            (Motion::Gesture(Gesture::Idle), 2.0),
-            (Motion::Gesture(g), 10.0),
-            (Motion::Gesture(Gesture::Idle), 2.0),
-        ];
-        let frames = record(&mut rng, &person, &acts);
-        let events = gesture_stream::events(m.clone(), &frames, [0.0, 0.0]);
-        let inputs: Vec<&str> = events.iter().map(|e| e.input).collect();
-        assert_eq!(inputs, [g.label()], "held on");
-    }
 }
 
 /// The public view of what the onboard computer saw (all a station's panels read) says

@@ -6,6 +6,7 @@
 pub mod features;
 pub mod kernel;
 pub mod kernel_scorer;
+pub mod lift_shape;
 pub mod model;
 pub mod network;
 pub mod recogniser;

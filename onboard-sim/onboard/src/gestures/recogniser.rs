@@ -1,10 +1,12 @@
-//! From skeleton frames to state-machine inputs (thesis §4.3.3): a gesture becomes an
-//! input only when [`CONSECUTIVE`] windows in a row, each [`STRIDE`] frames after the
-//! last, are human and give the same class with at least [`MIN_CONFIDENCE`]; once it
-//! has, the same class cannot fire again until another class has held for as many
-//! windows (the operator still waving after take-off must not land it, and one stray
-//! window must not re-arm it). The input then goes
-//! through the same table as the station's commands; kill is never a gesture.
+//! From skeleton frames to state-machine inputs (thesis §4.3.3), as a stroke spotter: a
+//! verdict every [`STRIDE`] frames (0.1 s) on the last 30, and a gesture becomes an input
+//! when [`CONSECUTIVE`] verdicts in a row are human and give the same class with at least
+//! [`MIN_CONFIDENCE`] — a real stroke, one lift of the arms of about two seconds, gives
+//! several such windows around its peak and its way down, so it fires while the arms
+//! come down (docs/GESTURES.md, "Spotting strokes"). Once it has, the same class cannot
+//! fire again until another class has held for as many windows (the rest between two
+//! strokes, idle, re-arms it; one stray window does not). The input then goes through
+//! the same table as the station's commands; kill is never a gesture.
 
 use std::collections::VecDeque;
 
@@ -13,23 +15,23 @@ use hexa_protocol::fsm::Input;
 use hexa_protocol::gesture::GestureClass;
 
 use super::features::WINDOW;
+use super::lift_shape::{LOOKBACK_FRAMES, shows_a_lift, shows_a_push};
 use super::model::{GestureModel, Verdict};
 use crate::kinect::SkeletonFrame;
 
-/// A verdict every 10 frames (1/3 s) on the last 30.
-pub const STRIDE: usize = 10;
-/// Three windows in a row: 50 frames, 1.7 s of the same gesture — well inside the
-/// 3 s an operator holds one — so a single misclassified window never fires, nor
-/// two in a row.
+/// A verdict every 3 frames (0.1 s) on the last 30: a stroke's confident windows last
+/// about half a second, so a coarser stride sees too few of them.
+pub const STRIDE: usize = 3;
+/// Verdicts in a row that must agree: window ends spanning 0.2 s, 36 frames (1.2 s) of
+/// motion. The rule that set it (docs/GESTURES.md, "Spotting strokes"), on held-out people
+/// of the training families only: the most agreeing windows that still fire on 99 % of
+/// strokes as short as the real 10th percentile.
 pub const CONSECUTIVE: usize = 3;
 /// Softmax probability each of those windows needs. The network is trained with label
 /// smoothing 0.1 (its most certain answer is about 0.92 with five classes). The rule that
 /// set it, on held-out people of the training families, never on the held-out motions:
-/// the 5th percentile of the confidence of correctly classified flight-gesture windows
-/// (0.845 for the shipped model), rounded down to 0.05. A wrong command costs more than
-/// a missed one, so the doubtful windows a stray motion gives are left out, while a 3 s
-/// gesture, about seven windows, still holds three in a row above it (docs/GESTURES.md,
-/// "Wrong commands").
+/// the 5th percentile of the confidence of correctly classified flight-gesture windows,
+/// rounded down to 0.05 (docs/GESTURES.md, "Wrong commands").
 pub const MIN_CONFIDENCE: f64 = 0.80;
 /// A longer pause between two frames than this — more than two frames missing at 30 Hz:
 /// the tracker lost the person, or a recording left frames out — or a time that goes
@@ -53,11 +55,67 @@ pub struct GestureCounters {
     pub not_human: u32,
 }
 
+/// What the decision rule made of one verdict, and why (`gestures stream --explain`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Decision {
+    /// The window is not a person (the human/noise check): the run breaks.
+    NotHuman,
+    /// Below [`MIN_CONFIDENCE`]: the run breaks, the latch stays.
+    Unsure,
+    /// The `n`-th agreeing confident window of a run (of [`CONSECUTIVE`]).
+    Run(usize),
+    /// The run is complete: the class fires now (idle and other re-arm the latch and
+    /// are no input).
+    Fire,
+    /// The run is complete, but this class completed the last run and no other has
+    /// since: it waits for another class's run (the rest after a stroke).
+    Latched,
+    /// The run of take-off/land or retreat windows is complete, but the last 1.5 s of
+    /// frames do not show that stroke's shape (a lift: both straight arms in a V over the
+    /// head; a push: hands drawn in, then pushed out ahead; [`super::lift_shape`]): it
+    /// fires only once they do while the run holds.
+    NotItsShape,
+}
+
+impl Decision {
+    /// One line for a person reading why their gesture did or did not fire.
+    pub fn reason(&self) -> String {
+        match self {
+            Decision::NotHuman => "not a person: the run breaks".into(),
+            Decision::Unsure => format!("confidence below {MIN_CONFIDENCE:.2}: the run breaks"),
+            Decision::Run(n) => format!("{n} of {CONSECUTIVE} agreeing windows"),
+            Decision::Fire => format!("{CONSECUTIVE} of {CONSECUTIVE}: fires"),
+            Decision::Latched => {
+                "already fired: waits for another class to hold (the rest after a stroke)".into()
+            }
+            Decision::NotItsShape => format!(
+                "{CONSECUTIVE} of {CONSECUTIVE}, but the frames do not show the stroke's shape \
+                 (a lift: both straight arms {:.0}–{:.0}° up, out to the side; a push: hands \
+                 drawn in, then pushed out ahead)",
+                super::lift_shape::MIN_PEAK_DEG,
+                super::lift_shape::MAX_ARM_DEG
+            ),
+        }
+    }
+
+    /// The word for the decision (the `decision` column).
+    pub fn word(&self) -> &'static str {
+        match self {
+            Decision::NotHuman => "not_human",
+            Decision::Unsure => "unsure",
+            Decision::Run(_) => "run",
+            Decision::Fire => "fire",
+            Decision::Latched => "latched",
+            Decision::NotItsShape => "not_its_shape",
+        }
+    }
+}
+
 /// The decision rule on a stream of verdicts: a class fires when it has been the
 /// verdict of [`CONSECUTIVE`] confident human windows in a row, unless it is the class
-/// that completed the last such run. So a gesture held on fires once, and only a full
-/// run of another class (idle, usually) re-arms it: one stray window, or two, neither
-/// fires nor re-arms anything.
+/// that completed the last such run. So a stroke, or a gesture held on, fires once, and
+/// only a full run of another class (idle, usually) re-arms it: one stray window, or a
+/// few, neither fires nor re-arms anything.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Debounce {
     /// Class of the current run of confident human windows, and its length.
@@ -67,35 +125,54 @@ pub struct Debounce {
 }
 
 impl Debounce {
-    /// The class to act on now, if any.
+    /// The class to act on now, if any (every class's shape taken as shown).
     pub fn on_verdict(&mut self, v: &Verdict) -> Option<usize> {
-        if !(v.human && v.confidence >= MIN_CONFIDENCE) {
+        (self.judge(v, true) == Decision::Fire).then_some(v.class)
+    }
+
+    /// What the rule makes of `v`; `shape_shown`: the frames show what the class must
+    /// look like (a lift's peak for take-off/land; always, for the other classes).
+    pub fn judge(&mut self, v: &Verdict, shape_shown: bool) -> Decision {
+        if !v.human {
+            self.run = None;
+            return Decision::NotHuman;
+        }
+        if v.confidence < MIN_CONFIDENCE {
             // Doubt breaks the run and leaves the latch as it is.
             self.run = None;
-            return None;
+            return Decision::Unsure;
         }
         let n = match self.run {
             Some((c, n)) if c == v.class => n + 1,
             _ => 1,
         };
         self.run = Some((v.class, n));
-        if n >= CONSECUTIVE && self.latched != Some(v.class) {
+        if n < CONSECUTIVE {
+            Decision::Run(n)
+        } else if self.latched == Some(v.class) {
+            Decision::Latched
+        } else if !shape_shown {
+            Decision::NotItsShape
+        } else {
             self.latched = Some(v.class);
-            return Some(v.class);
+            Decision::Fire
         }
-        None
     }
 }
 
 #[derive(Debug, Clone)]
 pub struct Recogniser {
     model: GestureModel,
+    /// The newest frames: the window is the last [`WINDOW`]; the lift check looks back
+    /// over all of them.
     frames: VecDeque<SkeletonFrame>,
     /// When the newest frame was taken, s.
     last_frame_s: Option<f64>,
     since_verdict: usize,
     debounce: Debounce,
     pub last: Option<Verdict>,
+    /// What the decision rule made of `last`.
+    pub last_decision: Option<Decision>,
     pub counters: GestureCounters,
 }
 
@@ -103,11 +180,12 @@ impl Recogniser {
     pub fn new(model: GestureModel) -> Recogniser {
         Recogniser {
             model,
-            frames: VecDeque::with_capacity(WINDOW),
+            frames: VecDeque::with_capacity(LOOKBACK_FRAMES),
             last_frame_s: None,
             since_verdict: 0,
             debounce: Debounce::default(),
             last: None,
+            last_decision: None,
             counters: GestureCounters::default(),
         }
     }
@@ -130,9 +208,10 @@ impl Recogniser {
             self.debounce.run = None;
             // The last verdict was of frames before the gap: no longer what is seen.
             self.last = None;
+            self.last_decision = None;
         }
         self.last_frame_s = Some(t_s);
-        if self.frames.len() == WINDOW {
+        if self.frames.len() == LOOKBACK_FRAMES {
             self.frames.pop_front();
         }
         self.frames.push_back(frame);
@@ -141,13 +220,29 @@ impl Recogniser {
             return None;
         }
         self.since_verdict = 0;
-        let window: Vec<SkeletonFrame> = self.frames.iter().copied().collect();
+        let window: Vec<SkeletonFrame> = self
+            .frames
+            .iter()
+            .skip(self.frames.len() - WINDOW)
+            .copied()
+            .collect();
         let verdict = self.model.classify(&window)?;
         self.counters.windows += 1;
         self.counters.not_human += u32::from(!verdict.human);
-        let fire = self.debounce.on_verdict(&verdict);
+        // The two-arm strokes fire only when the frames show their defined shape.
+        let label = self.model.label(verdict.class);
+        let shape_shown = if label == GestureClass::TakeoffLanding.label() {
+            shows_a_lift(&self.frames)
+        } else if label == GestureClass::Retreat.label() {
+            shows_a_push(&self.frames)
+        } else {
+            true
+        };
+        let decision = self.debounce.judge(&verdict, shape_shown);
+        let class = verdict.class;
         self.last = Some(verdict);
-        fire.map(|c| self.model.label(c))
+        self.last_decision = Some(decision);
+        (decision == Decision::Fire).then(|| self.model.label(class))
     }
 }
 
@@ -166,50 +261,74 @@ mod tests {
         }
     }
 
-    /// One or two misclassified windows among idle (class 0) never fire; three do,
-    /// once, and the latch holds while the gesture goes on, through stray windows.
+    /// Fewer than CONSECUTIVE misclassified windows among idle (class 0) never fire;
+    /// CONSECUTIVE do, once, and the latch holds while the gesture goes on, through stray
+    /// windows; each verdict's decision says why.
     #[test]
-    fn fires_after_three_agreeing_windows_once() {
+    fn fires_after_consecutive_agreeing_windows_once() {
         let mut d = Debounce::default();
         let idle = v(0, 0.99, true);
         let take = v(3, 0.99, true);
-        let seq = [
-            idle.clone(),
-            take.clone(),
-            idle.clone(),
-            take.clone(),
-            take.clone(),
-            idle.clone(),
-        ];
-        // Idle itself fires (class 0) after three: the caller maps idle to no input.
+        let mut seq = vec![idle.clone()];
+        for _ in 0..CONSECUTIVE - 1 {
+            seq.push(take.clone());
+        }
+        seq.push(idle.clone());
+        seq.extend(std::iter::repeat_n(take.clone(), CONSECUTIVE - 1));
+        seq.push(idle.clone());
+        // Idle itself fires (class 0) after a full run: the caller maps idle to no input.
         let fired: Vec<_> = seq.iter().filter_map(|x| d.on_verdict(x)).collect();
         assert!(!fired.contains(&3));
         let mut d = Debounce::default();
-        let fired: Vec<_> = std::iter::repeat_n(take.clone(), 8)
-            .filter_map(|x| d.on_verdict(&x))
+        let decisions: Vec<_> = std::iter::repeat_n(take.clone(), CONSECUTIVE + 2)
+            .map(|x| d.judge(&x, true))
             .collect();
-        assert_eq!(fired, vec![3]);
+        let mut want: Vec<_> = (1..CONSECUTIVE).map(Decision::Run).collect();
+        want.extend([Decision::Fire, Decision::Latched, Decision::Latched]);
+        assert_eq!(decisions, want);
         // Not human, or unsure: the run starts again, the latch holds.
-        assert_eq!(d.on_verdict(&v(3, 0.99, false)), None);
-        assert_eq!(d.on_verdict(&v(3, 0.5, true)), None);
-        for _ in 0..5 {
+        assert_eq!(d.judge(&v(3, 0.99, false), true), Decision::NotHuman);
+        assert_eq!(d.judge(&v(3, 0.5, true), true), Decision::Unsure);
+        for _ in 0..CONSECUTIVE + 2 {
             assert_eq!(d.on_verdict(&take), None);
         }
-        // One or two windows of another class do not re-arm it ...
-        d.on_verdict(&idle);
-        assert_eq!(d.on_verdict(&take), None);
-        d.on_verdict(&idle);
-        d.on_verdict(&idle);
-        for _ in 0..5 {
+        // Fewer than a run of another class do not re-arm it ...
+        for _ in 0..CONSECUTIVE - 1 {
+            d.on_verdict(&idle);
+        }
+        for _ in 0..CONSECUTIVE + 2 {
             assert_eq!(d.on_verdict(&take), None);
         }
         // ... a full run of one does (idle "fires": the caller maps it to no input).
         for _ in 0..CONSECUTIVE {
             d.on_verdict(&idle);
         }
-        assert_eq!(d.on_verdict(&take), None);
-        assert_eq!(d.on_verdict(&take), None);
+        for _ in 0..CONSECUTIVE - 1 {
+            assert_eq!(d.on_verdict(&take), None);
+        }
         assert_eq!(d.on_verdict(&take), Some(3));
+    }
+
+    /// A full run of take-off/land windows without a lift's peak in the frames waits,
+    /// neither firing nor latching; it fires the moment the peak is seen while the run
+    /// holds, and a break in the run forgets it.
+    #[test]
+    fn a_run_without_the_lift_s_shape_waits_for_it() {
+        let mut d = Debounce::default();
+        let take = v(4, 0.99, true);
+        for n in 1..CONSECUTIVE {
+            assert_eq!(d.judge(&take, false), Decision::Run(n));
+        }
+        assert_eq!(d.judge(&take, false), Decision::NotItsShape);
+        assert_eq!(d.judge(&take, false), Decision::NotItsShape);
+        assert_eq!(d.judge(&take, true), Decision::Fire);
+        assert_eq!(d.judge(&take, true), Decision::Latched);
+        let mut d = Debounce::default();
+        for _ in 0..CONSECUTIVE {
+            d.judge(&take, false);
+        }
+        assert_eq!(d.judge(&v(4, 0.3, true), true), Decision::Unsure);
+        assert_eq!(d.judge(&take, true), Decision::Run(1));
     }
 
     /// A gap in the frames starts the window again: 29 frames, a pause, 29 frames give

@@ -93,82 +93,97 @@ pub(super) fn swing(phase: f64) -> f64 {
     0.5 * (1.0 - (TAU * phase.rem_euclid(1.0)).cos())
 }
 
-/// A straight arm raised `deg` from hanging, in the plane turned `forward_rad` from the
+/// A straight arm raised `deg` from hanging, in the plane turned `plane_deg` from the
 /// frontal plane towards the sensor, the elbow bent `elbow_rad` upwards.
-fn lifted(deg: f64, forward_rad: f64, elbow_rad: f64) -> ArmPose {
+pub(super) fn lifted(deg: f64, plane_deg: f64, elbow_rad: f64) -> ArmPose {
     let (s, c) = deg.to_radians().sin_cos();
-    let out = V3::new(forward_rad.cos(), 0.0, -forward_rad.sin());
-    let upper = (out * s - V3::y() * c + V3::new(0.0, 0.0, -0.12)).normalize();
+    let (sp, cp) = plane_deg.to_radians().sin_cos();
+    let upper = V3::new(s * cp, -c, -s * sp).normalize();
     ArmPose {
         upper,
         fore: bent(upper, V3::y() - V3::x() * 0.3, elbow_rad),
     }
 }
 
-/// The pose of a flight gesture at `phase` (cycles, any real: the motion repeats every
-/// 1.0). `Other` has no motion of its own here (it is many: see [`super::Motion`]); it
-/// stands at rest.
-pub fn pose(p: &Person, g: Gesture, phase: f64) -> Pose {
-    let c = swing(phase);
-    let rest = rest_pose(p, phase);
+/// `arm` blended in from the rest pose `rest` by `w` (0 … 1).
+pub(super) fn from_rest(rest: ArmPose, arm: ArmPose, w: f64) -> ArmPose {
+    let w = w.clamp(0.0, 1.0);
+    let w = w * w * (3.0 - 2.0 * w);
+    ArmPose {
+        upper: lerp(rest.upper, arm.upper, w),
+        fore: lerp(rest.fore, arm.fore, w),
+    }
+}
+
+/// The pose of a flight gesture `t_s` after the person began repeating it: one stroke
+/// every period of theirs ([`super::tempo`]), rest between. `Other` has no motion of its
+/// own here (it is many: see [`super::Motion`]); it stands at rest, as idle does.
+pub fn pose(p: &Person, g: Gesture, t_s: f64) -> Pose {
+    let rest = rest_pose(p, t_s / p.period_s);
+    if matches!(g, Gesture::Idle | Gesture::Other) {
+        return rest;
+    }
+    let (k, u) = p.tempo.repetition_at(g, t_s);
+    let stroke = p.tempo.stroke(g, k);
+    let e = stroke.envelope(u);
     let a = p.amplitude;
     let st = &p.style;
+    let side = |right: bool| usize::from(right);
+    // Each arm's rest pose, as a right arm (the left one is mirrored by `Pose::arms`).
+    let rest_of = |s: usize| rest_arm(p, s, 0.0);
     // The dominant arm's pose and whether the other arm mirrors it.
     let (dominant, both) = match g {
         Gesture::Idle | Gesture::Other => return rest,
-        // Both straight arms swing up sideways (or a little in front) from the hips to
-        // over the head and back.
+        // Both straight arms rise out to the side (or partly in front) from rest to over
+        // the head, stay up a while and come straight down: MSRC-12's lift.
         Gesture::TakeoffLanding => {
-            let arm = |c: f64| {
-                lifted(
-                    20.0 + (150.0 * a).min(158.0) * c,
-                    st.lift_forward_rad,
-                    st.lift_elbow_rad,
-                )
+            let arm = |e: f64, s: usize| {
+                let deg = stroke.rest_deg + (stroke.peak_deg - stroke.rest_deg) * e;
+                let up = lifted(deg, stroke.plane_deg, st.lift_elbow_rad * e);
+                from_rest(rest_of(s), up, e / super::tempo::STROKE_LEVEL)
             };
-            let right = arm(c);
-            let left = arm(swing(phase - st.lift_lag));
+            let lead = arm(e, side(p.right_handed));
+            let lag = arm(stroke.envelope(u - st.lift_lag_s), side(!p.right_handed));
             let (r, l) = if p.right_handed {
-                (right, left)
+                (lead, lag)
             } else {
-                (left, right)
+                (lag, lead)
             };
             return Pose::arms(r, l.mirrored(), rest.sway);
         }
-        // Beckoning: the dominant arm reaches towards the sensor and the forearm curls
-        // back towards the shoulder ("come closer").
+        // Beckoning: the dominant arm comes up towards the sensor and the forearm curls
+        // back towards the shoulder ("come closer"), a curl or two, then down.
         Gesture::Proceed => {
             let upper = unit(0.2 + st.beckon_reach[0], -0.35 + st.beckon_reach[1], -0.9);
-            let flex = 0.17 + st.beckon_curl_rad * a * c;
-            (
-                ArmPose {
-                    upper,
-                    fore: bent(upper, V3::y(), flex),
-                },
-                false,
-            )
+            let w = e / super::tempo::STROKE_LEVEL;
+            let curl = swing((u - 0.5 * stroke.rise_s) / p.period_s) * w.min(1.0);
+            let flex = 0.17 + st.beckon_curl_rad * a * curl;
+            let reach = ArmPose {
+                upper,
+                fore: bent(upper, V3::y(), flex),
+            };
+            (from_rest(rest_of(side(p.right_handed)), reach, w), false)
         }
-        // Pushing away: both hands go from in front of the chest to straight arms
-        // towards the sensor ("back off").
+        // Pushing away: both hands come up in front of the chest and push out to straight
+        // arms towards the sensor, as high as the stroke's peak ("back off").
         Gesture::Retreat => {
-            let k = (c * a).min(1.0);
-            let upper = lerp(
-                V3::new(0.35 + st.push_width, -0.75, -0.3),
-                V3::new(0.1 + st.push_width, -0.12 + st.push_height, -1.0),
-                k,
-            );
+            let k = ((e - 0.4) / 0.6).clamp(0.0, 1.0) * a.min(1.0);
+            let el = stroke.peak_deg.to_radians();
+            let full = V3::new(0.1 + st.push_width, -el.cos(), -el.sin());
+            let upper = lerp(V3::new(0.35 + st.push_width, -0.75, -0.3), full, k);
             let fore = lerp(
                 V3::new(-0.35, 0.5, -0.8),
-                V3::new(0.02, -0.08 + st.push_height, -1.0),
+                full + V3::new(-0.08, 0.04, 0.0),
                 k,
             );
-            (ArmPose { upper, fore }, true)
+            let arm = from_rest(rest_of(1), ArmPose { upper, fore }, e / 0.4);
+            (arm, true)
         }
     };
     let other = if both {
         dominant
     } else {
-        rest_arm(p, usize::from(!p.right_handed), 0.0)
+        rest_of(side(!p.right_handed))
     };
     let (right, left) = if p.right_handed {
         (dominant, other)

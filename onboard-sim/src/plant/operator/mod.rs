@@ -8,9 +8,11 @@
 pub mod everyday;
 pub mod gesture;
 pub mod kinect_figures;
+pub mod near_miss;
 pub mod noise;
 pub mod other;
 pub mod person;
+pub mod tempo;
 pub mod tracker;
 
 use std::f64::consts::TAU;
@@ -21,6 +23,7 @@ use rand_distr::StandardNormal;
 
 pub use everyday::Everyday;
 pub use gesture::Gesture;
+pub use near_miss::NearMiss;
 pub use noise::NoiseKind;
 pub use other::Wander;
 pub use person::Person;
@@ -135,6 +138,9 @@ pub enum Motion {
     Wander(Wander),
     /// Family B, held out from training.
     Everyday(Everyday),
+    /// Family C, the near misses: held out from training and from the recogniser's
+    /// parameters.
+    NearMiss(NearMiss),
 }
 
 impl Motion {
@@ -150,22 +156,25 @@ impl Motion {
     pub fn class(&self) -> Gesture {
         match self {
             Motion::Gesture(g) => *g,
-            Motion::Wander(_) | Motion::Everyday(_) => Gesture::Other,
+            Motion::Wander(_) | Motion::Everyday(_) | Motion::NearMiss(_) => Gesture::Other,
         }
     }
 
-    /// The pose `t_s` into the motion, its periodic gestures at `period_s`.
-    pub fn pose(&self, p: &Person, t_s: f64, period_s: f64) -> person::Pose {
+    /// The pose `t_s` into the motion (a flight gesture: its strokes at the person's
+    /// tempo, the first starting at 0).
+    pub fn pose(&self, p: &Person, t_s: f64) -> person::Pose {
         match self {
-            Motion::Gesture(g) => gesture::pose(p, *g, t_s / period_s),
+            Motion::Gesture(g) => gesture::pose(p, *g, t_s),
             Motion::Wander(w) => w.pose(p, t_s),
             Motion::Everyday(e) => e.pose(p, t_s),
+            Motion::NearMiss(n) => n.pose(p, t_s),
         }
     }
 }
 
-/// One window of `person` making `g`: starting at a random point of the motion, the
-/// period varied ±10 % from the person's, a new camera wobble, a fresh tracker.
+/// One window of `person` making `g`: one that shows a stroke of it as the recogniser
+/// must name it ([`stroke_window_start`]; idle and other from anywhere), a new camera
+/// wobble, a fresh tracker.
 pub fn gesture_window(rng: &mut impl Rng, person: &Person, g: Gesture) -> Vec<SkeletonFrame> {
     let motion = Motion::of(rng, g, 4.0);
     let camera = CameraView::Wobble(CameraMotion::random(rng));
@@ -173,7 +182,27 @@ pub fn gesture_window(rng: &mut impl Rng, person: &Person, g: Gesture) -> Vec<Sk
     motion_window(rng, person, &motion, &camera, &mut tracker)
 }
 
-/// One window of `motion` seen from `camera` through `tracker`, from a random start.
+/// How far past a stroke's end (its envelope back below [`tempo::STROKE_LEVEL`], the lift
+/// below 45°) a window still counts as showing it, s: its last third is rest, the rest
+/// of it the stroke coming down.
+pub const STROKE_WINDOW_AFTER_S: f64 = 0.4;
+
+/// Where a window of a flight gesture's stroke starts, s into the motion: repetition `k`
+/// (drawn here, among the first eight), the window ending between the stroke's peak and
+/// [`STROKE_WINDOW_AFTER_S`] after its end — the windows a recogniser sees while it
+/// should be calling the stroke, and none of the rest between strokes (which is idle).
+pub fn stroke_window_start(rng: &mut impl Rng, person: &Person, g: Gesture) -> f64 {
+    let k = rng.random_range(0..8u64);
+    let stroke = person.tempo.stroke(g, k);
+    let (_, end) = stroke.span_s();
+    let from = stroke.peak_s() - 0.1;
+    let last = rng.random_range(from..end + STROKE_WINDOW_AFTER_S);
+    let window_s = (WINDOW_FRAMES - 1) as f64 / SKELETON_RATE_HZ;
+    k as f64 * person.tempo.period_s(g) + last - window_s
+}
+
+/// One window of `motion` seen from `camera` through `tracker`: of a flight gesture, a
+/// stroke ([`stroke_window_start`]); of anything else, from a random start.
 pub fn motion_window(
     rng: &mut impl Rng,
     person: &Person,
@@ -181,13 +210,15 @@ pub fn motion_window(
     camera: &CameraView,
     tracker: &mut Tracker,
 ) -> Vec<SkeletonFrame> {
-    let period = person.period_s * rng.random_range(0.9..1.1);
-    let start = rng.random_range(0.0..period.max(2.0));
+    let start = match motion {
+        Motion::Gesture(g) if g.commands() => stroke_window_start(rng, person, *g),
+        _ => rng.random_range(0.0..person.period_s.max(2.0)),
+    };
     let t0 = rng.random_range(0.0..10.0);
     (0..WINDOW_FRAMES)
         .map(|k| {
             let dt = k as f64 / SKELETON_RATE_HZ;
-            let local = person::joints_local(person, &motion.pose(person, start + dt, period));
+            let local = person::joints_local(person, &motion.pose(person, start + dt));
             let body = person::to_sensor(person, &local, t0 + dt);
             tracker.observe(rng, &body, t0 + dt, camera)
         })
@@ -271,8 +302,7 @@ pub fn session(
             if t >= end {
                 break;
             }
-            let local =
-                person::joints_local(person, &motion.pose(person, t - start, person.period_s));
+            let local = person::joints_local(person, &motion.pose(person, t - start));
             let body = person::to_sensor(person, &local, t);
             out.push((t, tracker.observe(rng, &body, t, camera)));
             k += 1;
@@ -282,13 +312,13 @@ pub fn session(
     out
 }
 
-/// How long a scripted gesture is performed before the operator drops back to
-/// idle, s: long enough for the recogniser's consecutive windows.
-pub const PERFORM_S: f64 = 3.0;
+/// How long a scripted other motion (an everyday one) goes on before the operator drops
+/// back to idle, s. A flight gesture is one stroke, as long as that stroke is.
+pub const OTHER_MOTION_S: f64 = 3.0;
 
 /// The operator in a running simulation: idle unless a script line asks for a
-/// gesture (`Other`: an everyday motion, family B); with the noise fault on, the
-/// tracker sees clutter instead.
+/// gesture (one stroke of it at the person's tempo; `Other`: an everyday motion, family
+/// B); with the noise fault on, the tracker sees clutter instead.
 #[derive(Debug, Clone)]
 pub struct Operator {
     pub person: Person,
@@ -297,6 +327,10 @@ pub struct Operator {
     /// The gesture's start and the time it ends (idle again), s.
     since_s: f64,
     until_s: f64,
+    /// Where in the person's repetitions of the gesture this one is, s: each
+    /// performance is the next stroke of theirs, not the same one again.
+    offset_s: f64,
+    performed: u64,
     /// The tracker reports noise skeletons instead of the person.
     pub noise: bool,
     noise_kind: usize,
@@ -314,6 +348,8 @@ impl Operator {
             motion: Motion::Gesture(Gesture::Idle),
             since_s: 0.0,
             until_s: 0.0,
+            offset_s: 0.0,
+            performed: 0,
             noise: false,
             noise_kind: 0,
             noise_track: Vec::new(),
@@ -321,16 +357,31 @@ impl Operator {
         }
     }
 
-    /// Start performing `g` at `t_s` for [`PERFORM_S`]; `Other` is an everyday motion
-    /// drawn from `rng`.
+    /// Start performing `g` at `t_s`: one stroke of a flight gesture, or for
+    /// [`OTHER_MOTION_S`] an everyday motion drawn from `rng` (`Other`).
     pub fn perform(&mut self, rng: &mut impl Rng, g: Gesture, t_s: f64) {
         self.gesture = g;
-        self.motion = match g {
-            Gesture::Other => Motion::Everyday(Everyday::random(rng)),
-            g => Motion::Gesture(g),
-        };
         self.since_s = t_s;
-        self.until_s = t_s + PERFORM_S;
+        (self.motion, self.offset_s, self.until_s) = match g {
+            Gesture::Other => (
+                Motion::Everyday(Everyday::random(rng)),
+                0.0,
+                t_s + OTHER_MOTION_S,
+            ),
+            Gesture::Idle => (Motion::Gesture(g), 0.0, t_s),
+            g => {
+                let k = self.performed;
+                self.performed += 1;
+                let stroke = self.person.tempo.stroke(g, k);
+                let offset = k as f64 * self.person.tempo.period_s(g);
+                (Motion::Gesture(g), offset, t_s + stroke.duration_s())
+            }
+        };
+    }
+
+    /// When the gesture under way ends (the operator idle again), s.
+    pub fn until_s(&self) -> f64 {
+        self.until_s
     }
 
     /// What the operator is doing at `t_s`.
@@ -357,9 +408,9 @@ impl Operator {
         }
         let pose = if t_s < self.until_s {
             self.motion
-                .pose(&self.person, t_s - self.since_s, self.person.period_s)
+                .pose(&self.person, t_s - self.since_s + self.offset_s)
         } else {
-            gesture::pose(&self.person, Gesture::Idle, t_s / self.person.period_s)
+            gesture::pose(&self.person, Gesture::Idle, t_s)
         };
         let body = person::to_sensor(
             &self.person,
@@ -377,12 +428,12 @@ mod tests {
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
-    /// True joint positions of `person` making `g` at `phase` (cycles), at time 0 of their
-    /// slow turn.
-    fn body_at(person: &Person, g: Gesture, phase: f64) -> [Vector3<f64>; JOINTS] {
+    /// True joint positions of `person` `t_s` into making `g`, at time 0 of their slow
+    /// turn.
+    fn body_at(person: &Person, g: Gesture, t_s: f64) -> [Vector3<f64>; JOINTS] {
         person::to_sensor(
             person,
-            &person::joints_local(person, &gesture::pose(person, g, phase)),
+            &person::joints_local(person, &gesture::pose(person, g, t_s)),
             0.0,
         )
     }
@@ -415,18 +466,44 @@ mod tests {
         p.right_handed = true;
         p.amplitude = 1.0;
         p.facing_rad = 0.0;
-        let at = |g, phase| body_at(&p, g, phase);
-        // Half a cycle: the extreme of the motion.
-        let up = at(Gesture::TakeoffLanding, 0.5);
+        let at = |g, t| body_at(&p, g, t);
+        let peak = |g| p.tempo.stroke(g, 0).peak_s();
+        // At a stroke's peak: the extreme of the motion; before it starts (t = 0) and
+        // between strokes, rest.
+        let up = at(Gesture::TakeoffLanding, peak(Gesture::TakeoffLanding));
         assert!(up[joint::HAND_LEFT].y > up[joint::HEAD].y);
         assert!(up[joint::HAND_RIGHT].y > up[joint::HEAD].y);
-        let push = at(Gesture::Retreat, 0.5);
+        let down = at(Gesture::TakeoffLanding, 0.0);
+        assert!(down[joint::HAND_RIGHT].y < down[joint::HIP_CENTER].y + 0.1);
+        let between = at(
+            Gesture::TakeoffLanding,
+            p.tempo.period_s(Gesture::TakeoffLanding) - 0.2,
+        );
+        assert!(between[joint::HAND_RIGHT].y < between[joint::HIP_CENTER].y + 0.1);
+        let stroke = p.tempo.stroke(Gesture::Retreat, 0);
+        let push = at(Gesture::Retreat, stroke.peak_s());
         let chest = push[joint::SHOULDER_CENTER].z;
         assert!(push[joint::HAND_RIGHT].z < chest - 0.4);
         assert!(push[joint::HAND_LEFT].z < chest - 0.4);
-        let reach = at(Gesture::Proceed, 0.0);
-        let curl = at(Gesture::Proceed, 0.5);
-        assert!(reach[joint::HAND_RIGHT].z < curl[joint::HAND_RIGHT].z - 0.15);
+        // The beckon: the hand reaches out towards the sensor and the forearm curls back
+        // (the elbow's angle swings by over 40°) while the stroke is up.
+        let stroke = p.tempo.stroke(Gesture::Proceed, 0);
+        let rest_z = at(Gesture::Idle, 0.0)[joint::HAND_RIGHT].z;
+        let (mut nearest, mut bend) = (f64::INFINITY, (f64::INFINITY, f64::NEG_INFINITY));
+        for k in 0..200 {
+            let t = stroke.duration_s() * k as f64 / 200.0;
+            let b = at(Gesture::Proceed, t);
+            nearest = nearest.min(b[joint::HAND_RIGHT].z);
+            if stroke.envelope(t) > 0.9 {
+                let upper = b[joint::ELBOW_RIGHT] - b[joint::SHOULDER_RIGHT];
+                let fore = b[joint::WRIST_RIGHT] - b[joint::ELBOW_RIGHT];
+                let angle = upper.angle(&fore);
+                bend = (bend.0.min(angle), bend.1.max(angle));
+            }
+        }
+        assert!(nearest < rest_z - 0.15, "{nearest} {rest_z}");
+        assert!(bend.1 - bend.0 > 40f64.to_radians(), "{bend:?}");
+        let curl = at(Gesture::Proceed, stroke.peak_s());
         let idle = at(Gesture::Idle, 0.3);
         assert!(idle[joint::HAND_RIGHT].y < idle[joint::HIP_CENTER].y + 0.1);
         // Proceed is one-handed: the other hand stays down.
@@ -473,9 +550,8 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let p = Person::random(&mut rng);
         let hand_travel = |m: &Motion| {
-            let at = |t: f64| {
-                person::joints_local(&p, &m.pose(&p, t, p.period_s))[crate::hal::joint::HAND_RIGHT]
-            };
+            let at =
+                |t: f64| person::joints_local(&p, &m.pose(&p, t))[crate::hal::joint::HAND_RIGHT];
             (0..60)
                 .map(|k| (at((k + 1) as f64 / 30.0) - at(k as f64 / 30.0)).norm())
                 .sum::<f64>()
@@ -524,14 +600,30 @@ mod tests {
         assert!((q - Vector3::new(0.3, -0.8, 2.5)).norm() < 1e-12, "{q}");
     }
 
-    /// A scripted gesture lasts PERFORM_S, then the operator is idle again.
+    /// A scripted flight gesture is one stroke of the person's, then the operator is idle
+    /// again; the next performance is their next stroke, not the same one.
     #[test]
-    fn operator_performs_then_idles() {
+    fn operator_performs_one_stroke_then_idles() {
         let mut rng = ChaCha8Rng::seed_from_u64(4);
         let mut op = Operator::new(&mut rng);
         assert_eq!(op.gesture_at(1.0), Gesture::Idle);
         op.perform(&mut rng, Gesture::Retreat, 2.0);
+        let first = op.until_s() - 2.0;
+        assert_eq!(
+            first,
+            op.person.tempo.stroke(Gesture::Retreat, 0).duration_s()
+        );
+        assert!((1.0..6.0).contains(&first), "{first}");
         assert_eq!(op.gesture_at(2.5), Gesture::Retreat);
-        assert_eq!(op.gesture_at(2.0 + PERFORM_S + 0.01), Gesture::Idle);
+        assert_eq!(op.gesture_at(op.until_s() + 0.01), Gesture::Idle);
+        op.perform(&mut rng, Gesture::Retreat, 20.0);
+        let second = op.until_s() - 20.0;
+        assert_eq!(
+            second,
+            op.person.tempo.stroke(Gesture::Retreat, 1).duration_s()
+        );
+        assert_ne!(first, second);
+        op.perform(&mut rng, Gesture::Other, 30.0);
+        assert_eq!(op.until_s(), 30.0 + OTHER_MOTION_S);
     }
 }

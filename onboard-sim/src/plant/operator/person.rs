@@ -13,6 +13,7 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 
 use super::kinect_figures::{self as fig, Spread, bone, idle};
+use super::tempo::Tempo;
 use crate::hal::{JOINTS, joint};
 
 type V3 = Vector3<f64>;
@@ -83,18 +84,15 @@ pub enum IdleStyle {
 /// How a person makes the flight gestures: the variety a population brings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Style {
-    /// Take off/land: the straight arms rise this far in front of the frontal plane, rad.
-    pub lift_forward_rad: f64,
-    /// Take off/land: elbows bent this much, rad.
+    /// Take off/land: elbows bent this much, rad. (The plane the arms rise in, like the
+    /// rest of a stroke's shape, is drawn per repetition: [`super::tempo`].)
     pub lift_elbow_rad: f64,
-    /// Take off/land: the left arm lags the right by this much of a cycle.
-    pub lift_lag: f64,
+    /// Take off/land: the left arm lags the right by this much, s.
+    pub lift_lag_s: f64,
     /// Proceed: reach direction offset (x, y), and the forearm's curl range, rad.
     pub beckon_reach: [f64; 2],
     pub beckon_curl_rad: f64,
-    /// Retreat: how high the hands push (y offset of the arm direction), and how far
-    /// out to the sides.
-    pub push_height: f64,
+    /// Retreat: how far out to the sides the hands push (how high is the stroke's peak).
     pub push_width: f64,
 }
 
@@ -124,7 +122,8 @@ pub struct Person {
     pub style: Style,
     /// Right-handed: the one-handed gesture is made with the right arm.
     pub right_handed: bool,
-    /// One period of a periodic gesture, s.
+    /// One cycle of a repeated motion within a gesture (a beckon's curl) and of the other
+    /// motions' beats, s.
     pub period_s: f64,
     /// Range of motion, as a fraction of the nominal gesture (0.75 … 1.1).
     pub amplitude: f64,
@@ -142,6 +141,8 @@ pub struct Person {
     pub turn: [f64; 3],
     /// The tracker's jitter on this person, × the measured figures.
     pub jitter_scale: f64,
+    /// How they move through a flight gesture in time: strokes at real people's tempo.
+    pub tempo: Tempo,
 }
 
 fn normal(rng: &mut impl Rng) -> f64 {
@@ -228,14 +229,13 @@ impl Person {
         let (roll, roll_sd) = pct(fig::TORSO_ROLL_DEG);
         let (yaw, yaw_sd) = pct(fig::SHOULDER_YAW_DEG);
         let style = Style {
-            lift_forward_rad: rng.random_range(0.0..0.6),
             lift_elbow_rad: rng.random_range(0.0..0.35),
-            lift_lag: rng.random_range(-0.04..0.04),
+            lift_lag_s: rng.random_range(-0.12..0.12),
             beckon_reach: [rng.random_range(-0.25..0.25), rng.random_range(-0.25..0.35)],
             beckon_curl_rad: rng.random_range(1.4..2.2),
-            push_height: rng.random_range(-0.2..0.25),
             push_width: rng.random_range(-0.1..0.25),
         };
+        let period_s = rng.random_range(0.8..1.4);
         Person {
             torso_m: torso,
             spine,
@@ -259,7 +259,7 @@ impl Person {
             },
             style,
             right_handed: rng.random_bool(0.85),
-            period_s: rng.random_range(0.8..1.4),
+            period_s,
             amplitude: rng.random_range(0.75..1.1),
             // The real set: 2.0–3.25 m away, ±0.36 m to the side, the sensor 0.8–1.07 m
             // up. This vehicle's Kinect sees its operator from the floor (before take-off)
@@ -278,6 +278,7 @@ impl Person {
                 rng.random_range(0.0..std::f64::consts::TAU),
             ],
             jitter_scale: rng.random_range(0.7..1.6),
+            tempo: Tempo::random(rng, period_s),
         }
     }
 

@@ -187,8 +187,12 @@ fn longest_run(rows: &[Judged], g: Gesture) -> usize {
 /// The rule that sets [`CONSECUTIVE`], stated before family B or C were run with it: on
 /// held-out people of the training families (seeds 901, 902), the strokes as short as
 /// the real 10th percentile (their span, both arms above 45° for a lift, within ±10 % of
-/// the real p10 of 1.03 s), each alone between idle spells; K is the largest run length
-/// that at least 99 % of them reach. Fails when a retrained model moves it.
+/// the real p10 of 1.03 s), each alone between idle spells; per flight gesture, the 10th
+/// percentile of their longest run of agreeing confident windows; K is half the smallest
+/// of the three, rounded down — nine short strokes in ten give at least twice the
+/// evidence asked for. (A 1st-percentile rule was tried first: one odd stroke in a
+/// hundred moved it between 2 and 6 from one retrain to the next.) Fails when a retrained
+/// model moves it.
 #[test]
 fn the_run_length_follows_its_rule() {
     let m = model();
@@ -236,11 +240,8 @@ fn the_run_length_follows_its_rule() {
             }
         }
     }
-    let mut lengths: Vec<usize> = runs.iter().map(|r| r.1).collect();
-    lengths.sort_unstable();
-    let n = lengths.len();
-    // The largest K with ≥ 99 % of runs ≥ K: the run at the 1st percentile.
-    let rule = lengths[n / 100];
+    let n = runs.len();
+    let mut rule = usize::MAX;
     for g in FLIGHT {
         let mut l: Vec<usize> = runs.iter().filter(|r| r.0 == g).map(|r| r.1).collect();
         l.sort_unstable();
@@ -252,6 +253,7 @@ fn the_run_length_follows_its_rule() {
             l[l.len() / 10],
             l[l.len() / 2]
         );
+        rule = rule.min(l[l.len() / 10] / 2);
     }
     println!("{n} strokes; the rule gives {rule}, CONSECUTIVE is {CONSECUTIVE}");
     assert!(n >= 150, "{n} short strokes");

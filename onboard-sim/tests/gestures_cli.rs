@@ -71,7 +71,7 @@ fn the_shipped_model_is_rebuilt_byte_for_byte_by_its_command() {
     let took = started.elapsed().as_secs_f64();
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("5-fold cross-validation, 600 points"), "{out}");
-    assert!(out.contains("σ = 1.6 torso lengths, λ = 1e-6"), "{out}");
+    assert!(out.contains("σ = 1.6 torso lengths, λ = 1e-4"), "{out}");
     assert!(out.contains("6000 gesture and 1000 noise windows"), "{out}");
     assert!(took < 300.0, "train took {took:.0} s");
     let built = std::fs::read(&model).expect("model written");

@@ -40,7 +40,7 @@ pub const PUSH_MIN_PLANE_DEG: f64 = 45.0;
 pub const PUSH_ELEVATION_DEG: [f64; 2] = [40.0, 125.0];
 /// Frames looked back over, 1.5 s: from a lift's peak to its arms back below level takes
 /// real people about 0.7 s (the median curve around the peak), and the run of agreeing
-/// windows covers 36 frames.
+/// windows covers 39 frames.
 pub const LOOKBACK_FRAMES: usize = 45;
 
 /// One arm in a frame, in the torso's own axes.
@@ -247,7 +247,7 @@ mod tests {
         assert!(shows_a_lift(&[down, v, v, down]));
         assert!(!shows_a_lift(&[down, v, v]), "still up");
         assert!(
-            !shows_a_lift(&[down, v, person(150.0, 120.0, true), v, down]),
+            !shows_a_lift(&[down, v, person(150.0, 60.0, true), v, down]),
             "waving"
         );
         assert!(

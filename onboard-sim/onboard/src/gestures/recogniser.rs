@@ -22,11 +22,11 @@ use crate::kinect::SkeletonFrame;
 /// A verdict every 3 frames (0.1 s) on the last 30: a stroke's confident windows last
 /// about half a second, so a coarser stride sees too few of them.
 pub const STRIDE: usize = 3;
-/// Verdicts in a row that must agree: window ends spanning 0.2 s, 36 frames (1.2 s) of
+/// Verdicts in a row that must agree: window ends spanning 0.3 s, 39 frames (1.3 s) of
 /// motion. The rule that set it (docs/GESTURES.md, "Spotting strokes"), on held-out people
-/// of the training families only: the most agreeing windows that still fire on 99 % of
-/// strokes as short as the real 10th percentile.
-pub const CONSECUTIVE: usize = 3;
+/// of the training families only: half the run that nine in ten strokes as short as the
+/// real 10th percentile reach, for the flight gesture that reaches least.
+pub const CONSECUTIVE: usize = 4;
 /// Softmax probability each of those windows needs. The network is trained with label
 /// smoothing 0.1 (its most certain answer is about 0.92 with five classes). The rule that
 /// set it, on held-out people of the training families, never on the held-out motions:

@@ -468,7 +468,8 @@ mod tests {
         p.facing_rad = 0.0;
         let at = |g, t| body_at(&p, g, t);
         let peak = |g| p.tempo.stroke(g, 0).peak_s();
-        // At a stroke's peak: the extreme of the motion; before it starts (t = 0) and
+        // At a stroke's peak: the extreme of the motion (a push at the real push's
+        // elevation, 58–90°, so the hands come 0.3 m or more forward); before it starts and
         // between strokes, rest.
         let up = at(Gesture::TakeoffLanding, peak(Gesture::TakeoffLanding));
         assert!(up[joint::HAND_LEFT].y > up[joint::HEAD].y);
@@ -483,8 +484,8 @@ mod tests {
         let stroke = p.tempo.stroke(Gesture::Retreat, 0);
         let push = at(Gesture::Retreat, stroke.peak_s());
         let chest = push[joint::SHOULDER_CENTER].z;
-        assert!(push[joint::HAND_RIGHT].z < chest - 0.4);
-        assert!(push[joint::HAND_LEFT].z < chest - 0.4);
+        assert!(push[joint::HAND_RIGHT].z < chest - 0.3);
+        assert!(push[joint::HAND_LEFT].z < chest - 0.3);
         // The beckon: the hand reaches out towards the sensor and the forearm curls back
         // (the elbow's angle swings by over 40°) while the stroke is up.
         let stroke = p.tempo.stroke(Gesture::Proceed, 0);
@@ -609,20 +610,21 @@ mod tests {
         assert_eq!(op.gesture_at(1.0), Gesture::Idle);
         op.perform(&mut rng, Gesture::Retreat, 2.0);
         let first = op.until_s() - 2.0;
-        assert_eq!(
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        assert!(close(
             first,
             op.person.tempo.stroke(Gesture::Retreat, 0).duration_s()
-        );
+        ));
         assert!((1.0..6.0).contains(&first), "{first}");
         assert_eq!(op.gesture_at(2.5), Gesture::Retreat);
         assert_eq!(op.gesture_at(op.until_s() + 0.01), Gesture::Idle);
         op.perform(&mut rng, Gesture::Retreat, 20.0);
         let second = op.until_s() - 20.0;
-        assert_eq!(
+        assert!(close(
             second,
             op.person.tempo.stroke(Gesture::Retreat, 1).duration_s()
-        );
-        assert_ne!(first, second);
+        ));
+        assert!(!close(first, second));
         op.perform(&mut rng, Gesture::Other, 30.0);
         assert_eq!(op.until_s(), 30.0 + OTHER_MOTION_S);
     }

@@ -150,8 +150,15 @@ impl Tempo {
     /// A person's tempo; `curl_s`, one curl of their beckon.
     pub fn random(rng: &mut impl Rng, curl_s: f64) -> Tempo {
         let mut n = || rng.sample::<f64, _>(StandardNormal);
-        let person_z = std::array::from_fn(|_| n());
-        let (zl, zp) = (n(), n());
+        let person_z: [f64; FIGURES] = std::array::from_fn(|_| n());
+        // Who holds the arms up long repeats slowly: the period's score shares the
+        // person's score for time above level (the real p90 of 3.2 s above level needs
+        // a period over 4 s), keeping its own spread.
+        let share = (1.0 - PERSON_SHARE * PERSON_SHARE).sqrt();
+        let (zl, zp) = (
+            PERSON_SHARE * person_z[4] + share * n(),
+            PERSON_SHARE * person_z[4] + share * n(),
+        );
         Tempo {
             seed: rng.random(),
             person_z,
@@ -203,9 +210,17 @@ impl Tempo {
                 / std::f64::consts::PI
         };
         let s45 = frac(45.0, lift_rest, lift_peak);
-        let rise_s = rise_45 / (1.0 - s45).max(0.2);
+        let mut rise_s = rise_45 / (1.0 - s45).max(0.2);
         // The fall mirrors the rise (the real curve around the peak is near-symmetric).
-        let fall_s = rise_s;
+        let mut fall_s = rise_s;
+        // Every stroke fits its period with half a second of rest: a slow rise in a
+        // short period is made quicker, not cut off.
+        let room = self.period_s(g) - 0.5;
+        if rise_s + fall_s + 0.05 > room {
+            let k = (room - 0.05) / (rise_s + fall_s);
+            rise_s *= k;
+            fall_s *= k;
+        }
         let sag_deg = SAG_DEG.min(0.5 * (lift_peak - 90.0).max(0.0));
         let held = lift_peak - sag_deg;
         let up_above_90 = rise_s * (1.0 - frac(90.0, lift_rest, lift_peak));
@@ -214,9 +229,7 @@ impl Tempo {
         if g == Gesture::Proceed {
             hold_s = hold_s.max(self.curl_s);
         }
-        // Every stroke fits its period with half a second of rest.
-        let room = self.period_s(g) - 0.5 - rise_s - fall_s;
-        hold_s = hold_s.min(room.max(0.05));
+        hold_s = hold_s.min(room - rise_s - fall_s).max(0.05);
         Stroke {
             rise_s,
             hold_s,

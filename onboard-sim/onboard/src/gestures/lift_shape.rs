@@ -40,7 +40,7 @@ pub const PUSH_MIN_PLANE_DEG: f64 = 45.0;
 pub const PUSH_ELEVATION_DEG: [f64; 2] = [40.0, 125.0];
 /// Frames looked back over, 1.5 s: from a lift's peak to its arms back below level takes
 /// real people about 0.7 s (the median curve around the peak), and the run of agreeing
-/// windows covers 39 frames.
+/// windows covers 42 frames.
 pub const LOOKBACK_FRAMES: usize = 45;
 
 /// One arm in a frame, in the torso's own axes.
@@ -62,9 +62,22 @@ fn v3(f: &SkeletonFrame, j: usize) -> V3 {
     )
 }
 
-/// Both arms (right, left) of a frame whose joints are all tracked.
+/// The joints the shapes are read from: a frame that lost one of them is no evidence
+/// (the legs may be out of the camera's view in flight; they are not needed).
+const SHAPE_JOINTS: [usize; 8] = [
+    joint::HIP_CENTER,
+    joint::SHOULDER_CENTER,
+    joint::SHOULDER_LEFT,
+    joint::ELBOW_LEFT,
+    joint::WRIST_LEFT,
+    joint::SHOULDER_RIGHT,
+    joint::ELBOW_RIGHT,
+    joint::WRIST_RIGHT,
+];
+
+/// Both arms (right, left) of a frame whose arm and torso joints are tracked.
 fn arms(f: &SkeletonFrame) -> Option<[Arm; 2]> {
-    if !(0..20).all(|j| f.tracked(j)) {
+    if !SHAPE_JOINTS.iter().all(|&j| f.tracked(j)) {
         return None;
     }
     let down = (v3(f, joint::HIP_CENTER) - v3(f, joint::SHOULDER_CENTER)).try_normalize(1e-6)?;
@@ -180,6 +193,25 @@ pub fn shows_a_push<'a>(frames: impl IntoIterator<Item = &'a SkeletonFrame>) -> 
         drawn_in |= is_push_start(f);
     }
     false
+}
+
+/// A beckon's curl: the forearm folds by at least this share of the arm's reach
+/// (shoulder → wrist over the two bones) while the arm is raised (an elbow swinging by
+/// about 60° or more).
+pub const CURL: f64 = 0.2;
+
+/// Among `frames`, a beckon: one arm raised at least 30° from hanging whose forearm
+/// curls and straightens by [`CURL`] of its reach.
+pub fn shows_a_beckon<'a>(frames: impl IntoIterator<Item = &'a SkeletonFrame>) -> bool {
+    let mut range = [(f64::INFINITY, f64::NEG_INFINITY); 2];
+    for a in frames.into_iter().filter_map(arms) {
+        for (r, a) in range.iter_mut().zip(a) {
+            if a.elevation >= 30.0 {
+                *r = (r.0.min(a.reach), r.1.max(a.reach));
+            }
+        }
+    }
+    range.iter().any(|r| r.1 - r.0 >= CURL)
 }
 
 #[cfg(test)]

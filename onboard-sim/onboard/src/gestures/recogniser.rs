@@ -15,24 +15,24 @@ use hexa_protocol::fsm::Input;
 use hexa_protocol::gesture::GestureClass;
 
 use super::features::WINDOW;
-use super::lift_shape::{LOOKBACK_FRAMES, shows_a_lift, shows_a_push};
+use super::lift_shape::{LOOKBACK_FRAMES, shows_a_beckon, shows_a_lift, shows_a_push};
 use super::model::{GestureModel, Verdict};
 use crate::kinect::SkeletonFrame;
 
 /// A verdict every 3 frames (0.1 s) on the last 30: a stroke's confident windows last
 /// about half a second, so a coarser stride sees too few of them.
 pub const STRIDE: usize = 3;
-/// Verdicts in a row that must agree: window ends spanning 0.3 s, 39 frames (1.3 s) of
+/// Verdicts in a row that must agree: window ends spanning 0.4 s, 42 frames (1.4 s) of
 /// motion. The rule that set it (docs/GESTURES.md, "Spotting strokes"), on held-out people
 /// of the training families only: half the run that nine in ten strokes as short as the
 /// real 10th percentile reach, for the flight gesture that reaches least.
-pub const CONSECUTIVE: usize = 4;
+pub const CONSECUTIVE: usize = 5;
 /// Softmax probability each of those windows needs. The network is trained with label
 /// smoothing 0.1 (its most certain answer is about 0.92 with five classes). The rule that
 /// set it, on held-out people of the training families, never on the held-out motions:
 /// the 5th percentile of the confidence of correctly classified flight-gesture windows,
 /// rounded down to 0.05 (docs/GESTURES.md, "Wrong commands").
-pub const MIN_CONFIDENCE: f64 = 0.80;
+pub const MIN_CONFIDENCE: f64 = 0.70;
 /// A longer pause between two frames than this — more than two frames missing at 30 Hz:
 /// the tracker lost the person, or a recording left frames out — or a time that goes
 /// backwards starts the window afresh: a window is 30 consecutive frames, never one
@@ -70,10 +70,10 @@ pub enum Decision {
     /// The run is complete, but this class completed the last run and no other has
     /// since: it waits for another class's run (the rest after a stroke).
     Latched,
-    /// The run of take-off/land or retreat windows is complete, but the last 1.5 s of
-    /// frames do not show that stroke's shape (a lift: both straight arms in a V over the
-    /// head; a push: hands drawn in, then pushed out ahead; [`super::lift_shape`]): it
-    /// fires only once they do while the run holds.
+    /// The run of command windows is complete, but the last 1.5 s of frames do not show
+    /// that gesture's shape (a lift: both straight arms in a V over the head, then down;
+    /// a push: hands drawn in, then pushed out ahead; a beckon: a raised arm's forearm
+    /// curling; [`super::lift_shape`]): it fires only once they do while the run holds.
     NotItsShape,
 }
 
@@ -90,8 +90,8 @@ impl Decision {
             }
             Decision::NotItsShape => format!(
                 "{CONSECUTIVE} of {CONSECUTIVE}, but the frames do not show the stroke's shape \
-                 (a lift: both straight arms {:.0}–{:.0}° up, out to the side; a push: hands \
-                 drawn in, then pushed out ahead)",
+                 (a lift: both straight arms {:.0}–{:.0}° up, out to the side, then down; a \
+                 push: hands drawn in, then pushed out ahead; a beckon: a raised forearm curling)",
                 super::lift_shape::MIN_PEAK_DEG,
                 super::lift_shape::MAX_ARM_DEG
             ),
@@ -235,6 +235,8 @@ impl Recogniser {
             shows_a_lift(&self.frames)
         } else if label == GestureClass::Retreat.label() {
             shows_a_push(&self.frames)
+        } else if label == GestureClass::Proceed.label() {
+            shows_a_beckon(&self.frames)
         } else {
             true
         };

@@ -7,6 +7,7 @@ use crate::hal::SkeletonFrame;
 use hexa_onboard::gestures::GestureModel;
 use hexa_onboard::gestures::Recogniser;
 use hexa_onboard::gestures::features::level;
+use hexa_onboard::gestures::recogniser::Decision;
 
 /// One fired input of `gestures stream`.
 #[derive(Debug, Clone, PartialEq)]
@@ -16,30 +17,97 @@ pub struct StreamEvent {
     pub confidence: f64,
 }
 
-/// The recogniser over a recording, as the onboard computer runs it
-/// (`OnboardComputer::on_skeleton`): each frame
-/// levelled with the sensor's attitude (roll, pitch; heading left out), then the
-/// recogniser; an event for every class it fires that is a flight input.
-pub fn events(
+/// One judged window of `gestures stream --explain`: what the model said and what the
+/// spotter made of it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Judged {
+    pub t_s: f64,
+    pub human: bool,
+    /// Sampled frames in the human band (of 10).
+    pub human_frames: usize,
+    pub class: String,
+    pub confidence: f64,
+    pub decision: Decision,
+    /// The input it fired, if it did (idle and other fire no input).
+    pub input: Option<&'static str>,
+}
+
+impl Judged {
+    /// Why, in words: the decision's reason and what a fire means.
+    pub fn reason(&self) -> String {
+        match (self.decision, self.input) {
+            (Decision::Fire, Some(input)) => format!("{}: input {input}", self.decision.reason()),
+            (Decision::Fire, None) => format!(
+                "{}, but {} is no input: it re-arms the latch",
+                self.decision.reason(),
+                self.class
+            ),
+            (d, _) => d.reason(),
+        }
+    }
+}
+
+/// Every frame levelled with the sensor's attitude (roll, pitch; heading left out), then
+/// the recogniser, as the onboard computer runs it (`OnboardComputer::on_skeleton`);
+/// `judged` hears every verdict, and the fired flight inputs are returned.
+fn run(
     model: GestureModel,
     frames: &[(f64, SkeletonFrame)],
     roll_pitch_deg: [f64; 2],
+    mut judged: impl FnMut(Judged),
 ) -> Vec<StreamEvent> {
     let [roll, pitch] = roll_pitch_deg.map(f64::to_radians);
     let attitude = *nalgebra::Rotation3::from_euler_angles(roll, pitch, 0.0).matrix();
     let mut r = Recogniser::new(model);
     let mut events = Vec::new();
     for (t, frame) in frames {
+        let windows = r.counters.windows;
         let fired = r.on_frame(*t, level(frame, &attitude)).map(str::to_owned);
         let class = fired.as_deref().and_then(GestureClass::from_label);
         // Idle and other fire too (they re-arm the latch); they are no input.
-        if let Some(c) = class.filter(|c| c.commands()) {
+        let input = class.filter(|c| c.commands()).map(GestureClass::label);
+        let confidence = r.last.as_ref().map_or(0.0, |v| v.confidence);
+        if let Some(input) = input {
             events.push(StreamEvent {
                 t_s: *t,
-                input: c.label(),
-                confidence: r.last.as_ref().map_or(0.0, |v| v.confidence),
+                input,
+                confidence,
+            });
+        }
+        if r.counters.windows != windows
+            && let (Some(v), Some(decision)) = (r.last.as_ref(), r.last_decision)
+        {
+            judged(Judged {
+                t_s: *t,
+                human: v.human,
+                human_frames: v.human_frames,
+                class: r.model().label(v.class).to_string(),
+                confidence: v.confidence,
+                decision,
+                input,
             });
         }
     }
     events
+}
+
+/// The recogniser over a recording exactly as in flight: an event for every class it
+/// fires that is a flight input.
+pub fn events(
+    model: GestureModel,
+    frames: &[(f64, SkeletonFrame)],
+    roll_pitch_deg: [f64; 2],
+) -> Vec<StreamEvent> {
+    run(model, frames, roll_pitch_deg, |_| {})
+}
+
+/// The same run, one row per judged window (`gestures stream --explain`).
+pub fn explain(
+    model: GestureModel,
+    frames: &[(f64, SkeletonFrame)],
+    roll_pitch_deg: [f64; 2],
+) -> Vec<Judged> {
+    let mut rows = Vec::new();
+    run(model, frames, roll_pitch_deg, |j| rows.push(j));
+    rows
 }

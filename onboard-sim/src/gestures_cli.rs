@@ -62,6 +62,10 @@ pub enum GesturesCommand {
         /// The sensor's roll while recording, degrees (right side down positive), −60 … 60.
         #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = crate::cli_args::number_in(-60.0..=60.0, "°"))]
         sensor_roll_deg: f64,
+        /// One row per judged window instead (every 10 frames): t_s, human, human_frames,
+        /// class, confidence, decision, input, reason — why a gesture did or did not fire.
+        #[arg(long)]
+        explain: bool,
     },
 }
 
@@ -79,11 +83,13 @@ pub fn run(command: GesturesCommand, seed: u64) -> anyhow::Result<()> {
             out,
             sensor_pitch_deg,
             sensor_roll_deg,
+            explain,
         } => stream(
             &data,
             model.as_deref(),
             out.as_deref(),
             [sensor_roll_deg, sensor_pitch_deg],
+            explain,
         ),
     }
 }
@@ -175,6 +181,7 @@ fn stream(
     model: Option<&Path>,
     out: Option<&Path>,
     roll_pitch_deg: [f64; 2],
+    explain: bool,
 ) -> anyhow::Result<()> {
     let model = match model {
         Some(path) => GestureModel::load(path).with_context(|| format!("{}", path.display()))?,
@@ -184,7 +191,6 @@ fn stream(
         std::fs::File::open(data).with_context(|| format!("cannot open {}", data.display()))?;
     let frames = skeleton_recording::read(std::io::BufReader::new(file))
         .with_context(|| format!("{}", data.display()))?;
-    let events = gesture_stream::events(model, &frames, roll_pitch_deg);
     let sink: Box<dyn std::io::Write> = match out {
         Some(path) => Box::new(BufWriter::new(
             std::fs::File::create(path)
@@ -193,20 +199,48 @@ fn stream(
         None => Box::new(std::io::stdout().lock()),
     };
     let mut w = csv::Writer::from_writer(sink);
-    w.write_record(["t_s", "input", "confidence"])?;
-    for e in &events {
+    let fired = if explain {
+        let rows = gesture_stream::explain(model, &frames, roll_pitch_deg);
         w.write_record([
-            format!("{:.3}", e.t_s),
-            e.input.to_string(),
-            format!("{:.4}", e.confidence),
+            "t_s",
+            "human",
+            "human_frames",
+            "class",
+            "confidence",
+            "decision",
+            "input",
+            "reason",
         ])?;
-    }
+        for j in &rows {
+            w.write_record([
+                format!("{:.3}", j.t_s),
+                u8::from(j.human).to_string(),
+                j.human_frames.to_string(),
+                j.class.clone(),
+                format!("{:.4}", j.confidence),
+                j.decision.word().to_string(),
+                j.input.unwrap_or("").to_string(),
+                j.reason(),
+            ])?;
+        }
+        rows.iter().filter(|j| j.input.is_some()).count()
+    } else {
+        let events = gesture_stream::events(model, &frames, roll_pitch_deg);
+        w.write_record(["t_s", "input", "confidence"])?;
+        for e in &events {
+            w.write_record([
+                format!("{:.3}", e.t_s),
+                e.input.to_string(),
+                format!("{:.4}", e.confidence),
+            ])?;
+        }
+        events.len()
+    };
     w.flush()?;
     let span = frames.last().map_or(0.0, |f| f.0) - frames.first().map_or(0.0, |f| f.0);
     eprintln!(
-        "hexa-sim: {} frames over {span:.1} s, {} inputs fired",
+        "hexa-sim: {} frames over {span:.1} s, {fired} inputs fired",
         frames.len(),
-        events.len()
     );
     Ok(())
 }

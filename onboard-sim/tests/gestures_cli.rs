@@ -520,6 +520,91 @@ fn stream_fires_what_was_performed_at_the_right_time() {
     std::fs::remove_dir_all(&d).ok();
 }
 
+/// `gestures stream --explain`: one row per judged window, every 10 frames from the
+/// first full window, each with the human verdict, the class, its confidence and what
+/// the debounce decided and why; the rows that fire an input are exactly the events of
+/// the plain run, with the same times, and a run counts up to the fire.
+#[test]
+fn stream_explain_says_why_each_window_did_or_did_not_fire() {
+    use hexa_sim::onboard::gestures::recogniser::{CONSECUTIVE, STRIDE};
+    let d = tempdir("explain");
+    let rec = d.join("session.csv");
+    recording(&rec, 0.0);
+    let plain = ok(hexa(&["gestures", "stream", "--data", s(&rec)]));
+    let o = ok(hexa(&[
+        "gestures",
+        "stream",
+        "--data",
+        s(&rec),
+        "--explain",
+    ]));
+    assert!(stderr(&o).contains("3 inputs fired"), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = reader
+        .headers()
+        .expect("header")
+        .iter()
+        .map(str::to_string)
+        .collect();
+    assert_eq!(
+        header,
+        [
+            "t_s",
+            "human",
+            "human_frames",
+            "class",
+            "confidence",
+            "decision",
+            "input",
+            "reason"
+        ]
+    );
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.expect("row")).collect();
+    // 30 s at 30 Hz: a verdict every STRIDE frames once 30 are in.
+    let frames = std::fs::read_to_string(&rec).expect("rec").lines().count() - 1;
+    assert_eq!(rows.len(), (frames - 30) / STRIDE + 1, "{text}");
+    let t = |r: &csv::StringRecord| r[0].parse::<f64>().expect("t");
+    for w in rows.windows(2) {
+        assert!((t(&w[1]) - t(&w[0]) - STRIDE as f64 / 30.0).abs() < 0.01);
+    }
+    let fired: Vec<String> = rows
+        .iter()
+        .filter(|r| !r[6].is_empty())
+        .map(|r| format!("{},{},{}", &r[0], &r[6], &r[4]))
+        .collect();
+    let events: Vec<String> = String::from_utf8_lossy(&plain.stdout)
+        .lines()
+        .skip(1)
+        .map(str::to_string)
+        .collect();
+    assert_eq!(fired, events);
+    for (i, r) in rows.iter().enumerate() {
+        if !r[6].is_empty() {
+            assert_eq!(&r[5], "fire");
+            assert!(r[7].contains("fires: input"), "{:?}", r);
+            // The windows before it counted the run up, same class, confident.
+            for (k, before) in rows[i + 1 - CONSECUTIVE..i].iter().enumerate() {
+                assert_eq!(&before[5], "run", "{before:?}");
+                assert_eq!(&before[3], &r[3]);
+                assert!(before[7].starts_with(&format!("{} of {CONSECUTIVE}", k + 1)));
+            }
+        }
+        assert!(["not_human", "unsure", "run", "fire", "latched"].contains(&&r[5]));
+        let confidence: f64 = r[4].parse().expect("p");
+        if &r[5] == "unsure" {
+            assert!(confidence < 0.8 && r[7].contains("below 0.80"), "{r:?}");
+        }
+    }
+    // The idle between gestures re-arms, and says so; a gesture held on is latched.
+    assert!(
+        rows.iter()
+            .any(|r| &r[5] == "fire" && &r[3] == "idle" && r[7].contains("re-arms"))
+    );
+    assert!(rows.iter().any(|r| &r[5] == "latched"));
+    std::fs::remove_dir_all(&d).ok();
+}
+
 /// Bad input to `gestures stream`: exit 2 and a message naming the file and what is
 /// wrong — a missing file, a skeleton-window CSV instead of a recording, frames out of
 /// time order, a value that is not a number, a truncated last row, a header alone, frames

@@ -53,6 +53,47 @@ pub struct GestureCounters {
     pub not_human: u32,
 }
 
+/// What the decision rule made of one verdict, and why (`gestures stream --explain`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Decision {
+    /// The window is not a person (the human/noise check): the run breaks.
+    NotHuman,
+    /// Below [`MIN_CONFIDENCE`]: the run breaks, the latch stays.
+    Unsure,
+    /// The `n`-th agreeing confident window of a run (of [`CONSECUTIVE`]).
+    Run(usize),
+    /// The run is complete: the class fires now (idle and other re-arm the latch and
+    /// are no input).
+    Fire,
+    /// The run is complete, but this class completed the last run and no other has
+    /// since: it waits for another class's run.
+    Latched,
+}
+
+impl Decision {
+    /// One line for a person reading why their gesture did or did not fire.
+    pub fn reason(&self) -> String {
+        match self {
+            Decision::NotHuman => "not a person: the run breaks".into(),
+            Decision::Unsure => format!("confidence below {MIN_CONFIDENCE:.2}: the run breaks"),
+            Decision::Run(n) => format!("{n} of {CONSECUTIVE} agreeing windows"),
+            Decision::Fire => format!("{CONSECUTIVE} of {CONSECUTIVE}: fires"),
+            Decision::Latched => "already fired: waits for another class to hold for a run".into(),
+        }
+    }
+
+    /// The word for the decision (the `decision` column).
+    pub fn word(&self) -> &'static str {
+        match self {
+            Decision::NotHuman => "not_human",
+            Decision::Unsure => "unsure",
+            Decision::Run(_) => "run",
+            Decision::Fire => "fire",
+            Decision::Latched => "latched",
+        }
+    }
+}
+
 /// The decision rule on a stream of verdicts: a class fires when it has been the
 /// verdict of [`CONSECUTIVE`] confident human windows in a row, unless it is the class
 /// that completed the last such run. So a gesture held on fires once, and only a full
@@ -69,21 +110,33 @@ pub struct Debounce {
 impl Debounce {
     /// The class to act on now, if any.
     pub fn on_verdict(&mut self, v: &Verdict) -> Option<usize> {
-        if !(v.human && v.confidence >= MIN_CONFIDENCE) {
+        (self.judge(v) == Decision::Fire).then_some(v.class)
+    }
+
+    /// What the rule makes of `v`.
+    pub fn judge(&mut self, v: &Verdict) -> Decision {
+        if !v.human {
+            self.run = None;
+            return Decision::NotHuman;
+        }
+        if v.confidence < MIN_CONFIDENCE {
             // Doubt breaks the run and leaves the latch as it is.
             self.run = None;
-            return None;
+            return Decision::Unsure;
         }
         let n = match self.run {
             Some((c, n)) if c == v.class => n + 1,
             _ => 1,
         };
         self.run = Some((v.class, n));
-        if n >= CONSECUTIVE && self.latched != Some(v.class) {
+        if n < CONSECUTIVE {
+            Decision::Run(n)
+        } else if self.latched == Some(v.class) {
+            Decision::Latched
+        } else {
             self.latched = Some(v.class);
-            return Some(v.class);
+            Decision::Fire
         }
-        None
     }
 }
 
@@ -96,6 +149,8 @@ pub struct Recogniser {
     since_verdict: usize,
     debounce: Debounce,
     pub last: Option<Verdict>,
+    /// What the decision rule made of `last`.
+    pub last_decision: Option<Decision>,
     pub counters: GestureCounters,
 }
 
@@ -108,6 +163,7 @@ impl Recogniser {
             since_verdict: 0,
             debounce: Debounce::default(),
             last: None,
+            last_decision: None,
             counters: GestureCounters::default(),
         }
     }
@@ -130,6 +186,7 @@ impl Recogniser {
             self.debounce.run = None;
             // The last verdict was of frames before the gap: no longer what is seen.
             self.last = None;
+            self.last_decision = None;
         }
         self.last_frame_s = Some(t_s);
         if self.frames.len() == WINDOW {
@@ -145,9 +202,11 @@ impl Recogniser {
         let verdict = self.model.classify(&window)?;
         self.counters.windows += 1;
         self.counters.not_human += u32::from(!verdict.human);
-        let fire = self.debounce.on_verdict(&verdict);
+        let decision = self.debounce.judge(&verdict);
+        let class = verdict.class;
         self.last = Some(verdict);
-        fire.map(|c| self.model.label(c))
+        self.last_decision = Some(decision);
+        (decision == Decision::Fire).then(|| self.model.label(class))
     }
 }
 
@@ -189,9 +248,17 @@ mod tests {
             .filter_map(|x| d.on_verdict(&x))
             .collect();
         assert_eq!(fired, vec![3]);
-        // Not human, or unsure: the run starts again, the latch holds.
-        assert_eq!(d.on_verdict(&v(3, 0.99, false)), None);
-        assert_eq!(d.on_verdict(&v(3, 0.5, true)), None);
+        // Not human, or unsure: the run starts again, the latch holds; each decision
+        // says so.
+        assert_eq!(d.judge(&v(3, 0.99, false)), Decision::NotHuman);
+        assert_eq!(d.judge(&v(3, 0.5, true)), Decision::Unsure);
+        let mut e = Debounce::default();
+        let decisions: Vec<_> = std::iter::repeat_n(take.clone(), CONSECUTIVE + 1)
+            .map(|x| e.judge(&x))
+            .collect();
+        let mut want: Vec<_> = (1..CONSECUTIVE).map(Decision::Run).collect();
+        want.extend([Decision::Fire, Decision::Latched]);
+        assert_eq!(decisions, want);
         for _ in 0..5 {
             assert_eq!(d.on_verdict(&take), None);
         }

@@ -526,7 +526,7 @@ fn stream_fires_what_was_performed_at_the_right_time() {
 /// the plain run, with the same times, and a run counts up to the fire.
 #[test]
 fn stream_explain_says_why_each_window_did_or_did_not_fire() {
-    use hexa_sim::onboard::gestures::recogniser::{CONSECUTIVE, STRIDE};
+    use hexa_sim::onboard::gestures::recogniser::{CONSECUTIVE, MIN_CONFIDENCE, STRIDE};
     let d = tempdir("explain");
     let rec = d.join("session.csv");
     recording(&rec, 0.0);
@@ -593,7 +593,11 @@ fn stream_explain_says_why_each_window_did_or_did_not_fire() {
         assert!(["not_human", "unsure", "run", "fire", "latched"].contains(&&r[5]));
         let confidence: f64 = r[4].parse().expect("p");
         if &r[5] == "unsure" {
-            assert!(confidence < 0.8 && r[7].contains("below 0.80"), "{r:?}");
+            let below = format!("below {MIN_CONFIDENCE:.2}");
+            assert!(
+                confidence < MIN_CONFIDENCE && r[7].contains(&below),
+                "{r:?}"
+            );
         }
     }
     // The idle between gestures re-arms, and says so; a gesture held on is latched.

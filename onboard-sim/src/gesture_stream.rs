@@ -49,12 +49,13 @@ impl Judged {
 
 /// Every frame levelled with the sensor's attitude (roll, pitch; heading left out), then
 /// the recogniser, as the onboard computer runs it (`OnboardComputer::on_skeleton`);
-/// `judged` hears every verdict, and the fired flight inputs are returned.
+/// every verdict is added to `judged` when one is given (the plain run makes none), and
+/// the fired flight inputs are returned.
 fn run(
     model: GestureModel,
     frames: &[(f64, SkeletonFrame)],
     roll_pitch_deg: [f64; 2],
-    mut judged: impl FnMut(Judged),
+    mut judged: Option<&mut Vec<Judged>>,
 ) -> Vec<StreamEvent> {
     let [roll, pitch] = roll_pitch_deg.map(f64::to_radians);
     let attitude = *nalgebra::Rotation3::from_euler_angles(roll, pitch, 0.0).matrix();
@@ -75,9 +76,10 @@ fn run(
             });
         }
         if r.counters.windows != windows
-            && let (Some(v), Some(decision)) = (r.last.as_ref(), r.last_decision)
+            && let (Some(rows), Some(v), Some(decision)) =
+                (judged.as_deref_mut(), r.last.as_ref(), r.last_decision)
         {
-            judged(Judged {
+            rows.push(Judged {
                 t_s: *t,
                 human: v.human,
                 human_frames: v.human_frames,
@@ -98,7 +100,7 @@ pub fn events(
     frames: &[(f64, SkeletonFrame)],
     roll_pitch_deg: [f64; 2],
 ) -> Vec<StreamEvent> {
-    run(model, frames, roll_pitch_deg, |_| {})
+    run(model, frames, roll_pitch_deg, None)
 }
 
 /// The same run, one row per judged window (`gestures stream --explain`).
@@ -108,6 +110,6 @@ pub fn explain(
     roll_pitch_deg: [f64; 2],
 ) -> Vec<Judged> {
     let mut rows = Vec::new();
-    run(model, frames, roll_pitch_deg, |j| rows.push(j));
+    run(model, frames, roll_pitch_deg, Some(&mut rows));
     rows
 }

@@ -182,11 +182,25 @@ fn is_push_start(f: &SkeletonFrame) -> bool {
     })
 }
 
+/// A two-hand push moves both hands together: from drawn in to pushed out, the two
+/// arms' elevations stay within this of each other, °. Hands circling in front of the
+/// chest one up while the other goes down (winding up) part by twice as much.
+pub const PUSH_TOGETHER_DEG: f64 = 20.0;
+
+/// Both arms' elevation apart by more than [`PUSH_TOGETHER_DEG`] in this frame.
+fn hands_apart(f: &SkeletonFrame) -> bool {
+    arms(f).is_some_and(|[r, l]| (r.elevation - l.elevation).abs() > PUSH_TOGETHER_DEG)
+}
+
 /// Among `frames` (oldest first), a push: both hands drawn in, then, later, both arms
-/// out straight ahead.
+/// out straight ahead, the hands moving together all the way.
 pub fn shows_a_push<'a>(frames: impl IntoIterator<Item = &'a SkeletonFrame>) -> bool {
     let mut drawn_in = false;
     for f in frames {
+        if hands_apart(f) {
+            drawn_in = false;
+            continue;
+        }
         if drawn_in && is_push_end(f) {
             return true;
         }
@@ -200,13 +214,15 @@ pub fn shows_a_push<'a>(frames: impl IntoIterator<Item = &'a SkeletonFrame>) -> 
 /// about 60° or more).
 pub const CURL: f64 = 0.2;
 
-/// Among `frames`, a beckon: one arm raised at least 30° from hanging whose forearm
-/// curls and straightens by [`CURL`] of its reach.
+/// Among `frames`, a beckon: one arm raised at least 30° from hanging and reaching
+/// towards the sensor (within 45° of straight ahead), whose forearm curls and
+/// straightens by [`CURL`] of its reach. (A throw bends and straightens the elbow too,
+/// but beside and behind the head.)
 pub fn shows_a_beckon<'a>(frames: impl IntoIterator<Item = &'a SkeletonFrame>) -> bool {
     let mut range = [(f64::INFINITY, f64::NEG_INFINITY); 2];
     for a in frames.into_iter().filter_map(arms) {
         for (r, a) in range.iter_mut().zip(a) {
-            if a.elevation >= 30.0 {
+            if a.elevation >= 30.0 && a.plane >= 45.0 && a.plane <= 135.0 {
                 *r = (r.0.min(a.reach), r.1.max(a.reach));
             }
         }
@@ -295,6 +311,12 @@ mod tests {
         let ahead = person(85.0, 85.0, false);
         assert!(shows_a_push(&[drawn_in(), drawn_in(), ahead]));
         assert!(!shows_a_push(&[ahead, drawn_in()]));
+        // One hand up while the other goes down on the way out: no push.
+        let mut apart = person(85.0, 85.0, false);
+        let up = person(120.0, 85.0, false);
+        apart.joints[joint::ELBOW_LEFT] = up.joints[joint::ELBOW_LEFT];
+        apart.joints[joint::WRIST_LEFT] = up.joints[joint::WRIST_LEFT];
+        assert!(!shows_a_push(&[drawn_in(), apart, ahead]));
         let hanging = person(8.0, 30.0, false);
         assert!(!shows_a_push(&[hanging, person(50.0, 85.0, false), ahead]));
     }

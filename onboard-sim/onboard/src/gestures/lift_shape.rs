@@ -214,15 +214,13 @@ pub fn shows_a_push<'a>(frames: impl IntoIterator<Item = &'a SkeletonFrame>) -> 
 /// about 60° or more).
 pub const CURL: f64 = 0.2;
 
-/// Among `frames`, a beckon: one arm raised at least 30° from hanging and reaching
-/// towards the sensor (within 45° of straight ahead), whose forearm curls and
-/// straightens by [`CURL`] of its reach. (A throw bends and straightens the elbow too,
-/// but beside and behind the head.)
+/// Among `frames`, a beckon: one arm raised at least 30° from hanging whose forearm
+/// curls and straightens by [`CURL`] of its reach.
 pub fn shows_a_beckon<'a>(frames: impl IntoIterator<Item = &'a SkeletonFrame>) -> bool {
     let mut range = [(f64::INFINITY, f64::NEG_INFINITY); 2];
     for a in frames.into_iter().filter_map(arms) {
         for (r, a) in range.iter_mut().zip(a) {
-            if a.elevation >= 30.0 && a.plane >= 45.0 && a.plane <= 135.0 {
+            if a.elevation >= 30.0 {
                 *r = (r.0.min(a.reach), r.1.max(a.reach));
             }
         }

@@ -21,9 +21,11 @@ type V3 = Vector3<f64>;
 /// percentile (MSRC-12), less a margin for the tracker's wobble of a raised wrist.
 pub const MIN_PEAK_DEG: f64 = 110.0;
 /// Each arm must rise in a plane no further in front than this, ° (0 out to the side, 90
-/// straight ahead, beyond 90 across the body): real lifts' plane at the peak is 54° at
-/// their 90th percentile, plus a margin.
-pub const MAX_PLANE_DEG: f64 = 65.0;
+/// straight ahead, beyond 90 across the body): real lifts' plane at the peak is 26° at
+/// the median and 54° at the 90th percentile; a normal through those puts the 97.5th
+/// near 70°. (65° was tried first: it refused the land of a generated operator who
+/// lifts at 67°, one stroke in twenty-five by that same curve.)
+pub const MAX_PLANE_DEG: f64 = 70.0;
 /// Neither arm higher than this, °: a V over the head, not the arms straight up (a
 /// stretch, waving overhead). The real lifts' higher arm peaks at 155° at its 90th
 /// percentile, plus a margin.
@@ -40,7 +42,7 @@ pub const PUSH_MIN_PLANE_DEG: f64 = 45.0;
 pub const PUSH_ELEVATION_DEG: [f64; 2] = [40.0, 125.0];
 /// Frames looked back over, 1.5 s: from a lift's peak to its arms back below level takes
 /// real people about 0.7 s (the median curve around the peak), and the run of agreeing
-/// windows covers 42 frames.
+/// windows covers 39 frames.
 pub const LOOKBACK_FRAMES: usize = 45;
 
 /// One arm in a frame, in the torso's own axes.

@@ -22,17 +22,17 @@ use crate::kinect::SkeletonFrame;
 /// A verdict every 3 frames (0.1 s) on the last 30: a stroke's confident windows last
 /// about half a second, so a coarser stride sees too few of them.
 pub const STRIDE: usize = 3;
-/// Verdicts in a row that must agree: window ends spanning 0.4 s, 42 frames (1.4 s) of
+/// Verdicts in a row that must agree: window ends spanning 0.3 s, 39 frames (1.3 s) of
 /// motion. The rule that set it (docs/GESTURES.md, "Spotting strokes"), on held-out people
 /// of the training families only: half the run that nine in ten strokes as short as the
 /// real 10th percentile reach, for the flight gesture that reaches least.
-pub const CONSECUTIVE: usize = 5;
+pub const CONSECUTIVE: usize = 4;
 /// Softmax probability each of those windows needs. The network is trained with label
 /// smoothing 0.1 (its most certain answer is about 0.92 with five classes). The rule that
 /// set it, on held-out people of the training families, never on the held-out motions:
 /// the 5th percentile of the confidence of correctly classified flight-gesture windows,
 /// rounded down to 0.05 (docs/GESTURES.md, "Wrong commands").
-pub const MIN_CONFIDENCE: f64 = 0.70;
+pub const MIN_CONFIDENCE: f64 = 0.75;
 /// A longer pause between two frames than this — more than two frames missing at 30 Hz:
 /// the tracker lost the person, or a recording left frames out — or a time that goes
 /// backwards starts the window afresh: a window is 30 consecutive frames, never one

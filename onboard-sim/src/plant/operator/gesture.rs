@@ -94,14 +94,15 @@ pub(super) fn swing(phase: f64) -> f64 {
 }
 
 /// A straight arm raised `deg` from hanging, in the plane turned `plane_deg` from the
-/// frontal plane towards the sensor, the elbow bent `elbow_rad` upwards.
+/// frontal plane towards the sensor, the elbow bent `elbow_rad` upwards within that
+/// plane (so the wrist rises in the plane the arm does, as the real figures measure it).
 pub(super) fn lifted(deg: f64, plane_deg: f64, elbow_rad: f64) -> ArmPose {
     let (s, c) = deg.to_radians().sin_cos();
     let (sp, cp) = plane_deg.to_radians().sin_cos();
     let upper = V3::new(s * cp, -c, -s * sp).normalize();
     ArmPose {
         upper,
-        fore: bent(upper, V3::y() - V3::x() * 0.3, elbow_rad),
+        fore: bent(upper, V3::y(), elbow_rad),
     }
 }
 

@@ -409,9 +409,9 @@ fn run_with_gestures_and_the_noise_fault_stays_on_the_ground() {
     std::fs::remove_dir_all(&d).ok();
 }
 
-/// A recording of one held-out person: idle, then take off/land, proceed and retreat
-/// for 3 s each with idle between, then an everyday motion; and the spans of the three
-/// gestures.
+/// A recording of one held-out person: idle, then one stroke each of take off/land,
+/// proceed and retreat with idle between, then an everyday motion; and the spans of the
+/// three strokes.
 fn recording(path: &Path, pitch_deg: f64) -> Vec<(&'static str, f64, f64)> {
     use hexa_sim::plant::operator::{
         self, CameraPose, CameraView, Everyday, Gesture, Motion, Person, Tracker,
@@ -421,17 +421,17 @@ fn recording(path: &Path, pitch_deg: f64) -> Vec<(&'static str, f64, f64)> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2105);
     let person = Person::random(&mut rng);
     let idle = || (Motion::Gesture(Gesture::Idle), 3.0);
-    let acts = [
-        idle(),
-        (Motion::Gesture(Gesture::TakeoffLanding), 3.0),
-        idle(),
-        (Motion::Gesture(Gesture::Proceed), 3.0),
-        idle(),
-        (Motion::Gesture(Gesture::Retreat), 3.0),
-        idle(),
-        (Motion::Everyday(Everyday::HandsOnHead), 6.0),
-        idle(),
-    ];
+    let flight = [Gesture::TakeoffLanding, Gesture::Proceed, Gesture::Retreat];
+    let mut acts = vec![idle()];
+    let mut spans = Vec::new();
+    let mut t = 3.0;
+    for g in flight {
+        let d = person.tempo.stroke(g, 0).duration_s();
+        acts.extend([(Motion::Gesture(g), d), idle()]);
+        spans.push((g.label(), t, t + d));
+        t += d + 3.0;
+    }
+    acts.extend([(Motion::Everyday(Everyday::HandsOnHead), 6.0), idle()]);
     let mut tracker = Tracker::new(&mut rng, person.jitter_scale);
     // The sensor pitched by `pitch_deg` (nose up positive) as the recording is made.
     let level = CameraPose {
@@ -448,16 +448,12 @@ fn recording(path: &Path, pitch_deg: f64) -> Vec<(&'static str, f64, f64)> {
     let frames = operator::session(&mut rng, &person, &acts, &camera, &mut tracker);
     let file = std::fs::File::create(path).expect("create");
     hexa_sim::skeleton_recording::write(file, &frames).expect("write");
-    vec![
-        ("takeoff_landing", 3.0, 6.0),
-        ("proceed", 9.0, 12.0),
-        ("retreat", 15.0, 18.0),
-    ]
+    spans
 }
 
 /// `gestures stream` on a generated recording: it fires what was performed, each once,
-/// within the gesture (the debounce needs 1.7 s of it), and nothing for the idle
-/// spells or the everyday motion; to stdout without `--out`, the same rows.
+/// within the stroke or half a second after it, and nothing for the idle spells or the
+/// everyday motion; to stdout without `--out`, the same rows.
 #[test]
 fn stream_fires_what_was_performed_at_the_right_time() {
     let d = tempdir("stream");
@@ -489,11 +485,9 @@ fn stream_fires_what_was_performed_at_the_right_time() {
     assert_eq!(rows.len(), spans.len(), "{text}");
     for ((t, input, p), (want, from, to)) in rows.iter().zip(&spans) {
         assert_eq!(input, want, "{text}");
-        assert!(
-            *t >= from + 1.6 && *t <= *to + 0.4,
-            "{input} at {t}: {text}"
-        );
-        assert!(*p >= 0.8 && *p <= 1.0, "{text}");
+        assert!(*t >= *from && *t <= *to + 0.5, "{input} at {t}: {text}");
+        let min = hexa_sim::onboard::gestures::recogniser::MIN_CONFIDENCE;
+        assert!(*p >= min && *p <= 1.0, "{text}");
     }
     let o = ok(hexa(&["gestures", "stream", "--data", s(&rec)]));
     assert_eq!(String::from_utf8_lossy(&o.stdout), text);
@@ -561,7 +555,7 @@ fn stream_explain_says_why_each_window_did_or_did_not_fire() {
         ]
     );
     let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.expect("row")).collect();
-    // 30 s at 30 Hz: a verdict every STRIDE frames once 30 are in.
+    // A verdict every STRIDE frames once 30 are in.
     let frames = std::fs::read_to_string(&rec).expect("rec").lines().count() - 1;
     assert_eq!(rows.len(), (frames - 30) / STRIDE + 1, "{text}");
     let t = |r: &csv::StringRecord| r[0].parse::<f64>().expect("t");
@@ -583,11 +577,21 @@ fn stream_explain_says_why_each_window_did_or_did_not_fire() {
         if !r[6].is_empty() {
             assert_eq!(&r[5], "fire");
             assert!(r[7].contains("fires: input"), "{:?}", r);
-            // The windows before it counted the run up, same class, confident.
-            for (k, before) in rows[i + 1 - CONSECUTIVE..i].iter().enumerate() {
+            // The windows before it counted the run up, same class, confident — then,
+            // for a stroke whose shape the frames did not show yet, waited for it.
+            let waited = rows[..i]
+                .iter()
+                .rev()
+                .take_while(|b| &b[5] == "not_its_shape")
+                .count();
+            let start = i - waited + 1 - CONSECUTIVE;
+            for (k, before) in rows[start..i - waited].iter().enumerate() {
                 assert_eq!(&before[5], "run", "{before:?}");
                 assert_eq!(&before[3], &r[3]);
                 assert!(before[7].starts_with(&format!("{} of {CONSECUTIVE}", k + 1)));
+            }
+            for b in &rows[i - waited..i] {
+                assert_eq!(&b[3], &r[3], "{b:?}");
             }
         }
         assert!(

@@ -183,7 +183,8 @@ fn record(
 /// goggles, winding up, ducking, bowing, throwing, kicking, pushing, shooting, waving,
 /// clapping, stretching…), 30 held-out people each doing them for 4–9 s at a time with
 /// idle pauses, 60 minutes in all, through the recogniser exactly as in flight: wrong
-/// commands a minute. Goal ≤ 0.1 (a wrong command is worse than a missed one).
+/// commands a minute. Goal ≤ 0.05, issue 30's for real people (a wrong command is worse
+/// than a missed one).
 #[test]
 fn other_motions_of_a_family_never_trained_on_rarely_command() {
     let m = model();
@@ -228,7 +229,7 @@ fn other_motions_of_a_family_never_trained_on_rarely_command() {
         "family B, {minutes:.1} min: {n} wrong commands, {rate:.3} a minute; by input {wrong:?}; by motion {by_motion:?}"
     );
     assert!(
-        rate <= 0.1,
+        rate <= 0.05,
         "{rate:.3} wrong commands a minute: {wrong:?} {by_motion:?}"
     );
 }

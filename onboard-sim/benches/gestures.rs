@@ -9,6 +9,12 @@
 //!   scored the obvious way, `KernelClassifier::score` in double precision with the C
 //!   library's `exp` (the reference the fast scorer is tested against); everything else
 //!   the same.
+//! - `recogniser_one_second`: 30 frames of a person lifting their arms through the
+//!   `Recogniser` as the onboard computer runs it: ten judged windows (a verdict every 3
+//!   frames) and the stroke-shape checks — the onboard computer's whole gesture cost for
+//!   one second of skeletons.
+//! - `shape_checks_45_frames`: the three stroke-shape checks (lift, push, beckon) over
+//!   the 45 frames the recogniser keeps: what a verdict adds to its classification.
 //! - `train_default_model`: `GestureModel::train` on the default model's 7 000 windows
 //!   (`gestures synth --persons 40 --seed 1`: 6 000 gesture and 1 000 noise windows).
 
@@ -16,10 +22,12 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hexa_sim::onboard::gestures::GestureModel;
 use hexa_sim::onboard::gestures::kernel_scorer::KernelScorer;
-use hexa_sim::plant::operator;
+use hexa_sim::onboard::gestures::lift_shape::{shows_a_beckon, shows_a_lift, shows_a_push};
+use hexa_sim::onboard::gestures::{GestureModel, Recogniser};
+use hexa_sim::plant::operator::{self, CameraMotion, CameraView, Gesture, Motion, Person, Tracker};
 use hexa_sim::skeleton_csv::training_sets;
+use rand::SeedableRng;
 
 fn bench(c: &mut Criterion) {
     let model = GestureModel::shipped().expect("the shipped model loads");
@@ -41,6 +49,36 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             k = (k + 1) % test.len();
             black_box(reference.classify(&test[k].frames))
+        })
+    });
+
+    // A person lifting their arms, stroke after stroke, as a recording.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(903);
+    let person = Person::random(&mut rng);
+    let mut tracker = Tracker::new(&mut rng, person.jitter_scale);
+    let camera = CameraView::Wobble(CameraMotion::still());
+    let acts = [(Motion::Gesture(Gesture::TakeoffLanding), 60.0)];
+    let session = operator::session(&mut rng, &person, &acts, &camera, &mut tracker);
+    let mut recogniser = Recogniser::new(model.clone());
+    let mut i = 0;
+    c.bench_function("recogniser_one_second", |b| {
+        b.iter(|| {
+            for _ in 0..30 {
+                // Times run on across the recording's loops: no gap, no step back.
+                let (t, f) = session[i % session.len()];
+                let lap = (i / session.len()) as f64 * (session.len() as f64 / 30.0);
+                black_box(recogniser.on_frame(t + lap, f));
+                i += 1;
+            }
+        })
+    });
+    let frames: Vec<_> = session.iter().map(|(_, f)| *f).collect();
+    let mut j = 0;
+    c.bench_function("shape_checks_45_frames", |b| {
+        b.iter(|| {
+            j = (j + 10) % (frames.len() - 45);
+            let w = &frames[j..j + 45];
+            black_box((shows_a_lift(w), shows_a_push(w), shows_a_beckon(w)))
         })
     });
 

@@ -329,8 +329,9 @@ fn the_seen_view_reports_the_skeleton_the_verdict_and_the_frame() {
     );
 }
 
-/// A flick of a gesture, half a second in a stream of idle — no more than one window's
-/// verdict can be of it — never fires: the debounce wants several in a row.
+/// A flick of a gesture, its first half second in a stream of idle — the arms on their
+/// way up, or a beckon's reach before its curl — never fires: the spotter wants the
+/// stroke's shape, not only four agreeing windows.
 #[test]
 fn a_single_window_of_a_gesture_never_fires() {
     let m = model();

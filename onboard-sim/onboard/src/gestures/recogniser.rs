@@ -1,9 +1,11 @@
 //! From skeleton frames to state-machine inputs (thesis §4.3.3), as a stroke spotter: a
 //! verdict every [`STRIDE`] frames (0.1 s) on the last 30, and a gesture becomes an input
 //! when [`CONSECUTIVE`] verdicts in a row are human and give the same class with at least
-//! [`MIN_CONFIDENCE`] — a real stroke, one lift of the arms of about two seconds, gives
-//! several such windows around its peak and its way down, so it fires while the arms
-//! come down (docs/GESTURES.md, "Spotting strokes"). Once it has, the same class cannot
+//! [`MIN_CONFIDENCE`], and the last 1.5 s of frames show the stroke's shape by its
+//! definition ([`super::lift_shape`]: a lift, a push, a beckon) — a real stroke, one lift
+//! of the arms of about two seconds, gives several such windows around its peak and its
+//! way down, so it fires as the arms come down (docs/GESTURES.md, "Spotting strokes").
+//! Once it has, the same class cannot
 //! fire again until another class has held for as many windows (the rest between two
 //! strokes, idle, re-arms it; one stray window does not). The input then goes through
 //! the same table as the station's commands; kill is never a gesture.

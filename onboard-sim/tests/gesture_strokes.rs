@@ -6,6 +6,9 @@
 //!
 //! `HEXA_GESTURE_MODEL=FILE` evaluates another model file instead of the shipped one.
 
+mod support;
+use support::people::median;
+
 use hexa_sim::gesture_stream::{self, Judged};
 use hexa_sim::hal::SkeletonFrame;
 use hexa_sim::onboard::gestures::GestureModel;
@@ -29,18 +32,15 @@ const FLIGHT: [Gesture; 3] = [Gesture::TakeoffLanding, Gesture::Proceed, Gesture
 /// Idle before the first stroke, s.
 const LEAD_IN_S: f64 = 3.0;
 
-/// A recording of `person`: idle, then `acts`, through one tracker, a still camera (the
-/// vehicle on the ground, as before a take-off).
+/// A recording of `person`: idle for the lead-in, then `acts`.
 fn record(
     rng: &mut ChaCha8Rng,
     person: &Person,
     acts: &[(Motion, f64)],
 ) -> Vec<(f64, SkeletonFrame)> {
-    let mut tracker = Tracker::new(&mut *rng, person.jitter_scale);
-    let camera = CameraView::Wobble(CameraMotion::still());
     let mut all = vec![(Motion::Gesture(Gesture::Idle), LEAD_IN_S)];
     all.extend_from_slice(acts);
-    operator::session(rng, person, &all, &camera, &mut tracker)
+    support::people::record(rng, person, &all)
 }
 
 /// Stroke `k`'s span (envelope up through, and back down through, the stroke level: a
@@ -49,15 +49,6 @@ fn stroke_span(person: &Person, g: Gesture, k: u64) -> (f64, f64) {
     let start = LEAD_IN_S + k as f64 * person.tempo.period_s(g);
     let (up, down) = person.tempo.stroke(g, k).span_s();
     (start + up, start + down)
-}
-
-fn median(xs: &mut [f64]) -> f64 {
-    xs.sort_by(f64::total_cmp);
-    if xs.is_empty() {
-        f64::NAN
-    } else {
-        xs[xs.len() / 2]
-    }
 }
 
 /// What one gesture's repetitions gave over many people.

@@ -8,10 +8,12 @@
 
 use std::collections::BTreeMap;
 
+mod support;
+use support::people::record;
+
 use hexa_protocol::gesture::{GestureClass, GestureInput};
 use hexa_protocol::{Decoder, FlightMode, Link, TokenId, push_token};
 use hexa_sim::faults::Fault;
-use hexa_sim::hal::SkeletonFrame;
 use hexa_sim::onboard::gestures::GestureModel;
 use hexa_sim::plant::operator::{
     self, CameraMotion, CameraPose, CameraView, Everyday, Gesture, Motion, NoiseKind, Person,
@@ -166,17 +168,6 @@ fn noise_skeletons_are_rejected() {
     for (kind, (n, r)) in &by_kind {
         assert!(*r as f64 >= 0.97 * *n as f64, "{kind}: {r} of {n}");
     }
-}
-
-/// A recording of one person: `acts` one after another, through one tracker.
-fn record(
-    rng: &mut ChaCha8Rng,
-    person: &Person,
-    acts: &[(Motion, f64)],
-) -> Vec<(f64, SkeletonFrame)> {
-    let mut tracker = Tracker::new(&mut *rng, person.jitter_scale);
-    let camera = CameraView::Wobble(CameraMotion::still());
-    operator::session(rng, person, acts, &camera, &mut tracker)
 }
 
 /// Family B — everyday motions the model never saw in training (hands to the head,

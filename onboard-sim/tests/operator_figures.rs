@@ -11,6 +11,9 @@
 
 use std::path::PathBuf;
 
+mod support;
+use support::people::median;
+
 use hexa_sim::hal::{JOINT_NAMES, SkeletonFrame, joint};
 use hexa_sim::plant::operator::{
     CameraMotion, CameraView, Gesture, Motion, Person, Tracker, motion_window,
@@ -49,15 +52,6 @@ fn stats_file() -> Option<Value> {
 fn v(j: &SkeletonFrame, k: usize) -> V3 {
     let p = j.joints[k];
     V3::new(p[0].into(), p[1].into(), p[2].into())
-}
-
-fn median(xs: &mut [f64]) -> f64 {
-    xs.sort_by(f64::total_cmp);
-    if xs.is_empty() {
-        f64::NAN
-    } else {
-        xs[xs.len() / 2]
-    }
 }
 
 fn mean_sd(xs: &[f64]) -> (f64, f64) {

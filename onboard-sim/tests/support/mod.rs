@@ -1,4 +1,5 @@
 //! Shared fixtures for the integration tests.
 
+pub mod people;
 pub mod pty;
 pub mod scene;

@@ -6,7 +6,7 @@
 //!    and the table) against the station's buttons as drawn, fed the vehicle's bytes for
 //!    the same `fm` and `fp`.
 //! 2. A seeded flight through the reachable cases (boot, no heartbeat, motor test,
-//!    take-off, Tracking, Manual with and without the target, landing, a flat pack):
+//!    arm, take-off from Armed, Tracking, Manual with and without the target, landing, a flat pack):
 //!    whenever the station's telemetry shows the firmware's current mode and readiness,
 //!    each input is sent to a copy of the vehicle, and it must be accepted exactly when
 //!    the station enables it.
@@ -97,7 +97,7 @@ fn every_mode_fact_combination_and_input_agrees() {
             }
         }
     }
-    assert_eq!(checked, 5 * 32 * 7);
+    assert_eq!(checked, 6 * 32 * 9);
 }
 
 fn uplink(id: TokenId, value: i32) -> Vec<u8> {
@@ -197,6 +197,8 @@ fn a_seeded_flight_never_offers_what_the_vehicle_refuses() {
         let script: &[(u64, TokenId, i32)] = &[
             (3000, TokenId::MotorTest, 1),
             (4000, TokenId::MotorTest, 0),
+            // Armed for half a second, then the take-off from there.
+            (4500, TokenId::Arm, 1),
             (5000, TokenId::TakeOff, 1),
             (14_000, TokenId::Manual, 1),
             (17_000, TokenId::Manual, 0),
@@ -251,7 +253,7 @@ fn a_seeded_flight_never_offers_what_the_vehicle_refuses() {
         }
     }
     let modes: BTreeSet<u8> = seen.iter().map(|(m, _)| *m).collect();
-    assert_eq!(modes.len(), 5, "every mode visited: {seen:?}");
+    assert_eq!(modes.len(), 6, "every mode visited: {seen:?}");
     assert!(
         take_off.0 > 0 && take_off.1 > 0,
         "take off offered and refused: {take_off:?}"

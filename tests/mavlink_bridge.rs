@@ -150,7 +150,7 @@ fn wire(core: &CoreThread, id: TokenId) -> Vec<f32> {
 #[test]
 fn a_mavlink_client_watches_takes_off_tunes_and_terminates_the_flight() {
     let (_sim, core, mut gcs) = station(&["--seed", "5"], true);
-    // Heartbeat: a hexarotor, generic autopilot, custom mode = Ground (0), on standby.
+    // Heartbeat: a hexarotor, generic autopilot, custom mode = Ground's (100), on standby.
     assert!(
         gcs.heartbeat_until(8.0, |h| h.system_status == MavState::MAV_STATE_STANDBY),
         "a standby heartbeat"
@@ -163,7 +163,10 @@ fn a_mavlink_client_watches_takes_off_tunes_and_terminates_the_flight() {
     let hb = hb.expect("HEARTBEAT at 1 Hz");
     assert_eq!(hb.mavtype as u32, 13, "MAV_TYPE_HEXAROTOR");
     assert_eq!(hb.autopilot as u32, 0, "MAV_AUTOPILOT_GENERIC");
-    assert_eq!(hb.custom_mode, FlightMode::Ground as u32);
+    assert_eq!(
+        hb.custom_mode,
+        hexa_gcs::bridge::modes::of(FlightMode::Ground).custom_mode
+    );
     assert!(
         !hb.base_mode
             .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)
@@ -217,7 +220,8 @@ fn a_mavlink_client_watches_takes_off_tunes_and_terminates_the_flight() {
         MavResult::MAV_RESULT_ACCEPTED
     );
     assert!(
-        gcs.heartbeat_until(6.0, |h| h.custom_mode == FlightMode::Tracking as u32
+        gcs.heartbeat_until(6.0, |h| h.custom_mode
+            == hexa_gcs::bridge::modes::of(FlightMode::Tracking).custom_mode
             && h.base_mode
                 .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)
             && h.system_status == MavState::MAV_STATE_ACTIVE),
@@ -278,7 +282,8 @@ fn a_mavlink_client_watches_takes_off_tunes_and_terminates_the_flight() {
         MavResult::MAV_RESULT_ACCEPTED
     );
     assert!(
-        gcs.heartbeat_until(3.0, |h| h.custom_mode == FlightMode::Ground as u32
+        gcs.heartbeat_until(3.0, |h| h.custom_mode
+            == hexa_gcs::bridge::modes::of(FlightMode::Ground).custom_mode
             && !h
                 .base_mode
                 .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)

@@ -26,7 +26,17 @@ impl FlightButton {
     }
 }
 
-pub const BUTTONS: [FlightButton; 6] = [
+pub const BUTTONS: [FlightButton; 8] = [
+    // Arm is the MAVLink world's first step (SPEC §4); at the station it spins the
+    // motors up at idle before a take-off, and Disarm stops them without a kill.
+    FlightButton {
+        label: "Arm",
+        input: Input::Arm,
+    },
+    FlightButton {
+        label: "Disarm",
+        input: Input::Disarm,
+    },
     FlightButton {
         label: "Take off",
         input: Input::TakeOff,
@@ -169,6 +179,7 @@ pub fn confirmed(mode: Option<FlightMode>, input: Input) -> bool {
             Some(FlightMode::Preflight | FlightMode::Tracking)
         ) | (Input::Land, Some(FlightMode::Landing))
             | (Input::ManualOn, Some(FlightMode::Manual))
+            | (Input::Arm, Some(FlightMode::Armed))
     )
 }
 

@@ -62,6 +62,8 @@ pub fn input_name(input: Input) -> &'static str {
         Input::Retreat => "retreat",
         Input::ManualOn => "manual on",
         Input::ManualOff => "manual off",
+        Input::Arm => "arm",
+        Input::Disarm => "disarm",
         Input::Kill => "kill",
     }
 }

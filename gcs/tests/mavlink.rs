@@ -5,179 +5,15 @@
 
 mod common;
 
-use std::net::{SocketAddr, UdpSocket};
-use std::time::{Duration, Instant};
-
-use common::Fake;
-use hexa_gcs::bridge::{Bridge, BridgeConfig, Endpoint, Mode};
+use common::mavlink_rig::{acks, custom, manual, rig, rig_on, texts};
+use hexa_gcs::bridge::Mode;
 use hexa_gcs::joystick::manual::StickState;
-use hexa_gcs::station::Station;
-use hexa_gcs::tuning::Tuning;
-use hexa_protocol::{FlightMode, Link, MotorState, Readiness, TokenId, push_token};
+use std::time::Duration;
+
+use hexa_protocol::{FlightMode, MotorState};
 use mavlink::MavHeader;
-use mavlink::dialects::common::{
-    COMMAND_LONG_DATA, MANUAL_CONTROL_DATA, MavCmd, MavMessage, MavResult, PARAM_SET_DATA,
-};
+use mavlink::dialects::common::{COMMAND_LONG_DATA, MavCmd, MavMessage, MavResult, PARAM_SET_DATA};
 use proptest::prelude::*;
-
-struct Rig {
-    fake: Fake,
-    station: Station,
-    tuning: Tuning,
-    bridge: Bridge,
-    client: UdpSocket,
-    to: SocketAddr,
-    seq: u8,
-    /// What the fake vehicle reports every cycle.
-    mode: FlightMode,
-    motors: MotorState,
-    readiness: Readiness,
-    /// The station's own gamepad.
-    stick: StickState,
-}
-
-fn rig(commands: bool) -> Rig {
-    rig_on(Mode::UdpIn, commands)
-}
-
-fn rig_on(mode: Mode, commands: bool) -> Rig {
-    let (fake, station) = Fake::connected_station();
-    let bridge = Bridge::open(BridgeConfig {
-        endpoints: vec![Endpoint {
-            mode,
-            addr: "127.0.0.1:0".parse().expect("addr"),
-        }],
-        commands,
-        sysid: 1,
-    })
-    .expect("bridge binds");
-    let to = bridge.local_addrs()[0];
-    let client = UdpSocket::bind("127.0.0.1:0").expect("client");
-    client
-        .set_read_timeout(Some(Duration::from_millis(5)))
-        .expect("timeout");
-    Rig {
-        fake,
-        station,
-        tuning: Tuning::default(),
-        bridge,
-        client,
-        to,
-        seq: 0,
-        mode: FlightMode::Ground,
-        motors: MotorState::Off,
-        readiness: Readiness::all(),
-        stick: StickState::Absent,
-    }
-}
-
-impl Rig {
-    fn report(&self) {
-        let mut b = Vec::new();
-        let mut put = |id, v| push_token(&mut b, Link::Downlink, id, v, true).expect("token");
-        put(TokenId::FlightMode, self.mode as i32);
-        put(TokenId::MotorsArmed, self.motors as i32);
-        put(TokenId::Readiness, i32::from(self.readiness.0));
-        put(TokenId::Collective, 1400);
-        put(TokenId::GainPRoll, 4000);
-        put(TokenId::GainIRoll, 100);
-        put(TokenId::GainDRoll, 300);
-        self.fake.with(|l| l.to_station.extend(b));
-    }
-
-    /// Step the station and the bridge for `secs` of wall time, the vehicle reporting at
-    /// 20 Hz; what the bridge sent back.
-    fn run(&mut self, secs: f64) -> Vec<MavMessage> {
-        let start = Instant::now();
-        let mut next_report = 0.0;
-        let mut got = Vec::new();
-        while start.elapsed().as_secs_f64() < secs {
-            if start.elapsed().as_secs_f64() >= next_report {
-                self.report();
-                next_report += 0.05;
-            }
-            let now = self.station.clock.now();
-            self.station.tick_at(now);
-            self.bridge
-                .step(now, &mut self.station, &mut self.tuning, self.stick);
-            let mut buf = [0u8; 2048];
-            while let Ok(n) = self.client.recv(&mut buf) {
-                got.extend(
-                    hexa_gcs::bridge::transport::parse_datagram(&buf[..n])
-                        .0
-                        .into_iter()
-                        .map(|(_, m)| m),
-                );
-            }
-            std::thread::sleep(Duration::from_millis(5));
-        }
-        got
-    }
-
-    fn send(&mut self, msg: &MavMessage) {
-        let header = MavHeader {
-            system_id: 255,
-            component_id: 190,
-            sequence: self.seq,
-        };
-        self.seq = self.seq.wrapping_add(1);
-        let frame = hexa_gcs::bridge::frame(header, msg).expect("encode");
-        self.client.send_to(&frame, self.to).expect("send");
-    }
-
-    fn command(&mut self, command: MavCmd, p1: f32, p2: f32) {
-        self.send(&MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-            command,
-            param1: p1,
-            param2: p2,
-            target_system: 1,
-            target_component: 1,
-            ..COMMAND_LONG_DATA::DEFAULT
-        }));
-    }
-
-    /// Uplink commands the station sent, heartbeats left out.
-    fn commands_sent(&self) -> Vec<String> {
-        let text = self.fake.sent_text();
-        text.split(';')
-            .map(str::trim)
-            .filter(|t| !t.is_empty() && !t.starts_with("Hb"))
-            .map(str::to_owned)
-            .collect()
-    }
-}
-
-fn acks(got: &[MavMessage]) -> Vec<(MavCmd, MavResult)> {
-    got.iter()
-        .filter_map(|m| match m {
-            MavMessage::COMMAND_ACK(a) => Some((a.command, a.result)),
-            _ => None,
-        })
-        .collect()
-}
-
-/// STATUSTEXTs, the pieces of a long one joined.
-fn texts(got: &[MavMessage]) -> Vec<String> {
-    let pieces: Vec<String> = got
-        .iter()
-        .filter_map(|m| match m {
-            MavMessage::STATUSTEXT(s) => Some(s.text.to_str().unwrap_or("").to_owned()),
-            _ => None,
-        })
-        .collect();
-    vec![pieces.join(" ")]
-}
-
-fn manual(x: i16, y: i16, z: i16, r: i16) -> MavMessage {
-    MavMessage::MANUAL_CONTROL(MANUAL_CONTROL_DATA {
-        x,
-        y,
-        z,
-        r,
-        target: 1,
-        ..MANUAL_CONTROL_DATA::DEFAULT
-    })
-}
 
 #[test]
 fn the_client_is_answered_and_a_mode_request_becomes_the_contracts_input() {
@@ -201,7 +37,7 @@ fn the_client_is_answered_and_a_mode_request_becomes_the_contracts_input() {
     r.command(
         MavCmd::MAV_CMD_DO_SET_MODE,
         1.0,
-        FlightMode::Landing as i32 as f32,
+        custom(FlightMode::Landing),
     );
     let got = r.run(0.2);
     assert_eq!(
@@ -211,7 +47,11 @@ fn the_client_is_answered_and_a_mode_request_becomes_the_contracts_input() {
     assert_eq!(r.commands_sent().len(), 1, "{:?}", r.commands_sent());
     assert!(r.commands_sent()[0].starts_with("Cl1"));
     // Tracking → Preflight: no input leads there.
-    r.command(MavCmd::MAV_CMD_DO_SET_MODE, 1.0, 1.0);
+    r.command(
+        MavCmd::MAV_CMD_DO_SET_MODE,
+        1.0,
+        custom(FlightMode::Preflight),
+    );
     let got = r.run(0.2);
     assert_eq!(
         acks(&got),
@@ -225,7 +65,7 @@ fn the_client_is_answered_and_a_mode_request_becomes_the_contracts_input() {
         texts(&got)
     );
     // Manual needs the MAVLink stick stream first (the joystick's rule).
-    r.command(MavCmd::MAV_CMD_DO_SET_MODE, 1.0, 4.0);
+    r.command(MavCmd::MAV_CMD_DO_SET_MODE, 1.0, custom(FlightMode::Manual));
     let got = r.run(0.2);
     assert_eq!(
         acks(&got),
@@ -322,7 +162,7 @@ fn manual_by_mavlink_needs_its_stream_at_the_collective_and_no_live_station_joys
     }
     r.stick = StickState::Live;
     r.send(&manual(0, 0, 500, 0));
-    r.command(MavCmd::MAV_CMD_DO_SET_MODE, 1.0, 4.0);
+    r.command(MavCmd::MAV_CMD_DO_SET_MODE, 1.0, custom(FlightMode::Manual));
     let got = r.run(0.1);
     assert_eq!(
         acks(&got),
@@ -335,7 +175,7 @@ fn manual_by_mavlink_needs_its_stream_at_the_collective_and_no_live_station_joys
     );
     r.stick = StickState::Absent;
     r.send(&manual(0, 0, 500, 0));
-    r.command(MavCmd::MAV_CMD_DO_SET_MODE, 1.0, 4.0);
+    r.command(MavCmd::MAV_CMD_DO_SET_MODE, 1.0, custom(FlightMode::Manual));
     let got = r.run(0.1);
     assert_eq!(
         acks(&got),
@@ -462,7 +302,7 @@ fn a_tcp_client_gets_the_telemetry_and_is_heard() {
     let (got, _) = hexa_gcs::bridge::transport::parse_datagram(&bytes);
     assert!(
         got.iter()
-            .any(|(_, m)| matches!(m, MavMessage::HEARTBEAT(h) if h.custom_mode == 2)),
+            .any(|(_, m)| matches!(m, MavMessage::HEARTBEAT(h) if h.custom_mode == custom(FlightMode::Tracking) as u32)),
         "a TCP client gets the heartbeat: {} messages",
         got.len()
     );

@@ -404,3 +404,129 @@ fn scripted_mission_in_the_csv() {
     );
     assert_eq!(distances, vec![1.5, 1.25, 1.0, 1.25], "proceed ×2, retreat");
 }
+
+/// SPEC §4's Armed state (issue 31): motors at idle on the floor, no controller; a
+/// take-off from there; 10 s without one disarms by itself.
+#[test]
+fn armed_idles_on_the_floor_takes_off_and_disarms_by_itself() {
+    let mut b = Bench::new(VehicleConfig::default());
+    b.run(3.0);
+    b.send(TokenId::Arm, 1);
+    b.run(0.2);
+    assert_eq!(b.mode(), FlightMode::Armed);
+    let idle = hexa_sim::params::FirmwareParams::default().pwm_min_flying as u16;
+    assert_eq!(b.v.pwm(), [idle; 6], "every motor at idle");
+    assert_eq!(
+        b.last.get(&TokenId::FlightMode),
+        Some(&5),
+        "fm 5 on the wire"
+    );
+    assert_eq!(b.last.get(&TokenId::MotorsArmed), Some(&1), "fa: motors on");
+    b.run(2.0);
+    assert!(
+        b.v.truth().position.z > -0.02,
+        "idle does not lift it: z {}",
+        b.v.truth().position.z
+    );
+    // Take-off from Armed goes the usual way.
+    b.send(TokenId::TakeOff, 1);
+    assert!(b.run_until(0.5, |b| b.mode() == FlightMode::Preflight));
+    assert!(b.run_until(5.0, |b| b.mode() == FlightMode::Tracking));
+    // Disarming in the air is refused (the kill is the way to stop motors there).
+    let rejected = b.v.firmware().commands().rejected;
+    b.send(TokenId::Arm, 0);
+    b.run(0.05);
+    assert_eq!(b.mode(), FlightMode::Tracking);
+    assert_eq!(b.v.firmware().commands().rejected, rejected + 1);
+    assert_eq!(
+        b.v.firmware().commands().last_reason,
+        RejectReason::WrongState as u8
+    );
+
+    // Armed and left alone: Ground after 10 s, not before.
+    let mut b = Bench::new(VehicleConfig::default());
+    b.run(3.0);
+    b.send(TokenId::Arm, 1);
+    b.run(0.01);
+    let armed_at = b.v.now().as_secs_f64();
+    assert_eq!(b.mode(), FlightMode::Armed);
+    b.run(9.8);
+    assert_eq!(b.mode(), FlightMode::Armed, "still armed after 9.8 s");
+    assert!(b.run_until(0.5, |b| b.mode() == FlightMode::Ground));
+    let after = b.v.now().as_secs_f64() - armed_at;
+    assert!((9.95..10.2).contains(&after), "disarmed after {after:.2} s");
+    assert_eq!(b.v.pwm(), [1000; 6]);
+    // Disarm: motors off at once.
+    b.send(TokenId::Arm, 1);
+    b.run(0.1);
+    assert_eq!(b.mode(), FlightMode::Armed);
+    b.send(TokenId::Arm, 0);
+    b.v.step();
+    assert_eq!((b.mode(), b.v.pwm()), (FlightMode::Ground, [1000; 6]));
+}
+
+/// Every safety rule of take-off holds for arm: refused on a flat pack with its
+/// reason, killed from Armed, disarmed on link loss and on a battery that goes flat.
+#[test]
+fn arming_keeps_every_rule_of_take_off() {
+    let mut b = Bench::new(VehicleConfig::default());
+    b.v.apply_fault(Fault::Battery(20.4)); // 3.4 V a cell
+    b.run(3.0);
+    b.send(TokenId::Arm, 1);
+    b.run(0.1);
+    assert_eq!(b.mode(), FlightMode::Ground);
+    assert_eq!(b.v.pwm(), [1000; 6]);
+    assert_eq!(
+        b.last.get(&TokenId::RejectCode),
+        Some(&(RejectReason::Precondition as i32)),
+        "refused with its reason on the wire"
+    );
+
+    // No heartbeat, no arming.
+    let mut b = Bench::new(VehicleConfig::default());
+    b.heartbeats = false;
+    b.run(3.0);
+    b.send(TokenId::Arm, 1);
+    b.run(0.1);
+    assert_eq!(b.mode(), FlightMode::Ground);
+
+    // Kill from Armed: Ground in the same tick, the flag raised.
+    let mut b = Bench::new(VehicleConfig::default());
+    b.run(3.0);
+    b.send(TokenId::Arm, 1);
+    b.run(0.1);
+    assert_eq!(b.mode(), FlightMode::Armed);
+    b.send(TokenId::Kill, 1);
+    b.v.step();
+    assert_eq!((b.mode(), b.v.pwm()), (FlightMode::Ground, [1000; 6]));
+    b.run(0.01);
+    assert!(b.v.firmware().failsafe().contains(Failsafe::KILLED));
+    // Arming again clears the kill flag, as a take-off does.
+    b.send(TokenId::Arm, 1);
+    b.run(0.1);
+    assert_eq!(b.mode(), FlightMode::Armed);
+    assert!(!b.v.firmware().failsafe().contains(Failsafe::KILLED));
+
+    // Link lost while armed: disarmed within the link timeout.
+    b.heartbeats = false;
+    assert!(b.run_until(1.5, |b| b.mode() == FlightMode::Ground));
+    assert!(b.v.firmware().failsafe().contains(Failsafe::LINK_LOST));
+
+    // The pack goes flat while armed: disarmed, and the latch refuses a new arm.
+    let mut b = Bench::new(VehicleConfig::default());
+    b.run(3.0);
+    b.send(TokenId::Arm, 1);
+    b.run(0.1);
+    b.v.apply_fault(Fault::Battery(20.4));
+    assert!(b.run_until(3.0, |b| b.mode() == FlightMode::Ground));
+    assert!(b.v.firmware().failsafe().contains(Failsafe::BATTERY_LOW));
+    b.v.apply_fault(Fault::Battery(21.42)); // recovers at rest: still a flat pack
+    b.run(5.0);
+    b.send(TokenId::Arm, 1);
+    b.run(0.1);
+    assert_eq!(b.mode(), FlightMode::Ground);
+    assert_eq!(
+        b.v.firmware().commands().last_reason,
+        RejectReason::Precondition as u8
+    );
+}

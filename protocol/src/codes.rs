@@ -12,15 +12,19 @@ pub enum FlightMode {
     Tracking = 2,
     Landing = 3,
     Manual = 4,
+    /// On the floor with the motors at idle, waiting for a take-off (SPEC §4: the
+    /// MAVLink world arms before it takes off).
+    Armed = 5,
 }
 
 impl FlightMode {
-    pub const ALL: [FlightMode; 5] = [
+    pub const ALL: [FlightMode; 6] = [
         FlightMode::Ground,
         FlightMode::Preflight,
         FlightMode::Tracking,
         FlightMode::Landing,
         FlightMode::Manual,
+        FlightMode::Armed,
     ];
 
     pub fn from_wire(v: i32) -> Option<FlightMode> {
@@ -34,11 +38,17 @@ impl FlightMode {
             FlightMode::Tracking => "Tracking",
             FlightMode::Landing => "Landing",
             FlightMode::Manual => "Manual",
+            FlightMode::Armed => "Armed",
         }
     }
 
-    /// Whether the motors turn and the vehicle may be off the floor.
+    /// Whether the vehicle may be off the floor (its motors may lift it).
     pub const fn is_airborne(self) -> bool {
+        !matches!(self, FlightMode::Ground | FlightMode::Armed)
+    }
+
+    /// Whether the motors turn in this mode (Armed: at idle).
+    pub const fn motors_on(self) -> bool {
         !matches!(self, FlightMode::Ground)
     }
 }

@@ -310,7 +310,7 @@ dictionary! {
     Cell4 = b'b' b'4', "cell_4", "battery cell 4 voltage", Battery, Volt, 0.001, "mV", 0, 30000, Downlink;
     Cell5 = b'b' b'5', "cell_5", "battery cell 5 voltage", Battery, Volt, 0.001, "mV", 0, 30000, Downlink;
     Cell6 = b'b' b'6', "cell_6", "battery cell 6 voltage", Battery, Volt, 0.001, "mV", 0, 30000, Downlink;
-    FlightMode = b'f' b'm', "flight_mode", "flight mode: 0 Ground, 1 Preflight, 2 Tracking, 3 Landing, 4 Manual", Mode, None, 1.0, "code", 0, 4, Downlink;
+    FlightMode = b'f' b'm', "flight_mode", "flight mode: 0 Ground, 1 Preflight, 2 Tracking, 3 Landing, 4 Manual, 5 Armed", Mode, None, 1.0, "code", 0, 5, Downlink;
     MotorsArmed = b'f' b'a', "motor_state", "motors: 0 off, 1 flying, 2 motor test", Mode, None, 1.0, "code", 0, 2, Downlink;
     FailsafeFlags = b'f' b'f', "failsafe", "failsafe flags: 1 link lost, 2 battery low, 4 battery critical, 8 vision lost, 16 killed, 32 sensor fault", Mode, None, 1.0, "bits", 0, 63, Downlink;
     Readiness = b'f' b'p', "readiness", "what the vehicle judges commands on: 1 battery ok, 2 sensors ok, 4 heartbeat, 8 motors idle, 16 target", Mode, None, 1.0, "bits", 0, 31, Downlink;
@@ -351,6 +351,7 @@ dictionary! {
     Proceed = b'C' b'p', "cmd_proceed", "FSM input: proceed (distance −0.25 m)", FlightCommand, None, 1.0, "—", 1, 1, Uplink;
     Retreat = b'C' b'r', "cmd_retreat", "FSM input: retreat (distance +0.25 m)", FlightCommand, None, 1.0, "—", 1, 1, Uplink;
     Manual = b'C' b'm', "cmd_manual", "manual mode: 1 enter, 0 leave", FlightCommand, None, 1.0, "—", 0, 1, Uplink;
+    Arm = b'C' b'a', "cmd_arm", "arm: 1 motors at idle (Armed), 0 disarm", FlightCommand, None, 1.0, "—", 0, 1, Uplink;
     Kill = b'K' b'k', "cmd_kill", "kill: motors off now, mode Ground", FlightCommand, None, 1.0, "—", 1, 1, Uplink;
     ManualRoll = b'R' b'x', "manual_roll", "roll reference in Manual", ManualReference, Degree, 0.01, "0.01°", -2500, 2500, Uplink;
     ManualPitch = b'R' b'y', "manual_pitch", "pitch reference in Manual", ManualReference, Degree, 0.01, "0.01°", -2500, 2500, Uplink;

@@ -9,7 +9,7 @@
 use crate::codes::{FlightMode, Readiness, RejectReason};
 use crate::dictionary::TokenId;
 
-/// An operator input (uplink `Ct Cl Cp Cr Cm Kk`).
+/// An operator input (uplink `Ct Cl Cp Cr Cm Ca Kk`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Input {
     TakeOff,
@@ -18,17 +18,23 @@ pub enum Input {
     Retreat,
     ManualOn,
     ManualOff,
+    /// Motors to idle on the floor (`Ca1`): the MAVLink world's arm.
+    Arm,
+    /// Motors off from Armed (`Ca0`). Never in the air: that is the kill.
+    Disarm,
     Kill,
 }
 
 impl Input {
-    pub const ALL: [Input; 7] = [
+    pub const ALL: [Input; 9] = [
         Input::TakeOff,
         Input::Land,
         Input::Proceed,
         Input::Retreat,
         Input::ManualOn,
         Input::ManualOff,
+        Input::Arm,
+        Input::Disarm,
         Input::Kill,
     ];
 
@@ -42,6 +48,8 @@ impl Input {
             TokenId::Retreat => Input::Retreat,
             TokenId::Manual if value == 1 => Input::ManualOn,
             TokenId::Manual => Input::ManualOff,
+            TokenId::Arm if value == 1 => Input::Arm,
+            TokenId::Arm => Input::Disarm,
             TokenId::Kill => Input::Kill,
             _ => return None,
         })
@@ -56,6 +64,8 @@ impl Input {
             Input::Retreat => (TokenId::Retreat, 1),
             Input::ManualOn => (TokenId::Manual, 1),
             Input::ManualOff => (TokenId::Manual, 0),
+            Input::Arm => (TokenId::Arm, 1),
+            Input::Disarm => (TokenId::Arm, 0),
             Input::Kill => (TokenId::Kill, 1),
         }
     }
@@ -107,7 +117,7 @@ impl Preconditions {
         }
     }
 
-    /// Everything needed to start the motors (take off, or Manual from the ground).
+    /// Everything needed to start the motors (arm, take off, or Manual from the ground).
     pub const fn may_start_motors(&self) -> bool {
         self.battery_ok && self.sensors_ok && self.heartbeat && self.motors_idle
     }
@@ -131,13 +141,18 @@ pub const fn transition(
     pre: &Preconditions,
 ) -> Result<Effect, RejectReason> {
     use Effect::{Distance, Goto, Stay};
-    use FlightMode::{Ground, Landing, Manual, Preflight, Tracking};
+    use FlightMode::{Armed, Ground, Landing, Manual, Preflight, Tracking};
     let may_start = pre.may_start_motors();
     match (state, input) {
         (_, Input::Kill) => Ok(Goto(Ground)),
-        (Ground, Input::TakeOff) if may_start => Ok(Goto(Preflight)),
+        // Motors at idle are motors on: arming is judged as a take-off is, and a
+        // take-off from Armed as one from the ground.
+        (Ground, Input::Arm) if may_start => Ok(Goto(Armed)),
+        (Ground | Armed, Input::TakeOff) if may_start => Ok(Goto(Preflight)),
         (Ground, Input::ManualOn) if may_start => Ok(Goto(Manual)),
-        (Ground, Input::TakeOff | Input::ManualOn) => Err(RejectReason::Precondition),
+        (Ground, Input::TakeOff | Input::ManualOn | Input::Arm) => Err(RejectReason::Precondition),
+        (Armed, Input::TakeOff) => Err(RejectReason::Precondition),
+        (Armed, Input::Disarm | Input::Land) => Ok(Goto(Ground)),
         (Preflight, Input::Land) => Ok(Goto(Ground)), // abort: still on the floor
         (Preflight, Input::ManualOn) => Ok(Goto(Manual)),
         (Tracking, Input::Proceed) => Ok(Distance(-1)),

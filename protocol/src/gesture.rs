@@ -149,7 +149,10 @@ impl GestureClass {
     /// gesture.
     pub const fn input(self, state: FlightMode) -> Option<Input> {
         match (self, state) {
-            (GestureClass::TakeoffLanding, FlightMode::Ground) => Some(Input::TakeOff),
+            // On the floor (motors idle in Armed, waiting for exactly this): take off.
+            (GestureClass::TakeoffLanding, FlightMode::Ground | FlightMode::Armed) => {
+                Some(Input::TakeOff)
+            }
             (GestureClass::TakeoffLanding, _) => Some(Input::Land),
             (GestureClass::Proceed, _) => Some(Input::Proceed),
             (GestureClass::Retreat, _) => Some(Input::Retreat),
@@ -172,7 +175,7 @@ impl GestureInput {
     /// The inputs a gesture can produce, coded 1 … 4 in this order (0: none yet).
     pub const INPUTS: [Input; 4] = [Input::TakeOff, Input::Land, Input::Proceed, Input::Retreat];
 
-    /// `None` for an input no gesture produces (manual, kill).
+    /// `None` for an input no gesture produces (manual, arm, disarm, kill).
     pub fn new(input: Input, refused: bool) -> Option<GestureInput> {
         GestureInput::INPUTS
             .contains(&input)
@@ -223,10 +226,11 @@ mod tests {
         use FlightMode::*;
         let tl = GestureClass::TakeoffLanding;
         assert_eq!(tl.input(Ground), Some(Input::TakeOff));
+        assert_eq!(tl.input(Armed), Some(Input::TakeOff));
         for m in [Preflight, Tracking, Landing, Manual] {
             assert_eq!(tl.input(m), Some(Input::Land));
         }
-        for m in [Ground, Preflight, Tracking, Landing, Manual] {
+        for m in FlightMode::ALL {
             assert_eq!(GestureClass::Idle.input(m), None);
             assert_eq!(GestureClass::Other.input(m), None);
             for c in GestureClass::ALL {
@@ -252,7 +256,11 @@ mod tests {
                     }
                     None => assert!(matches!(
                         input,
-                        Input::Kill | Input::ManualOn | Input::ManualOff
+                        Input::Kill
+                            | Input::ManualOn
+                            | Input::ManualOff
+                            | Input::Arm
+                            | Input::Disarm
                     )),
                 }
             }

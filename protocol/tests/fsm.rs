@@ -15,6 +15,9 @@ fn expected(state: FlightMode, input: Input, has_target: bool) -> Result<Effect,
         (_, Kill) => ok(Ground),
         (Ground, TakeOff) => ok(Preflight),
         (Ground, ManualOn) => ok(Manual),
+        (Ground, Arm) => ok(Armed),
+        (Armed, TakeOff) => ok(Preflight),
+        (Armed, Disarm | Land) => ok(Ground),
         (Preflight, Land) => ok(Ground),
         (Preflight, ManualOn) => ok(Manual),
         (Tracking, Proceed) => Ok(Effect::Distance(-1)),
@@ -47,18 +50,20 @@ fn every_state_input_pair() {
     }
     assert_eq!(
         refused,
-        2 * (35 - 16),
-        "35 pairs: kill in all 5 states and 11 others accepted"
+        2 * (54 - 21),
+        "54 pairs: kill in all 6 states and 15 others accepted"
     );
 }
 
 /// Every mode × every `fp` value (all 32 combinations of the five facts) × every input:
-/// only starting the motors depends on the battery, sensors, heartbeat and motor test;
+/// only starting the motors (arm, take off, Manual from the ground; take off from
+/// Armed) depends on the battery, sensors, heartbeat and motor test;
 /// the target only chooses where leaving Manual goes; a refused start is reason 7.
 #[test]
 fn every_combination_of_the_reported_facts() {
     let starts = |s: FlightMode, i: Input| {
-        s == FlightMode::Ground && matches!(i, Input::TakeOff | Input::ManualOn)
+        (s == FlightMode::Ground && matches!(i, Input::TakeOff | Input::ManualOn | Input::Arm))
+            || (s == FlightMode::Armed && i == Input::TakeOff)
     };
     for bits in 0..=Readiness::all().0 {
         let r = Readiness(bits);
@@ -92,7 +97,7 @@ fn every_combination_of_the_reported_facts() {
 fn no_report_means_nothing_is_assumed() {
     let pre = Preconditions::judge(None, true);
     assert_eq!(pre, Preconditions::default());
-    for input in [Input::TakeOff, Input::ManualOn] {
+    for input in [Input::TakeOff, Input::ManualOn, Input::Arm] {
         assert_eq!(
             transition(FlightMode::Ground, input, &pre),
             Err(RejectReason::Precondition)

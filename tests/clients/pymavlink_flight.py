@@ -10,7 +10,8 @@ import time
 
 from pymavlink import mavutil
 
-TRACKING, LANDING, GROUND = 2, 3, 0
+# The bridge's custom_mode numbers (gcs/src/bridge/modes.rs).
+TRACKING, LANDING, GROUND = 23, 9, 100
 
 
 def fail(msg):

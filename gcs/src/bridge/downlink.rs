@@ -79,6 +79,10 @@ impl Downlink {
                     MavSeverity::MAV_SEVERITY_INFO,
                     &format!("mode {}", m.name()),
                 ));
+                // A client waiting for "in air" or "landed" hears it at once, not at
+                // the next 1 Hz round.
+                out.extend(super::modes::extended_sys_state(Some(m)));
+                out.extend(super::modes::current_mode(Some(m)));
             }
             self.mode = mode;
         }
@@ -150,7 +154,19 @@ impl Downlink {
     }
 }
 
-/// The 1 Hz HEARTBEAT: what the vehicle's last telemetry says (SPEC §10).
+/// The 1 Hz round: HEARTBEAT, what the vehicle's last telemetry says (SPEC §10), with
+/// EXTENDED_SYS_STATE and CURRENT_MODE once a mode is known.
+pub fn heartbeat_round(store: &TelemetryStore) -> Vec<MavMessage> {
+    let mode = store
+        .latest_value(TokenId::FlightMode)
+        .and_then(FlightMode::from_wire);
+    let mut out = vec![heartbeat(store)];
+    out.extend(super::modes::extended_sys_state(mode));
+    out.extend(super::modes::current_mode(mode));
+    out
+}
+
+/// The HEARTBEAT: what the vehicle's last telemetry says (SPEC §10).
 pub fn heartbeat(store: &TelemetryStore) -> MavMessage {
     let mode = store
         .latest_value(TokenId::FlightMode)
@@ -173,7 +189,9 @@ pub fn heartbeat(store: &TelemetryStore) -> MavMessage {
         Some(_) => MavState::MAV_STATE_STANDBY,
     };
     MavMessage::HEARTBEAT(HEARTBEAT_DATA {
-        custom_mode: mode.map_or(0, |m| m as u32),
+        // Before the first `fm` the number is Ground's; system_status UNINIT says that
+        // nothing is known yet.
+        custom_mode: super::modes::of(mode.unwrap_or_default()).custom_mode,
         mavtype: MavType::MAV_TYPE_HEXAROTOR,
         autopilot: MavAutopilot::MAV_AUTOPILOT_GENERIC,
         base_mode,
@@ -202,6 +220,7 @@ pub fn status_text(severity: MavSeverity, text: &str) -> Vec<MavMessage> {
         out.push(MavMessage::STATUSTEXT(STATUSTEXT_DATA {
             severity,
             text: rest[..cut].into(),
+            ..STATUSTEXT_DATA::DEFAULT
         }));
         rest = rest[cut..].trim_start();
     }
@@ -257,6 +276,7 @@ fn scaled_imu(store: &TelemetryStore, boot_ms: u32) -> MavMessage {
         xmag: mgauss(TokenId::FieldX),
         ymag: mgauss(TokenId::FieldY),
         zmag: mgauss(TokenId::FieldZ),
+        ..SCALED_IMU_DATA::DEFAULT
     })
 }
 
@@ -293,6 +313,7 @@ fn distance(store: &TelemetryStore, boot_ms: u32) -> MavMessage {
         id: 0,
         orientation: MavSensorOrientation::MAV_SENSOR_ROTATION_PITCH_270,
         covariance: u8::MAX,
+        ..DISTANCE_SENSOR_DATA::DEFAULT
     })
 }
 
@@ -313,6 +334,7 @@ fn battery(store: &TelemetryStore) -> MavMessage {
         battery_function: MavBatteryFunction::MAV_BATTERY_FUNCTION_ALL,
         mavtype: MavBatteryType::MAV_BATTERY_TYPE_LIPO,
         battery_remaining: -1,
+        ..BATTERY_STATUS_DATA::DEFAULT
     })
 }
 

@@ -13,6 +13,8 @@
 
 pub mod downlink;
 pub mod endpoint;
+pub mod modes;
+pub mod requests;
 pub mod transport;
 pub mod uplink;
 
@@ -178,7 +180,7 @@ impl Bridge {
                 .vehicle_heard_at
                 .is_some_and(|t| now - t <= VEHICLE_HEARD_S)
             {
-                out.push(downlink::heartbeat(&station.store));
+                out.extend(downlink::heartbeat_round(&station.store));
             }
         }
         for m in &out {

@@ -12,11 +12,12 @@ use mavlink::dialects::common::{
 };
 
 use super::downlink::status_text;
+use super::{modes, requests};
 use crate::commands::{self, Refusal};
 use crate::joystick::manual::{ManualControl, StickState, VehicleView};
 use crate::joystick::mapping::AxisMapping;
 use crate::joystick::{InputEvent, Mapping, Stick};
-use crate::station::{ConsoleLine, Station};
+use crate::station::{ConsoleLine, LinkTarget, Station};
 use crate::tuning::Tuning;
 
 /// MANUAL_CONTROL silent this long counts as a joystick unplugged, s (SPEC §10).
@@ -166,20 +167,47 @@ impl Uplink {
         tuning: &mut Tuning,
         out: &mut Vec<MavMessage>,
     ) {
+        let mut replies = Vec::new();
+        let command = match msg {
+            MavMessage::COMMAND_LONG(c) if self.for_us(c.target_system) => Some(c.clone()),
+            // COMMAND_INT carries the same commands with x, y as integers.
+            MavMessage::COMMAND_INT(c) if self.for_us(c.target_system) => Some(COMMAND_LONG_DATA {
+                param1: c.param1,
+                param2: c.param2,
+                param3: c.param3,
+                param4: c.param4,
+                param5: c.x as f32,
+                param6: c.y as f32,
+                param7: c.z,
+                command: c.command,
+                ..COMMAND_LONG_DATA::DEFAULT
+            }),
+            MavMessage::SET_MODE(m) if self.for_us(m.target_system) => Some(COMMAND_LONG_DATA {
+                command: MavCmd::MAV_CMD_DO_SET_MODE,
+                param1: m.base_mode.bits() as f32,
+                param2: m.custom_mode as f32,
+                ..COMMAND_LONG_DATA::DEFAULT
+            }),
+            _ => None,
+        };
+        if let Some(c) = command {
+            // The answer first, then what was asked for (PX4's and ArduPilot's order).
+            let result = self.command(now, from, &c, station, out, &mut replies);
+            out.push(ack(from, c.command, result));
+            out.append(&mut replies);
+            return;
+        }
+        let to = (from.system.min(255) as u8, from.component);
         match msg {
-            MavMessage::COMMAND_LONG(c) if self.for_us(c.target_system) => {
-                let result = self.command(now, from, c, station, out);
-                out.push(ack(c.command, result));
+            MavMessage::MISSION_REQUEST_LIST(r) if self.for_us(r.target_system) => {
+                out.push(requests::mission_count(to, r.mission_type));
             }
-            MavMessage::SET_MODE(m) if self.for_us(m.target_system) => {
-                let c = COMMAND_LONG_DATA {
-                    command: MavCmd::MAV_CMD_DO_SET_MODE,
-                    param1: m.base_mode.bits() as f32,
-                    param2: m.custom_mode as f32,
-                    ..COMMAND_LONG_DATA::DEFAULT
-                };
-                let result = self.command(now, from, &c, station, out);
-                out.push(ack(c.command, result));
+            MavMessage::MISSION_CLEAR_ALL(r) if self.for_us(r.target_system) => {
+                out.push(requests::mission_ack(to, r.mission_type, true));
+            }
+            // An upload: an empty plan is the plan this vehicle has; any other is refused.
+            MavMessage::MISSION_COUNT(r) if self.for_us(r.target_system) => {
+                out.push(requests::mission_ack(to, r.mission_type, r.count == 0));
             }
             MavMessage::MANUAL_CONTROL(m) if self.for_us(m.target) => {
                 self.manual_control(now, from, m, station)
@@ -294,6 +322,7 @@ impl Uplink {
         }
     }
 
+    /// A command's result; what it asked to be sent goes to `replies` (after the ACK).
     fn command(
         &mut self,
         now: f64,
@@ -301,13 +330,43 @@ impl Uplink {
         c: &COMMAND_LONG_DATA,
         station: &mut Station,
         out: &mut Vec<MavMessage>,
+        replies: &mut Vec<MavMessage>,
     ) -> MavResult {
         let name = command_name(c.command);
+        // Requests read; they are answered with or without --mavlink-commands. The two
+        // single-purpose requests are deprecated, and older clients still send them.
+        #[allow(deprecated)]
+        let request = match c.command {
+            MavCmd::MAV_CMD_REQUEST_MESSAGE => Some((c.param1, c.param2)),
+            MavCmd::MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES => {
+                Some((requests::AUTOPILOT_VERSION_ID as f32, 0.0))
+            }
+            MavCmd::MAV_CMD_REQUEST_PROTOCOL_VERSION => {
+                Some((requests::PROTOCOL_VERSION_ID as f32, 0.0))
+            }
+            _ => None,
+        };
+        if let Some((id, param2)) = request {
+            let link = match station.target() {
+                Some(LinkTarget::Serial { path, .. }) => path.clone(),
+                Some(LinkTarget::Simulator) => "simulator".to_owned(),
+                None => String::new(),
+            };
+            let uid = requests::uid(&link, self.sysid);
+            return match requests::request_message(id, param2, &station.store, uid) {
+                Ok(msgs) => {
+                    replies.extend(msgs);
+                    MavResult::MAV_RESULT_ACCEPTED
+                }
+                Err(r) => r,
+            };
+        }
         let known = matches!(
             c.command,
             MavCmd::MAV_CMD_NAV_TAKEOFF
                 | MavCmd::MAV_CMD_NAV_LAND
                 | MavCmd::MAV_CMD_DO_SET_MODE
+                | MavCmd::MAV_CMD_DO_SET_STANDARD_MODE
                 | MavCmd::MAV_CMD_DO_FLIGHTTERMINATION
                 | MavCmd::MAV_CMD_COMPONENT_ARM_DISARM
         );
@@ -356,15 +415,61 @@ impl Uplink {
                 Input::Kill
             }
             MavCmd::MAV_CMD_COMPONENT_ARM_DISARM => {
-                return self.refuse(
-                    now,
-                    from,
-                    &name,
-                    "take-off starts the motors; a force disarm (21196) kills",
-                    false,
-                    station,
-                    out,
-                );
+                let arm = c.param1 >= 0.5;
+                let mode = station.mode();
+                // Asked for what already holds: answered, nothing sent (MAVSDK and
+                // QGroundControl disarm after a landing the vehicle ended itself).
+                let already = match (arm, mode) {
+                    (true, Some(m)) => m.motors_on(),
+                    (false, Some(m)) => m == FlightMode::Ground,
+                    (_, None) => false,
+                };
+                if already {
+                    console(
+                        station,
+                        now,
+                        from,
+                        &format!("{name}: already {}", if arm { "armed" } else { "disarmed" }),
+                        false,
+                    );
+                    return MavResult::MAV_RESULT_ACCEPTED;
+                }
+                if !arm && mode.is_some_and(FlightMode::is_airborne) {
+                    return self.refuse(
+                        now,
+                        from,
+                        &name,
+                        "disarm in the air: land, or force it (param2 21196), which kills",
+                        false,
+                        station,
+                        out,
+                    );
+                }
+                if arm { Input::Arm } else { Input::Disarm }
+            }
+            MavCmd::MAV_CMD_DO_SET_STANDARD_MODE => {
+                let standard = Some(c.param1)
+                    .filter(|p| p.fract() == 0.0 && *p >= 0.0 && *p <= 255.0)
+                    .map(|p| p as u32);
+                match standard.and_then(modes::from_standard) {
+                    Some(want) => match self.input_to(want, station) {
+                        Ok(Some(i)) => i,
+                        Ok(None) => {
+                            console(
+                                station,
+                                now,
+                                from,
+                                &format!("{name}: already in that mode"),
+                                false,
+                            );
+                            return MavResult::MAV_RESULT_ACCEPTED;
+                        }
+                        Err(reason) => {
+                            return self.refuse(now, from, &name, &reason, false, station, out);
+                        }
+                    },
+                    None => return MavResult::MAV_RESULT_UNSUPPORTED,
+                }
             }
             _ => match self.input_for_mode(c, station) {
                 Ok(Some(i)) => i,
@@ -454,11 +559,19 @@ impl Uplink {
     ) -> Result<Option<Input>, String> {
         let base = MavModeFlag::from_bits_truncate(c.param1 as u8);
         if !base.contains(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED) {
-            return Err("only custom modes (base mode 1): 0 Ground … 4 Manual".into());
+            return Err(
+                "only custom modes (base mode 1): 23 Tracking, 9 Landing, 0 Manual…".into(),
+            );
         }
-        let want = FlightMode::from_wire(c.param2 as i32)
-            .filter(|_| c.param2.fract() == 0.0)
+        let want = Some(c.param2)
+            .filter(|p| p.fract() == 0.0 && *p >= 0.0 && *p <= u32::MAX as f32)
+            .and_then(|p| modes::from_custom(p as u32))
             .ok_or_else(|| format!("no custom mode {}", c.param2))?;
+        self.input_to(want, station)
+    }
+
+    /// The §4 input that leads from the vehicle's mode to `want` (`None`: it is there).
+    fn input_to(&self, want: FlightMode, station: &Station) -> Result<Option<Input>, String> {
         let now = station
             .mode()
             .ok_or_else(|| Refusal::NoMode.describe().to_owned())?;
@@ -470,6 +583,8 @@ impl Uplink {
             Input::Land,
             Input::ManualOn,
             Input::ManualOff,
+            Input::Arm,
+            Input::Disarm,
         ]
         .into_iter()
         .find(|i| fsm::transition(now, *i, &Preconditions::MET) == Ok(Effect::Goto(want)))
@@ -602,8 +717,14 @@ pub fn param_value(station: &Station, index: usize) -> Option<MavMessage> {
     }))
 }
 
-fn ack(command: MavCmd, result: MavResult) -> MavMessage {
-    MavMessage::COMMAND_ACK(COMMAND_ACK_DATA { command, result })
+fn ack(to: Sender, command: MavCmd, result: MavResult) -> MavMessage {
+    MavMessage::COMMAND_ACK(COMMAND_ACK_DATA {
+        command,
+        result,
+        target_system: to.system.min(255) as u8,
+        target_component: to.component,
+        ..COMMAND_ACK_DATA::DEFAULT
+    })
 }
 
 fn command_name(c: MavCmd) -> String {

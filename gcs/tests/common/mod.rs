@@ -100,3 +100,4 @@ impl Fake {
         self.with(|l| String::from_utf8_lossy(&l.from_station).into_owned())
     }
 }
+pub mod mavlink_rig;

@@ -50,7 +50,7 @@ pub struct Inputs {
 pub struct Verdict {
     /// Flags for `ff` (without `KILLED`, which the command handler owns).
     pub flags: Failsafe,
-    /// Airborne: go to Landing now.
+    /// Motors on: go to Landing now (from Preflight or Armed: stop on the floor).
     pub land: bool,
     /// Manual references are stale: fly level on the held collective.
     pub manual_level: bool,
@@ -75,7 +75,9 @@ fn older_than(now: Micros, t: Option<Micros>, s: Real) -> bool {
 impl Monitor {
     pub fn evaluate(&mut self, i: &Inputs) -> Verdict {
         let mut v = Verdict::default();
-        let airborne = i.state.is_airborne();
+        // Armed counts: motors at idle are motors on, and every rule that lands a
+        // flying vehicle disarms an armed one (the firmware stops it on the floor).
+        let airborne = i.state.motors_on();
 
         if older_than(i.now, i.last_uplink, LINK_TIMEOUT_S) {
             v.flags.set(Failsafe::LINK_LOST, true);

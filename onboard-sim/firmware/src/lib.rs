@@ -66,7 +66,7 @@ use crate::clock::Micros;
 use crate::hal::{GestureReport, Pwm, Sample};
 pub use crate::link_config::LinkConfig;
 use crate::params::FirmwareParams;
-use crate::real::Real;
+use crate::real::{self as math, Real};
 use battery::BatteryGauge;
 use commands::Commands;
 use downlink::Downlink;
@@ -99,6 +99,9 @@ const CLIMB_DONE_M: Real = 0.05;
 
 /// Outputs fall back to 1000 µs this long after the last `M` command, s.
 pub const MOTOR_TEST_HOLD_S: Real = 0.5;
+/// Armed without a take-off for this long disarms by itself, s (SPEC §4): idling motors
+/// nobody is about to use are a hazard to the hands near them.
+pub const ARMED_TIMEOUT_S: Real = 10.0;
 
 #[derive(Debug, Clone)]
 pub struct Firmware {
@@ -397,10 +400,14 @@ impl Firmware {
         if verdict.land
             && matches!(
                 state,
-                FlightMode::Tracking | FlightMode::Manual | FlightMode::Preflight
+                FlightMode::Tracking
+                    | FlightMode::Manual
+                    | FlightMode::Preflight
+                    | FlightMode::Armed
             )
         {
-            let to = if state == FlightMode::Preflight {
+            // Still on the floor: stop there.
+            let to = if matches!(state, FlightMode::Preflight | FlightMode::Armed) {
                 FlightMode::Ground
             } else {
                 FlightMode::Landing
@@ -416,6 +423,14 @@ impl Firmware {
                     ControlMode::Off
                 };
                 self.controller.set_mode(mode);
+            }
+            FlightMode::Armed => {
+                // Idle: the lowest output at which every motor turns, no controller.
+                let idle = math::round(self.params.pwm_min_flying).clamp(1000.0, 2000.0) as u16;
+                self.controller.set_mode(ControlMode::Direct([idle; 6]));
+                if t_in >= ARMED_TIMEOUT_S {
+                    self.enter(FlightMode::Ground, now);
+                }
             }
             FlightMode::Preflight => {
                 let frac = (t_in / self.params.preflight_ramp_s).min(1.0);
@@ -479,7 +494,7 @@ impl Firmware {
                 self.distance_m = self.params.tracking_distance_m;
                 self.touchdown.forget_range();
             }
-            FlightMode::Manual => self.killed = false,
+            FlightMode::Manual | FlightMode::Armed => self.killed = false,
             FlightMode::Landing => self.touchdown.restart_count(),
             FlightMode::Tracking => self.vision_seen = false,
         }

@@ -530,3 +530,31 @@ fn arming_keeps_every_rule_of_take_off() {
         RejectReason::Precondition as u8
     );
 }
+
+/// Issue 31: MAVSDK's flow — take off, wait for "in air", land — asks for the landing
+/// the moment Tracking begins, while the vehicle may still sit on the floor below the
+/// ultrasonic sensor's range. Before the fix seed 2 stayed in Landing with its motors
+/// on for 40 s and more, its height estimate drifting up; now it is on the ground at once.
+#[test]
+fn a_landing_asked_as_tracking_begins_ends_on_the_floor() {
+    for seed in [1, 2, 8] {
+        let mut b = Bench::new(VehicleConfig {
+            seed,
+            ..VehicleConfig::default()
+        });
+        b.run(3.0);
+        b.send(TokenId::Arm, 1);
+        b.run(1.0);
+        b.send(TokenId::TakeOff, 1);
+        assert!(b.run_until(5.0, |b| b.mode() == FlightMode::Tracking));
+        b.send(TokenId::Land, 1);
+        assert!(b.run_until(0.2, |b| b.mode() == FlightMode::Landing));
+        assert!(
+            b.run_until(10.0, |b| b.mode() == FlightMode::Ground),
+            "seed {seed}: still {:?}, truth z {:.2} m",
+            b.mode(),
+            b.v.truth().position.z
+        );
+        assert_eq!(b.v.pwm(), [1000; 6]);
+    }
+}

@@ -200,7 +200,7 @@ def main():
     s.wait(r"DISARMED", 60, "touchdown: HEARTBEAT disarmed (DISARMED)")
     s.pump(0.5)
 
-    print("ok: MAVProxy %s: online, hexarotor/generic, %d parameters, ATT_ROLL_P %s -> %s, "
+    print("ok: MAVProxy %s: online, hexarotor/generic, %d parameters, ATT_ROLL_P %.3f -> %.3f, "
           "arm ACCEPTED + ARMED, takeoff ACCEPTED + FOLLOW, mode LAND ACCEPTED + LAND, DISARMED"
           % (version, PARAM_COUNT, old, got), flush=True)
     sys.exit(0)

@@ -20,6 +20,9 @@ import sys
 import threading
 import time
 
+# Seconds in the air before the landing.
+HOVER_S = 4.0
+
 OVERALL_S = 90.0
 PARAM = "ATT_ROLL_P"
 # The vehicle keeps gains at 0.001: MAVSDK compares the PARAM_VALUE echo with the value
@@ -232,6 +235,9 @@ async def fly(port):
         15,
     )
     say("landed_state: IN_AIR after %s" % since(t))
+    # Fly a while, as a script would before landing: the vehicle climbs to its 1 m.
+    await asyncio.sleep(HOVER_S)
+    say("hovered %.0f s" % HOVER_S)
 
     t = time.monotonic()
     await step("land", action.land(), 10)

@@ -254,3 +254,69 @@ pub fn percentile(sorted: &[f64], p: f64) -> f64 {
     let i = ((sorted.len() - 1) as f64 * p).round() as usize;
     sorted[i.min(sorted.len() - 1)]
 }
+
+/// `python3`, if it can import `module`. Without it the caller's test is SKIPPED (said
+/// past the harness's capture) and passes, except under `CI=true`, where CI installs
+/// the client (`pip install …`, `hint`) and its absence is a failure.
+pub fn python_with(module: &str, hint: &str) -> Option<&'static str> {
+    let ok = Command::new("python3")
+        .args(["-c", &format!("import {module}")])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if ok {
+        return Some("python3");
+    }
+    let msg = format!("SKIPPED: python3 with {module} not found ({hint})");
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "{msg}: CI installs it"
+    );
+    let _ = writeln!(std::io::stderr(), "{msg}");
+    None
+}
+
+/// A free local UDP port: bound, let go, handed on.
+pub fn free_udp_port() -> u16 {
+    std::net::UdpSocket::bind("127.0.0.1:0")
+        .and_then(|s| s.local_addr())
+        .expect("free port")
+        .port()
+}
+
+/// `hexa-gcs monitor` on `pty` with a MAVLink endpoint and commands allowed, its data
+/// in a temporary directory.
+pub fn station_with_mavlink(pty: &str, endpoint: &str, tag: &str) -> Proc {
+    let dir = temp_dir(tag);
+    Proc(
+        Command::new(bin("hexa-gcs"))
+            .args(["monitor", "--port", pty, "--no-record"])
+            .args(["--mavlink", endpoint, "--mavlink-commands"])
+            .env("HEXA_GCS_DATA_DIR", &dir)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("hexa-gcs monitor"),
+    )
+}
+
+/// Run `tests/clients/<script> <port>`; its stdout, the test failing with everything
+/// it printed unless it exited 0 with a last line starting `ok:`.
+pub fn run_client(python: &str, script: &str, port: u16) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/clients")
+        .join(script);
+    let out = Command::new(python)
+        .arg(&path)
+        .arg(port.to_string())
+        .output()
+        .expect("python3");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let last = stdout.lines().last().unwrap_or("");
+    assert!(
+        out.status.success() && last.starts_with("ok:"),
+        "{script} failed:\n{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
+}

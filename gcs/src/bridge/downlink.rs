@@ -200,29 +200,45 @@ pub fn heartbeat(store: &TelemetryStore) -> MavMessage {
     })
 }
 
-/// STATUSTEXT carries 50 characters: a longer text goes as several, split at spaces.
+/// STATUSTEXT carries 50 characters: a longer text goes as chunks of exactly 50 bytes
+/// sharing one non-zero `id`, `chunk_seq` counting, as MAVLink chunks them (MAVProxy
+/// and QGroundControl join them back; a shorter chunk ends the text).
 pub const STATUSTEXT_CHARS: usize = 50;
+
+/// The next id of a chunked STATUSTEXT (never 0: 0 means "not chunked").
+fn next_text_id() -> u16 {
+    use std::sync::atomic::{AtomicU16, Ordering};
+    static NEXT: AtomicU16 = AtomicU16::new(1);
+    loop {
+        let id = NEXT.fetch_add(1, Ordering::Relaxed);
+        if id != 0 {
+            return id;
+        }
+    }
+}
 
 /// The text as STATUSTEXT messages of at most [`STATUSTEXT_CHARS`] bytes each.
 pub fn status_text(severity: MavSeverity, text: &str) -> Vec<MavMessage> {
+    let text = text.trim();
+    let id = if text.len() > STATUSTEXT_CHARS {
+        next_text_id()
+    } else {
+        0
+    };
     let mut out = Vec::new();
-    let mut rest = text.trim();
+    let mut rest = text;
     while !rest.is_empty() {
         let mut cut = rest.len().min(STATUSTEXT_CHARS);
         while !rest.is_char_boundary(cut) {
             cut -= 1;
         }
-        if cut < rest.len()
-            && let Some(space) = rest[..cut].rfind(' ').filter(|s| *s > 0)
-        {
-            cut = space;
-        }
         out.push(MavMessage::STATUSTEXT(STATUSTEXT_DATA {
             severity,
             text: rest[..cut].into(),
-            ..STATUSTEXT_DATA::DEFAULT
+            id,
+            chunk_seq: out.len().min(255) as u8,
         }));
-        rest = rest[cut..].trim_start();
+        rest = &rest[cut..];
     }
     out
 }
@@ -349,7 +365,9 @@ fn sys_status(store: &TelemetryStore, quality: &LinkQuality) -> MavMessage {
         | S::MAV_SYS_STATUS_SENSOR_BATTERY;
     let ff = Failsafe(store.latest_value(TokenId::FailsafeFlags).unwrap_or(0) as u8);
     let ready = Readiness(store.latest_value(TokenId::Readiness).unwrap_or(0) as u8);
-    let mut health = present;
+    // No geofence, so never breached: MAVProxy's fence module reads a breach from a
+    // health bit it expects set.
+    let mut health = present | S::MAV_SYS_STATUS_GEOFENCE;
     if !ready.contains(Readiness::SENSORS_OK) || ff.contains(Failsafe::SENSOR_FAULT) {
         health -= S::MAV_SYS_STATUS_SENSOR_3D_GYRO
             | S::MAV_SYS_STATUS_SENSOR_3D_ACCEL

@@ -6,8 +6,8 @@
 #[allow(deprecated)]
 use mavlink::dialects::common::PROTOCOL_VERSION_DATA;
 use mavlink::dialects::common::{
-    AUTOPILOT_VERSION_DATA, MISSION_ACK_DATA, MISSION_COUNT_DATA, MavMessage, MavMissionResult,
-    MavMissionType, MavProtocolCapability, MavResult,
+    AUTOPILOT_VERSION_DATA, FILE_TRANSFER_PROTOCOL_DATA, MISSION_ACK_DATA, MISSION_COUNT_DATA,
+    MavMessage, MavMissionResult, MavMissionType, MavProtocolCapability, MavResult,
 };
 
 use super::{downlink, modes};
@@ -143,9 +143,64 @@ pub fn mission_ack(to: (u8, u8), mission_type: MavMissionType, ok: bool) -> MavM
     })
 }
 
+/// MAVLink FTP's NAK opcode and its "unknown command" error.
+const FTP_NAK: u8 = 129;
+const FTP_ERR_UNKNOWN_COMMAND: u8 = 7;
+
+/// The NAK to any MAVLink FTP request (this vehicle has no file server; AUTOPILOT_VERSION
+/// does not claim one): the request's sequence number + 1, its session and opcode,
+/// one byte of error. `None` for a NAK or ACK itself (never answer an answer).
+pub fn ftp_refusal(to: (u8, u8), request: &FILE_TRANSFER_PROTOCOL_DATA) -> Option<MavMessage> {
+    let p = &request.payload;
+    let opcode = p[3];
+    if opcode >= 128 {
+        return None;
+    }
+    let seq = u16::from_le_bytes([p[0], p[1]]).wrapping_add(1);
+    let mut payload = [0u8; 251];
+    payload[..2].copy_from_slice(&seq.to_le_bytes());
+    payload[2] = p[2]; // session
+    payload[3] = FTP_NAK;
+    payload[4] = 1; // size of the data: the error code
+    payload[5] = opcode;
+    payload[12] = FTP_ERR_UNKNOWN_COMMAND;
+    Some(MavMessage::FILE_TRANSFER_PROTOCOL(
+        FILE_TRANSFER_PROTOCOL_DATA {
+            target_network: 0,
+            target_system: to.0,
+            target_component: to.1,
+            payload,
+        },
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ftp_requests_are_refused_and_answers_are_not_answered() {
+        let mut payload = [0u8; 251];
+        payload[..2].copy_from_slice(&41u16.to_le_bytes());
+        payload[2] = 3; // session
+        payload[3] = 4; // OpenFileRO
+        let req = FILE_TRANSFER_PROTOCOL_DATA {
+            target_network: 0,
+            target_system: 1,
+            target_component: 1,
+            payload,
+        };
+        let Some(MavMessage::FILE_TRANSFER_PROTOCOL(nak)) = ftp_refusal((255, 230), &req) else {
+            panic!("no NAK");
+        };
+        let n = &nak.payload;
+        assert_eq!(u16::from_le_bytes([n[0], n[1]]), 42);
+        assert_eq!((n[2], n[3], n[4], n[5], n[12]), (3, 129, 1, 4, 7));
+        assert_eq!((nak.target_system, nak.target_component), (255, 230));
+        let mut answer = req;
+        answer.payload[3] = 128; // an ACK
+        assert!(ftp_refusal((255, 230), &answer).is_none());
+    }
 
     #[test]
     fn versions_pack_and_the_uid_is_stable() {

@@ -199,6 +199,11 @@ impl Uplink {
         }
         let to = (from.system.min(255) as u8, from.component);
         match msg {
+            // No file server: MAVProxy's parameter download over FTP is refused at
+            // once, and it falls back to PARAM_REQUEST_LIST (without an answer, ~12 s).
+            MavMessage::FILE_TRANSFER_PROTOCOL(f) if self.for_us(f.target_system) => {
+                out.extend(requests::ftp_refusal(to, f));
+            }
             MavMessage::MISSION_REQUEST_LIST(r) if self.for_us(r.target_system) => {
                 out.push(requests::mission_count(to, r.mission_type));
             }
@@ -365,6 +370,7 @@ impl Uplink {
             c.command,
             MavCmd::MAV_CMD_NAV_TAKEOFF
                 | MavCmd::MAV_CMD_NAV_LAND
+                | MavCmd::MAV_CMD_DO_LAND_START
                 | MavCmd::MAV_CMD_DO_SET_MODE
                 | MavCmd::MAV_CMD_DO_SET_STANDARD_MODE
                 | MavCmd::MAV_CMD_DO_FLIGHTTERMINATION
@@ -399,7 +405,8 @@ impl Uplink {
         }
         let input = match c.command {
             MavCmd::MAV_CMD_NAV_TAKEOFF => Input::TakeOff,
-            MavCmd::MAV_CMD_NAV_LAND => Input::Land,
+            // MAVProxy's `land` asks for the landing sequence: this vehicle's is Landing.
+            MavCmd::MAV_CMD_NAV_LAND | MavCmd::MAV_CMD_DO_LAND_START => Input::Land,
             MavCmd::MAV_CMD_DO_FLIGHTTERMINATION if c.param1 >= 0.5 => Input::Kill,
             MavCmd::MAV_CMD_DO_FLIGHTTERMINATION => {
                 console(
@@ -657,6 +664,19 @@ impl Uplink {
         let Some((_, axis, term)) = PARAMS.get(index).copied() else {
             return;
         };
+        // A client resends a set it has not seen confirmed (MAVProxy every 1 s, MAVSDK
+        // every 0.5 s): while the same value is on its way, it is not uploaded again.
+        let wire = TokenId::gain(term, axis)
+            .entry()
+            .from_physical(f64::from(value))
+            .unwrap_or(i32::MIN);
+        if self
+            .pending
+            .iter()
+            .any(|p| p.index == index && p.wire == wire)
+        {
+            return;
+        }
         let what = format!("PARAM_SET {name}");
         let result = if !self.commands_allowed {
             Err("MAVLink commands are off (--mavlink-commands)".to_owned())
@@ -673,11 +693,6 @@ impl Uplink {
         };
         match result {
             Ok(()) => {
-                let id = TokenId::gain(term, axis);
-                let wire = id
-                    .entry()
-                    .from_physical(f64::from(value))
-                    .unwrap_or(i32::MIN);
                 self.pending.push(PendingParam {
                     index,
                     wire,
@@ -770,20 +785,27 @@ mod tests {
     }
 
     #[test]
-    fn status_text_splits_at_spaces_and_keeps_every_word() {
+    fn status_text_chunks_as_mavlink_joins_them() {
         use super::super::downlink::status_text;
         let long = "the vehicle has not reported its preconditions (fp) yet, so take-off waits";
-        let parts: Vec<String> = status_text(MavSeverity::MAV_SEVERITY_INFO, long)
+        let parts: Vec<(String, u16, u8)> = status_text(MavSeverity::MAV_SEVERITY_INFO, long)
             .iter()
-            .map(|m| match m {
-                MavMessage::STATUSTEXT(s) => s.text.to_str().unwrap_or("").to_owned(),
-                _ => String::new(),
+            .filter_map(|m| match m {
+                MavMessage::STATUSTEXT(s) => {
+                    Some((s.text.to_str().unwrap_or("").to_owned(), s.id, s.chunk_seq))
+                }
+                _ => None,
             })
             .collect();
         assert_eq!(parts.len(), 2);
-        assert!(parts.iter().all(|p| p.len() <= 50));
-        assert_eq!(parts.join(" "), long);
+        // Every chunk but the last exactly full; one non-zero id; counted chunks.
+        assert_eq!(parts[0].0.len(), 50);
+        assert!(parts[1].0.len() < 50);
+        assert!(parts[0].1 != 0 && parts[0].1 == parts[1].1);
+        assert_eq!((parts[0].2, parts[1].2), (0, 1));
+        let joined: String = parts.iter().map(|p| p.0.as_str()).collect();
+        assert_eq!(joined, long);
         let one = status_text(MavSeverity::MAV_SEVERITY_INFO, "mode Tracking");
-        assert_eq!(one.len(), 1);
+        assert!(matches!(&one[..], [MavMessage::STATUSTEXT(s)] if s.id == 0));
     }
 }

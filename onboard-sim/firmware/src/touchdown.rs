@@ -20,7 +20,10 @@ impl Touchdown {
     pub fn observe(&mut self, range: Option<Real>) {
         let at_minimum = match range {
             Some(r) => r <= RANGE_MIN_M,
-            None => self.last_range.is_some_and(|r| r < LOST_ECHO_BELOW_M),
+            // No echo since the take-off at all: it never rose into the sensor's
+            // range (0.3 m and up), so it is still on the floor. A landing asked for
+            // right after the ramp (MAVSDK's take-off, then land) ends there.
+            None => self.last_range.is_none_or(|r| r < LOST_ECHO_BELOW_M),
         };
         self.low_range_count = if at_minimum {
             self.low_range_count.saturating_add(1)
@@ -32,8 +35,8 @@ impl Touchdown {
         }
     }
 
-    /// A reading at its minimum, or a lost echo after a descent through 0.4 m, twice
-    /// in a row: the floor.
+    /// A reading at its minimum, or a lost echo after a descent through 0.4 m or with
+    /// no echo since the take-off, twice in a row: the floor.
     pub fn touched_down(&self) -> bool {
         self.low_range_count >= FLOOR_READINGS
     }
@@ -52,5 +55,33 @@ impl Touchdown {
     /// Count floor readings from now on (entering Landing).
     pub fn restart_count(&mut self) {
         self.low_range_count = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn after(readings: &[Option<Real>]) -> bool {
+        let mut t = Touchdown::default();
+        t.forget_range();
+        t.restart_count();
+        for r in readings {
+            t.observe(*r);
+        }
+        t.touched_down()
+    }
+
+    #[test]
+    fn the_floor_is_a_minimum_reading_or_an_echo_lost_low_or_never_had() {
+        assert!(after(&[Some(0.8), Some(0.5), Some(0.3), Some(0.3)]));
+        assert!(after(&[Some(0.5), Some(0.35), None, None]));
+        // Never in range since the take-off: still on the floor.
+        assert!(after(&[None, None]));
+        // An echo lost high up (beyond the sensor's range, a soft floor) is not the floor.
+        assert!(!after(&[Some(1.2), None, None, None]));
+        // One reading is no touchdown.
+        assert!(!after(&[Some(0.8), Some(0.3)]));
+        assert!(!after(&[None]));
     }
 }

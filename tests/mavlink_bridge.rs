@@ -129,6 +129,7 @@ fn station(sim_args: &[&str], commands: bool) -> (Proc, CoreThread, Gcs) {
             endpoints: vec![gcs.endpoint()],
             commands,
             sysid: 1,
+            signing_key: None,
         })
         .expect("bridge"),
     );

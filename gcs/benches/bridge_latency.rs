@@ -62,6 +62,7 @@ fn main() {
             ],
             commands: false,
             sysid: 1,
+            signing_key: None,
         })
         .expect("bridge"),
     );

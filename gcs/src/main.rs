@@ -66,6 +66,12 @@ struct MavlinkArgs {
     /// The MAVLink system id the vehicle has.
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=255))]
     mavlink_sysid: u8,
+    /// MAVLink 2 signing: the key is the SHA-256 of FILE's first line (as MAVProxy's
+    /// `signing setup` and QGroundControl derive it). Everything sent is signed; only
+    /// messages with a valid, fresh signature are taken. Needed for --mavlink-commands
+    /// on an endpoint that is not loopback.
+    #[arg(long, value_name = "FILE", requires = "endpoints")]
+    mavlink_signing_key: Option<PathBuf>,
 }
 
 impl MavlinkArgs {
@@ -74,27 +80,37 @@ impl MavlinkArgs {
         if self.endpoints.is_empty() {
             return Ok(None);
         }
-        let bridge = Bridge::open(BridgeConfig {
+        let signing_key = self
+            .mavlink_signing_key
+            .as_deref()
+            .map(hexa_gcs::bridge::signing::key_from_file)
+            .transpose()?;
+        let config = BridgeConfig {
             endpoints: self.endpoints.clone(),
             commands: self.mavlink_commands,
             sysid: self.mavlink_sysid,
-        })?;
+            signing_key,
+        };
+        // SPEC §10: whoever can reach a non-loopback endpoint could fly the vehicle.
+        if let Some(e) = config.unsigned_remote_commands() {
+            anyhow::bail!(
+                "--mavlink-commands on {e}, which is not loopback, needs --mavlink-signing-key FILE \
+                 (or a 127.0.0.1 endpoint behind an SSH tunnel or mavlink-router)"
+            );
+        }
+        let bridge = Bridge::open(config)?;
         for (e, local) in bridge.config.endpoints.iter().zip(bridge.local_addrs()) {
-            if self.mavlink_commands
-                && e.mode != hexa_gcs::bridge::Mode::UdpOut
-                && !e.addr.ip().is_loopback()
-            {
-                log::warn!(
-                    "MAVLink {e} takes commands from anyone who can reach {}: the vehicle can be flown from there",
-                    e.addr
-                );
-            }
             eprintln!(
-                "hexa-gcs: MAVLink {e} (bound to {local}){}",
+                "hexa-gcs: MAVLink {e} (bound to {local}){}{}",
                 if self.mavlink_commands {
                     ", commands on"
                 } else {
                     ", read-only"
+                },
+                if bridge.config.signing_key.is_some() {
+                    ", signed"
+                } else {
+                    ""
                 }
             );
         }

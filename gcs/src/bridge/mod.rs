@@ -15,6 +15,7 @@ pub mod downlink;
 pub mod endpoint;
 pub mod modes;
 pub mod requests;
+pub mod signing;
 pub mod transport;
 pub mod uplink;
 
@@ -48,6 +49,19 @@ pub struct BridgeConfig {
     pub endpoints: Vec<Endpoint>,
     pub commands: bool,
     pub sysid: u8,
+    /// `--mavlink-signing-key`: the 32-byte key (SHA-256 of the file's first line).
+    pub signing_key: Option<[u8; 32]>,
+}
+
+impl BridgeConfig {
+    /// SPEC §10: commands from beyond this machine only with signed messages. The
+    /// endpoint that would take them without a key, if any.
+    pub fn unsigned_remote_commands(&self) -> Option<&Endpoint> {
+        if !self.commands || self.signing_key.is_some() {
+            return None;
+        }
+        self.endpoints.iter().find(|e| !e.addr.ip().is_loopback())
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -75,6 +89,8 @@ pub struct Totals {
     pub garbage_in: u64,
     pub foreign_in: u64,
     pub overflow_in: u64,
+    pub unsigned_in: u64,
+    pub bad_signature_in: u64,
     pub dropped_out: u64,
     pub refused: u64,
 }
@@ -82,14 +98,28 @@ pub struct Totals {
 impl Totals {
     /// Everything dropped, either way.
     pub fn dropped(&self) -> u64 {
-        self.garbage_in + self.foreign_in + self.overflow_in + self.dropped_out
+        self.garbage_in
+            + self.foreign_in
+            + self.overflow_in
+            + self.unsigned_in
+            + self.bad_signature_in
+            + self.dropped_out
     }
 }
 
 /// One MAVLink 2 frame (the crate's framing; `None`, logged, if it cannot encode).
 pub fn frame(header: MavHeader, msg: &MavMessage) -> Option<Vec<u8>> {
-    let mut frame = Vec::with_capacity(64);
-    match mavlink::write_v2_msg(&mut frame, header, msg) {
+    signed_frame(header, msg, None)
+}
+
+/// One MAVLink 2 frame, signed with `signing` when given.
+pub fn signed_frame(
+    header: MavHeader,
+    msg: &MavMessage,
+    signing: Option<&mavlink::SigningData>,
+) -> Option<Vec<u8>> {
+    let mut frame = Vec::with_capacity(80);
+    match mavlink::write_v2_msg_signed(&mut frame, header, msg, signing) {
         Ok(_) => Some(frame),
         Err(e) => {
             log::error!("MAVLink: cannot encode {msg:?}: {e}");
@@ -110,18 +140,23 @@ pub struct Bridge {
     vehicle_heard_at: Option<f64>,
     clients: Vec<Client>,
     out: Vec<MavMessage>,
+    signing: Option<std::sync::Arc<mavlink::SigningData>>,
 }
 
 impl Bridge {
     /// Bind every endpoint; the first that cannot be bound is the error.
     pub fn open(config: BridgeConfig) -> Result<Bridge, BridgeError> {
         let (tx, inbound) = bounded(INBOUND_QUEUE);
+        let signing = config.signing_key.map(signing::signing_data);
         let mut transports = Vec::new();
         for (i, e) in config.endpoints.iter().enumerate() {
-            let t = Transport::open(i, e.clone(), tx.clone()).map_err(|error| BridgeError {
-                endpoint: e.clone(),
-                error,
-            })?;
+            let t =
+                Transport::open(i, e.clone(), tx.clone(), signing.clone()).map_err(|error| {
+                    BridgeError {
+                        endpoint: e.clone(),
+                        error,
+                    }
+                })?;
             log::info!("MAVLink {} (bound to {})", t.endpoint, t.local);
             transports.push(t);
         }
@@ -137,6 +172,7 @@ impl Bridge {
             vehicle_heard_at: None,
             clients: Vec::new(),
             out: Vec::new(),
+            signing,
         })
     }
 
@@ -214,7 +250,7 @@ impl Bridge {
             sequence: self.sequence,
         };
         self.sequence = self.sequence.wrapping_add(1);
-        let Some(frame) = frame(header, msg) else {
+        let Some(frame) = signed_frame(header, msg, self.signing.as_deref()) else {
             return;
         };
         for t in &self.transports {
@@ -240,6 +276,8 @@ impl Bridge {
             t.garbage_in += EndpointStats::get(&s.garbage_in);
             t.foreign_in += EndpointStats::get(&s.foreign_in);
             t.overflow_in += EndpointStats::get(&s.overflow_in);
+            t.unsigned_in += EndpointStats::get(&s.unsigned_in);
+            t.bad_signature_in += EndpointStats::get(&s.bad_signature_in);
             t.dropped_out += EndpointStats::get(&s.dropped_out);
         }
         t
@@ -254,13 +292,26 @@ impl Bridge {
             .collect();
         let t = self.totals();
         let clients = self.clients(now).count();
+        let signing = if self.signing.is_some() {
+            format!(
+                ", unsigned {}, bad signature {}",
+                t.unsigned_in, t.bad_signature_in
+            )
+        } else {
+            String::new()
+        };
         format!(
-            "MAVLink {} · {} · {clients} client{} · in {} · out {} · dropped {} (garbage {}, other sender {}, queue {})",
+            "MAVLink {} · {}{} · {clients} client{} · in {} · out {} · dropped {} (garbage {}, other sender {}, queue {}{signing})",
             eps.join(", "),
             if self.config.commands {
                 "commands on"
             } else {
                 "read-only"
+            },
+            if self.signing.is_some() {
+                ", signed"
+            } else {
+                ""
             },
             if clients == 1 { "" } else { "s" },
             t.messages_in,

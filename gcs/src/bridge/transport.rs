@@ -13,9 +13,10 @@ use std::time::Duration;
 use crossbeam_channel::{Receiver, Sender, TrySendError, bounded};
 use mavlink::dialects::common::MavMessage;
 use mavlink::error::MessageReadError;
-use mavlink::{MavHeader, MavlinkReader};
+use mavlink::{MAVLinkMessageRaw, MavHeader, MavlinkReader, Message, SigningData};
 
 use super::endpoint::{Endpoint, Mode};
+use super::signing::{Admission, admit};
 
 /// Frames waiting to be written per endpoint; past this a frame is dropped and counted
 /// (a peer that stops reading must not grow the station's memory).
@@ -45,6 +46,10 @@ pub struct EndpointStats {
     pub foreign_in: AtomicU64,
     /// Messages dropped because the station core did not take them in time.
     pub overflow_in: AtomicU64,
+    /// With a signing key: messages without a signature, dropped.
+    pub unsigned_in: AtomicU64,
+    /// With a signing key: messages with a wrong, replayed or stale signature, dropped.
+    pub bad_signature_in: AtomicU64,
     pub messages_out: AtomicU64,
     /// Frames dropped because the peer did not take them in time.
     pub dropped_out: AtomicU64,
@@ -73,11 +78,13 @@ pub struct Transport {
 }
 
 impl Transport {
-    /// Bind `endpoint`; parsed messages go to `inbound` tagged with `index`.
+    /// Bind `endpoint`; parsed messages go to `inbound` tagged with `index`. With
+    /// `signing`, only messages it admits do.
     pub fn open(
         index: usize,
         endpoint: Endpoint,
         inbound: Sender<Inbound>,
+        signing: Option<Arc<SigningData>>,
     ) -> io::Result<Transport> {
         let stats = Arc::new(EndpointStats::default());
         let stop = Arc::new(AtomicBool::new(false));
@@ -87,6 +94,7 @@ impl Transport {
             inbound,
             stats: stats.clone(),
             stop: stop.clone(),
+            signing,
         };
         let (local, threads) = match endpoint.mode {
             Mode::UdpOut | Mode::UdpIn => open_udp(&endpoint, ctx, out_rx)?,
@@ -129,6 +137,7 @@ struct Ctx {
     inbound: Sender<Inbound>,
     stats: Arc<EndpointStats>,
     stop: Arc<AtomicBool>,
+    signing: Option<Arc<SigningData>>,
 }
 
 impl Ctx {
@@ -150,23 +159,71 @@ impl Ctx {
     }
 }
 
-/// Every message in one datagram, in order; `None` if it holds none (garbage). Frames
-/// with a bad checksum are skipped by the crate's framing; frames that pass it but do
-/// not parse count as garbage too.
-pub fn parse_datagram(bytes: &[u8]) -> (Vec<(MavHeader, MavMessage)>, u64) {
+/// What one datagram (or stretch of a stream) held.
+#[derive(Debug, Default)]
+pub struct Parsed {
+    pub messages: Vec<(MavHeader, MavMessage)>,
+    /// Frames that passed the checksum but did not parse (or a datagram without one).
+    pub garbage: u64,
+    pub unsigned: u64,
+    pub bad_signature: u64,
+}
+
+/// The message in a raw frame the signing admitted, or what to count instead.
+fn decode(raw: &MAVLinkMessageRaw, signing: Option<&SigningData>, p: &mut Parsed) {
+    match admit(raw, signing) {
+        Admission::Admitted => {}
+        Admission::Unsigned => return p.unsigned += 1,
+        Admission::BadSignature => return p.bad_signature += 1,
+    }
+    match MavMessage::parse(raw.version(), raw.message_id(), raw.payload()) {
+        Ok(msg) => p.messages.push((
+            MavHeader {
+                system_id: raw.system_id(),
+                component_id: raw.component_id(),
+                sequence: raw.sequence(),
+            },
+            msg,
+        )),
+        Err(_) => p.garbage += 1,
+    }
+}
+
+/// Every message in one datagram, in order, and what was dropped; a datagram without
+/// any frame counts as garbage. Frames with a bad checksum are skipped by the crate's
+/// framing; with `signing`, only the frames it admits are messages.
+pub fn parse_datagram_signed(bytes: &[u8], signing: Option<&SigningData>) -> Parsed {
     let mut reader = MavlinkReader::new(bytes);
-    let (mut msgs, mut bad) = (Vec::new(), 0);
+    let mut p = Parsed::default();
     loop {
-        match reader.read_any_message::<MavMessage>() {
-            Ok(m) => msgs.push(m),
-            Err(MessageReadError::Parse(_)) => bad += 1,
+        match reader.read_any_raw_message::<MavMessage>() {
+            Ok(raw) => decode(&raw, signing, &mut p),
+            Err(MessageReadError::Parse(_)) => p.garbage += 1,
             Err(MessageReadError::Io(_)) => break,
         }
     }
-    if msgs.is_empty() && bad == 0 {
-        bad = 1;
+    if p.messages.is_empty() && p.garbage + p.unsigned + p.bad_signature == 0 {
+        p.garbage = 1;
     }
-    (msgs, bad)
+    p
+}
+
+/// [`parse_datagram_signed`] without a key: the messages and the garbage count.
+pub fn parse_datagram(bytes: &[u8]) -> (Vec<(MavHeader, MavMessage)>, u64) {
+    let p = parse_datagram_signed(bytes, None);
+    (p.messages, p.garbage)
+}
+
+impl Ctx {
+    fn count(&self, p: &Parsed) {
+        for (n, c) in [
+            (p.garbage, &self.stats.garbage_in),
+            (p.unsigned, &self.stats.unsigned_in),
+            (p.bad_signature, &self.stats.bad_signature_in),
+        ] {
+            c.fetch_add(n, Ordering::Relaxed);
+        }
+    }
 }
 
 fn open_udp(
@@ -234,15 +291,14 @@ fn udp_reader(
             EndpointStats::add(&ctx.stats.foreign_in);
             continue;
         }
-        let (msgs, bad) = parse_datagram(&buf[..n]);
-        for _ in 0..bad {
-            EndpointStats::add(&ctx.stats.garbage_in);
-        }
-        if !msgs.is_empty() && fixed_peer.is_none() {
-            // Only a sender that speaks MAVLink becomes the one answered.
+        let parsed = parse_datagram_signed(&buf[..n], ctx.signing.as_deref());
+        ctx.count(&parsed);
+        if !parsed.messages.is_empty() && fixed_peer.is_none() {
+            // Only a sender that speaks MAVLink (signed, with a key) becomes the one
+            // answered.
             *peer.lock().unwrap_or_else(|p| p.into_inner()) = Some(from);
         }
-        for (h, m) in msgs {
+        for (h, m) in parsed.messages {
             ctx.deliver(from, h, m);
         }
     }
@@ -346,8 +402,15 @@ fn tcp_acceptor(listener: TcpListener, clients: Clients, ctx: Ctx) {
 fn tcp_reader(stream: TcpStream, from: SocketAddr, ctx: Ctx) {
     let mut reader = MavlinkReader::new(stream);
     while !ctx.stopped() {
-        match reader.read_any_message::<MavMessage>() {
-            Ok((h, m)) => ctx.deliver(from, h, m),
+        match reader.read_any_raw_message::<MavMessage>() {
+            Ok(raw) => {
+                let mut p = Parsed::default();
+                decode(&raw, ctx.signing.as_deref(), &mut p);
+                ctx.count(&p);
+                for (h, m) in p.messages {
+                    ctx.deliver(from, h, m);
+                }
+            }
             Err(MessageReadError::Parse(_)) => EndpointStats::add(&ctx.stats.garbage_in),
             Err(MessageReadError::Io(e))
                 if matches!(

@@ -36,6 +36,11 @@ pub fn rig(commands: bool) -> Rig {
 }
 
 pub fn rig_on(mode: Mode, commands: bool) -> Rig {
+    rig_with(mode, commands, None)
+}
+
+/// A rig whose bridge signs with `signing_key` (`--mavlink-signing-key`).
+pub fn rig_with(mode: Mode, commands: bool, signing_key: Option<[u8; 32]>) -> Rig {
     let (fake, station) = Fake::connected_station();
     let bridge = Bridge::open(BridgeConfig {
         endpoints: vec![Endpoint {
@@ -44,6 +49,7 @@ pub fn rig_on(mode: Mode, commands: bool) -> Rig {
         }],
         commands,
         sysid: 1,
+        signing_key,
     })
     .expect("bridge binds");
     let to = bridge.local_addrs()[0];

@@ -19,7 +19,7 @@ use hexa_gcs::station::{LinkTarget, Station};
     long_about = "Hexa ground control station. With no arguments the window opens on the embedded \
                   simulated vehicle (when built with the `simulator` feature, the default). Every session is recorded (both directions, raw bytes with time \
                   stamps) under the platform's data directory, or $HEXA_GCS_DATA_DIR.",
-    after_help = "Examples:\n  hexa-gcs                                  # the embedded simulator\n  hexa-gcs --port /dev/ttyUSB0 --baud 57600\n  hexa-gcs --port /dev/pts/5                # what `hexa-sim pty` printed\n  hexa-gcs --replay ~/.local/share/hexa-gcs/recordings/hexa-….hexarec\n  hexa-gcs export flight.hexarec flight.csv\n  hexa-gcs --mavlink udpout:127.0.0.1:14550  # QGroundControl watches (add --mavlink-commands to fly)\n  hexa-gcs monitor --port /dev/pts/5\n  hexa-gcs stepinfo --num 101 --den 1,6.848,95.52\n  hexa-gcs stepinfo --csv mission.csv --column pitch_deg --t0 2 --json"
+    after_help = "Examples:\n  hexa-gcs                                  # the embedded simulator\n  hexa-gcs --port /dev/ttyUSB0 --baud 57600\n  hexa-gcs --port /dev/pts/5                # what `hexa-sim pty` printed\n  hexa-gcs --replay ~/.local/share/hexa-gcs/recordings/hexa-….hexarec\n  hexa-gcs export flight.hexarec flight.csv\n  hexa-gcs export flight.hexarec flight.tlog  # MAVLink log: mavlogdump, MAVExplorer\n  hexa-gcs --mavlink udpout:127.0.0.1:14550  # QGroundControl watches (add --mavlink-commands to fly)\n  hexa-gcs monitor --port /dev/pts/5\n  hexa-gcs stepinfo --num 101 --den 1,6.848,95.52\n  hexa-gcs stepinfo --csv mission.csv --column pitch_deg --t0 2 --json"
 )]
 struct Cli {
     /// Serial device of a vehicle (a pty path works).
@@ -120,11 +120,13 @@ impl MavlinkArgs {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Turn a recording into CSV (one column per dictionary quantity) without a window.
+    /// Turn a recording into CSV (one column per dictionary quantity), or into a MAVLink
+    /// telemetry log when OUT ends in .tlog (what the bridge would have sent; for
+    /// mavlogdump, MAVExplorer, QGroundControl's replay), without a window.
     Export {
         /// The recording.
         file: PathBuf,
-        /// The CSV to write.
+        /// The CSV (or .tlog) to write.
         out: PathBuf,
     },
     /// Headless station: connect, send heartbeats, record, print a status line per second.
@@ -195,10 +197,36 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Export { file, out }) => {
             let rec = Recording::open(&file)?;
+            let tlog = out
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("tlog"));
+            let anchor = if tlog {
+                Some(
+                    hexa_gcs::bridge::tlog::anchor_from_file(&file, &rec)
+                        .with_context(|| format!("{}: no modification time", file.display()))?,
+                )
+            } else {
+                None
+            };
             let f = std::fs::File::create(&out)
                 .with_context(|| format!("cannot create {}", out.display()))?;
-            let rows = hexa_gcs::export::write_csv(&rec, std::io::BufWriter::new(f))?;
-            eprintln!("hexa-gcs: {rows} rows to {}", out.display());
+            let w = std::io::BufWriter::new(f);
+            match anchor {
+                Some(anchor) => {
+                    let s = hexa_gcs::bridge::tlog::write_tlog(&rec, 1, anchor, w)
+                        .with_context(|| format!("cannot write {}", out.display()))?;
+                    eprintln!(
+                        "hexa-gcs: {} MAVLink messages ({} heartbeats) to {}",
+                        s.messages,
+                        s.heartbeats,
+                        out.display()
+                    );
+                }
+                None => {
+                    let rows = hexa_gcs::export::write_csv(&rec, w)?;
+                    eprintln!("hexa-gcs: {rows} rows to {}", out.display());
+                }
+            }
             Ok(())
         }
         Some(Command::Monitor {

@@ -396,6 +396,13 @@ pub struct TelemetryStore {
     gesture_commands: Vec<GestureCommand>,
     /// Last wire value of every token, and when it arrived.
     latest: Vec<Option<(f64, i32)>>,
+    /// Per token, its last two wire values with the telemetry cycle (the `tm` before
+    /// them, ms) each belongs to: one station step may take in the end of one cycle and
+    /// the start of the next, and a message must not mix them (SPEC §3: the tokens after
+    /// a `tm` belong to that time).
+    by_cycle: Vec<[Option<(i32, i32)>; 2]>,
+    /// The `tm` of the cycle arriving now.
+    cycle: Option<i32>,
 }
 
 impl Default for TelemetryStore {
@@ -411,6 +418,8 @@ impl TelemetryStore {
             commands: Vec::new(),
             gesture_commands: Vec::new(),
             latest: vec![None; COUNT],
+            by_cycle: vec![[None; 2]; COUNT],
+            cycle: None,
         }
     }
 
@@ -423,6 +432,28 @@ impl TelemetryStore {
         if let Some(l) = self.latest.get_mut(id as usize) {
             *l = Some((t, wire));
         }
+        if id == TokenId::Clock {
+            self.cycle = Some(wire);
+        }
+        if let (Some(c), Some(slots)) = (self.cycle, self.by_cycle.get_mut(id as usize)) {
+            *slots = [Some((c, wire)), slots[0]];
+        }
+    }
+
+    /// The telemetry cycle (its `tm`, ms) the latest value of `id` arrived in.
+    pub fn cycle_of_latest(&self, id: TokenId) -> Option<i32> {
+        self.by_cycle.get(id as usize)?[0].map(|(c, _)| c)
+    }
+
+    /// The wire value `id` had as of cycle `cycle`: sent in it, or held from an earlier
+    /// one — never one from a later cycle (`None` when only later ones are known).
+    pub fn value_as_of_cycle(&self, id: TokenId, cycle: i32) -> Option<i32> {
+        let slots = self.by_cycle.get(id as usize)?;
+        slots
+            .iter()
+            .flatten()
+            .find(|(c, _)| *c <= cycle)
+            .map(|(_, v)| *v)
     }
 
     pub fn record_command(&mut self, t: f64, id: TokenId, value: i32) {

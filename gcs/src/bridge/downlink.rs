@@ -30,22 +30,54 @@ pub struct Downlink {
     last_pos: Option<(f64, [f64; 3])>,
 }
 
-/// One message per trigger: it goes out when the trigger is newer.
+/// One message per trigger: it goes out when the trigger is newer. Each trigger is the
+/// last of its message's tokens in a telemetry cycle (the vehicle sends a tier in
+/// dictionary order), so when it has arrived the rest of the cycle's have too.
 const TRIGGERS: [TokenId; 7] = [
-    TokenId::EstRoll,
-    TokenId::AccelX,
-    TokenId::PosX,
-    TokenId::Motor1,
+    TokenId::EstYaw,
+    TokenId::AccelZ,
+    TokenId::PosZ,
+    TokenId::Motor6,
     TokenId::Ultrasonic,
-    TokenId::Cell1,
+    TokenId::Cell6,
     TokenId::PackVoltage,
 ];
+
+/// The store as of one telemetry cycle: each value the one sent in that cycle or held
+/// from an earlier one, never one of the next cycle that arrived in the same step.
+#[derive(Clone, Copy)]
+struct AsOf<'a> {
+    store: &'a TelemetryStore,
+    cycle: Option<i32>,
+}
+
+impl AsOf<'_> {
+    fn value(&self, id: TokenId) -> Option<i32> {
+        match self.cycle {
+            Some(c) if self.store.cycle_of_latest(id).is_some() => {
+                self.store.value_as_of_cycle(id, c)
+            }
+            _ => self.store.latest_value(id),
+        }
+    }
+
+    fn phys(&self, id: TokenId) -> f64 {
+        self.value(id).map_or(0.0, |w| id.entry().to_physical(w))
+    }
+
+    /// The cycle's vehicle time, ms.
+    fn boot_ms(&self) -> u32 {
+        let ms = self
+            .cycle
+            .or_else(|| self.store.latest_value(TokenId::Clock));
+        ms.map_or(0, |ms| ms.max(0) as u32)
+    }
+}
 
 impl Downlink {
     /// The messages that telemetry taken in since the last call makes.
     pub fn collect(&mut self, store: &TelemetryStore, quality: &LinkQuality) -> Vec<MavMessage> {
         let mut out = Vec::new();
-        let boot_ms = time_boot_ms(store);
         for (i, trigger) in TRIGGERS.into_iter().enumerate() {
             let Some((t, _)) = store.latest(trigger) else {
                 continue;
@@ -55,13 +87,17 @@ impl Downlink {
                 continue;
             }
             self.sent[i] = Some(t);
+            let v = AsOf {
+                store,
+                cycle: store.cycle_of_latest(trigger),
+            };
             let msg = match trigger {
-                TokenId::EstRoll => Some(attitude(store, boot_ms)),
-                TokenId::AccelX => Some(scaled_imu(store, boot_ms)),
-                TokenId::PosX => self.local_position(store, t, boot_ms),
-                TokenId::Motor1 => Some(servo_outputs(store, boot_ms)),
-                TokenId::Ultrasonic => Some(distance(store, boot_ms)),
-                TokenId::Cell1 => Some(battery(store)),
+                TokenId::EstYaw => Some(attitude(&v)),
+                TokenId::AccelZ => Some(scaled_imu(&v)),
+                TokenId::PosZ => self.local_position(&v, t),
+                TokenId::Motor6 => Some(servo_outputs(&v)),
+                TokenId::Ultrasonic => Some(distance(&v)),
+                TokenId::Cell6 => Some(battery(&v)),
                 _ => Some(sys_status(store, quality)),
             };
             out.extend(msg);
@@ -122,20 +158,16 @@ impl Downlink {
         }
     }
 
-    fn local_position(
-        &mut self,
-        store: &TelemetryStore,
-        t: f64,
-        boot_ms: u32,
-    ) -> Option<MavMessage> {
+    fn local_position(&mut self, v: &AsOf, t: f64) -> Option<MavMessage> {
         // Only while the position is measured (`pv` = 1): a held last value is no position.
-        if store.latest_value(TokenId::PosValid) != Some(1) {
+        if v.value(TokenId::PosValid) != Some(1) {
             self.last_pos = None;
             return None;
         }
-        let p = [TokenId::PosX, TokenId::PosY, TokenId::PosZ].map(|id| phys(store, id));
+        let boot_ms = v.boot_ms();
+        let p = [TokenId::PosX, TokenId::PosY, TokenId::PosZ].map(|id| v.phys(id));
         // The vehicle sends no velocity: the difference of two measured positions.
-        let v = match self.last_pos {
+        let vel = match self.last_pos {
             Some((t0, p0)) if t - t0 > 1e-3 && t - t0 < 0.5 => {
                 [0, 1, 2].map(|i| (p[i] - p0[i]) / (t - t0))
             }
@@ -147,9 +179,9 @@ impl Downlink {
             x: p[0] as f32,
             y: p[1] as f32,
             z: p[2] as f32,
-            vx: v[0] as f32,
-            vy: v[1] as f32,
-            vz: v[2] as f32,
+            vx: vel[0] as f32,
+            vy: vel[1] as f32,
+            vz: vel[2] as f32,
         }))
     }
 }
@@ -243,30 +275,20 @@ pub fn status_text(severity: MavSeverity, text: &str) -> Vec<MavMessage> {
     out
 }
 
-fn phys(store: &TelemetryStore, id: TokenId) -> f64 {
-    store.latest_physical(id).unwrap_or(0.0)
-}
-
-fn time_boot_ms(store: &TelemetryStore) -> u32 {
-    let s = phys(store, TokenId::Clock);
-    (s * 1000.0).round().clamp(0.0, f64::from(u32::MAX)) as u32
-}
-
 fn saturate_i16(v: f64) -> i16 {
     v.round().clamp(f64::from(i16::MIN), f64::from(i16::MAX)) as i16
 }
 
-fn millivolts(store: &TelemetryStore, id: TokenId) -> u16 {
+fn millivolts(v: &AsOf, id: TokenId) -> u16 {
     // UINT16_MAX: "not known", as MAVLink spells it.
-    store
-        .latest_value(id)
+    v.value(id)
         .map_or(u16::MAX, |mv| mv.clamp(0, i32::from(u16::MAX - 1)) as u16)
 }
 
-fn attitude(store: &TelemetryStore, boot_ms: u32) -> MavMessage {
-    let rad = |id| phys(store, id).to_radians() as f32;
+fn attitude(v: &AsOf) -> MavMessage {
+    let rad = |id| v.phys(id).to_radians() as f32;
     MavMessage::ATTITUDE(ATTITUDE_DATA {
-        time_boot_ms: boot_ms,
+        time_boot_ms: v.boot_ms(),
         roll: rad(TokenId::EstRoll),
         pitch: rad(TokenId::EstPitch),
         yaw: rad(TokenId::EstYaw),
@@ -276,13 +298,13 @@ fn attitude(store: &TelemetryStore, boot_ms: u32) -> MavMessage {
     })
 }
 
-fn scaled_imu(store: &TelemetryStore, boot_ms: u32) -> MavMessage {
-    let mg = |id| saturate_i16(phys(store, id) * 1000.0);
-    let mrad_s = |id| saturate_i16(phys(store, id).to_radians() * 1000.0);
+fn scaled_imu(v: &AsOf) -> MavMessage {
+    let mg = |id| saturate_i16(v.phys(id) * 1000.0);
+    let mrad_s = |id| saturate_i16(v.phys(id).to_radians() * 1000.0);
     // 1 µT = 10 mgauss.
-    let mgauss = |id| saturate_i16(phys(store, id) * 10.0);
+    let mgauss = |id| saturate_i16(v.phys(id) * 10.0);
     MavMessage::SCALED_IMU(SCALED_IMU_DATA {
-        time_boot_ms: boot_ms,
+        time_boot_ms: v.boot_ms(),
         xacc: mg(TokenId::AccelX),
         yacc: mg(TokenId::AccelY),
         zacc: mg(TokenId::AccelZ),
@@ -296,14 +318,14 @@ fn scaled_imu(store: &TelemetryStore, boot_ms: u32) -> MavMessage {
     })
 }
 
-fn servo_outputs(store: &TelemetryStore, boot_ms: u32) -> MavMessage {
+fn servo_outputs(v: &AsOf) -> MavMessage {
     let us = |i| {
         TokenId::motor(i)
-            .and_then(|id| store.latest_value(id))
-            .map_or(0, |v| v.clamp(0, i32::from(u16::MAX)) as u16)
+            .and_then(|id| v.value(id))
+            .map_or(0, |w| w.clamp(0, i32::from(u16::MAX)) as u16)
     };
     MavMessage::SERVO_OUTPUT_RAW(SERVO_OUTPUT_RAW_DATA {
-        time_usec: boot_ms.wrapping_mul(1000),
+        time_usec: v.boot_ms().wrapping_mul(1000),
         servo1_raw: us(0),
         servo2_raw: us(1),
         servo3_raw: us(2),
@@ -314,14 +336,14 @@ fn servo_outputs(store: &TelemetryStore, boot_ms: u32) -> MavMessage {
     })
 }
 
-fn distance(store: &TelemetryStore, boot_ms: u32) -> MavMessage {
+fn distance(v: &AsOf) -> MavMessage {
     // 0 on the wire = no echo: UINT16_MAX, "unknown".
-    let current = match store.latest_value(TokenId::Ultrasonic) {
+    let current = match v.value(TokenId::Ultrasonic) {
         Some(mm) if mm > 0 => (mm / 10).clamp(0, i32::from(u16::MAX - 1)) as u16,
         _ => u16::MAX,
     };
     MavMessage::DISTANCE_SENSOR(DISTANCE_SENSOR_DATA {
-        time_boot_ms: boot_ms,
+        time_boot_ms: v.boot_ms(),
         min_distance: SONAR_MIN_CM,
         max_distance: SONAR_MAX_CM,
         current_distance: current,
@@ -333,11 +355,11 @@ fn distance(store: &TelemetryStore, boot_ms: u32) -> MavMessage {
     })
 }
 
-fn battery(store: &TelemetryStore) -> MavMessage {
+fn battery(v: &AsOf) -> MavMessage {
     let mut voltages = [u16::MAX; 10];
-    for (i, v) in voltages.iter_mut().enumerate().take(6) {
+    for (i, mv) in voltages.iter_mut().enumerate().take(6) {
         if let Some(id) = TokenId::cell(i) {
-            *v = millivolts(store, id);
+            *mv = millivolts(v, id);
         }
     }
     MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
@@ -390,11 +412,64 @@ fn sys_status(store: &TelemetryStore, quality: &LinkQuality) -> MavMessage {
         onboard_control_sensors_present: present,
         onboard_control_sensors_enabled: present,
         onboard_control_sensors_health: health,
-        voltage_battery: millivolts(store, TokenId::PackVoltage),
+        voltage_battery: millivolts(
+            &AsOf {
+                store,
+                cycle: store.cycle_of_latest(TokenId::PackVoltage),
+            },
+            TokenId::PackVoltage,
+        ),
         current_battery: -1,
         battery_remaining: -1,
         drop_rate_comm: drop_rate,
         errors_comm: c.dropped().min(u64::from(u16::MAX)) as u16,
         ..SYS_STATUS_DATA::DEFAULT
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One station step that takes in a whole cycle and the start of the next: the
+    /// ATTITUDE is the first cycle's, at its time, with none of the next one's values.
+    #[test]
+    fn a_message_never_mixes_two_cycles_taken_in_at_once() {
+        let mut store = TelemetryStore::with_cap(64);
+        let wire = [
+            (TokenId::Clock, 1),
+            (TokenId::EstRoll, 100),
+            (TokenId::EstPitch, 200),
+            (TokenId::EstYaw, 300),
+            (TokenId::Clock, 34),
+            (TokenId::EstRoll, 111),
+            (TokenId::EstPitch, 222),
+        ];
+        for (id, v) in wire {
+            store.record(0.5, id, v);
+        }
+        let mut d = Downlink::default();
+        let got = d.collect(&store, &LinkQuality::default());
+        let att: Vec<&ATTITUDE_DATA> = got
+            .iter()
+            .filter_map(|m| match m {
+                MavMessage::ATTITUDE(a) => Some(a),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(att.len(), 1, "{got:?}");
+        assert_eq!(att[0].time_boot_ms, 1);
+        assert!((att[0].roll - 1f32.to_radians()).abs() < 1e-6);
+        assert!((att[0].pitch - 2f32.to_radians()).abs() < 1e-6);
+        assert!((att[0].yaw - 3f32.to_radians()).abs() < 1e-6);
+        // The second cycle's yaw completes it: its own values, its own time.
+        store.record(0.51, TokenId::EstYaw, 333);
+        let got = d.collect(&store, &LinkQuality::default());
+        let Some(MavMessage::ATTITUDE(a)) = got.first() else {
+            panic!("{got:?}");
+        };
+        assert_eq!(a.time_boot_ms, 34);
+        assert!((a.roll - 1.11f32.to_radians()).abs() < 1e-6);
+        assert!((a.yaw - 3.33f32.to_radians()).abs() < 1e-6);
+    }
 }

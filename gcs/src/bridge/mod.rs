@@ -16,6 +16,7 @@ pub mod endpoint;
 pub mod modes;
 pub mod requests;
 pub mod signing;
+pub mod tlog;
 pub mod transport;
 pub mod uplink;
 
@@ -128,16 +129,52 @@ pub fn signed_frame(
     }
 }
 
+/// The telemetry side of the bridge, without sockets: what the vehicle's telemetry in
+/// the store becomes, message by message, and the 1 Hz round while the vehicle is
+/// heard. The live bridge and `hexa-gcs export REC OUT.tlog` both run it, so a log
+/// and a live session never disagree.
+#[derive(Debug, Default)]
+pub struct Telemetry {
+    downlink: downlink::Downlink,
+    next_heartbeat: f64,
+    store_seen: Option<f64>,
+    vehicle_heard_at: Option<f64>,
+}
+
+impl Telemetry {
+    /// The messages due at `now` (station time), appended to `out`.
+    pub fn step(&mut self, now: f64, station: &Station, out: &mut Vec<MavMessage>) {
+        let last = station.store.last_time();
+        if last.is_some() && last != self.store_seen {
+            self.store_seen = last;
+            self.vehicle_heard_at = Some(now);
+        }
+        out.extend(self.downlink.collect(&station.store, &station.quality));
+        if now >= self.next_heartbeat {
+            self.next_heartbeat =
+                crate::station::next_on_grid(self.next_heartbeat, HEARTBEAT_PERIOD_S, now);
+            if self
+                .vehicle_heard_at
+                .is_some_and(|t| now - t <= VEHICLE_HEARD_S)
+            {
+                out.extend(downlink::heartbeat_round(&station.store));
+            }
+        }
+    }
+
+    /// When the next 1 Hz round is due (station time).
+    pub fn next_round(&self) -> f64 {
+        self.next_heartbeat
+    }
+}
+
 pub struct Bridge {
     pub config: BridgeConfig,
     transports: Vec<Transport>,
     inbound: Receiver<Inbound>,
-    downlink: downlink::Downlink,
+    telemetry: Telemetry,
     pub uplink: uplink::Uplink,
     sequence: u8,
-    next_heartbeat: f64,
-    store_seen: Option<f64>,
-    vehicle_heard_at: Option<f64>,
     clients: Vec<Client>,
     out: Vec<MavMessage>,
     signing: Option<std::sync::Arc<mavlink::SigningData>>,
@@ -165,11 +202,8 @@ impl Bridge {
             config,
             transports,
             inbound,
-            downlink: downlink::Downlink::default(),
+            telemetry: Telemetry::default(),
             sequence: 0,
-            next_heartbeat: 0.0,
-            store_seen: None,
-            vehicle_heard_at: None,
             clients: Vec::new(),
             out: Vec::new(),
             signing,
@@ -203,22 +237,7 @@ impl Bridge {
         }
         self.uplink.step(now, station, station_stick, &mut out);
         // Telemetry after the requests: an answer's effect shows in the same step.
-        let last = station.store.last_time();
-        if last.is_some() && last != self.store_seen {
-            self.store_seen = last;
-            self.vehicle_heard_at = Some(now);
-        }
-        out.extend(self.downlink.collect(&station.store, &station.quality));
-        if now >= self.next_heartbeat {
-            self.next_heartbeat =
-                crate::station::next_on_grid(self.next_heartbeat, HEARTBEAT_PERIOD_S, now);
-            if self
-                .vehicle_heard_at
-                .is_some_and(|t| now - t <= VEHICLE_HEARD_S)
-            {
-                out.extend(downlink::heartbeat_round(&station.store));
-            }
-        }
+        self.telemetry.step(now, station, &mut out);
         for m in &out {
             self.send(m);
         }

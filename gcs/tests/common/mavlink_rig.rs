@@ -163,15 +163,25 @@ pub fn acks(got: &[MavMessage]) -> Vec<(MavCmd, MavResult)> {
 }
 
 /// STATUSTEXTs, the pieces of a long one joined.
+/// Every STATUSTEXT, chunks joined back as a client joins them (same non-zero id).
 pub fn texts(got: &[MavMessage]) -> Vec<String> {
-    let pieces: Vec<String> = got
-        .iter()
-        .filter_map(|m| match m {
-            MavMessage::STATUSTEXT(s) => Some(s.text.to_str().unwrap_or("").to_owned()),
-            _ => None,
-        })
-        .collect();
-    vec![pieces.join(" ")]
+    let mut out: Vec<(u16, String)> = Vec::new();
+    for m in got {
+        let MavMessage::STATUSTEXT(s) = m else {
+            continue;
+        };
+        let text = s.text.to_str().unwrap_or("");
+        match out.last_mut() {
+            Some((id, t)) if s.id != 0 && *id == s.id => t.push_str(text),
+            _ => out.push((s.id, text.to_owned())),
+        }
+    }
+    vec![
+        out.into_iter()
+            .map(|(_, t)| t)
+            .collect::<Vec<_>>()
+            .join(" | "),
+    ]
 }
 
 pub fn manual(x: i16, y: i16, z: i16, r: i16) -> MavMessage {

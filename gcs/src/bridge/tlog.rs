@@ -1,0 +1,119 @@
+//! `hexa-gcs export REC OUT.tlog` (SPEC §10): a recording as a MAVLink telemetry log,
+//! the format of MAVProxy's, QGroundControl's and mavlogdump's `.tlog` — each record an
+//! 8-byte big-endian wall-clock time in µs since the Unix epoch, then one MAVLink frame.
+//!
+//! The messages are the live bridge's own: the recording is played into a station as
+//! the replay plays it, and [`Telemetry`] — the code the bridge runs on every core step —
+//! turns it into messages at each record's time and at each 1 Hz round between records.
+//! So a log holds what a client connected during that session would have received
+//! (no answers to requests: nobody asked).
+
+use std::io::{self, Write};
+
+use mavlink::MavHeader;
+use mavlink::dialects::common::MavMessage;
+
+use super::{COMPONENT_ID, Telemetry, frame};
+use crate::link::StationClock;
+use crate::recording::Recording;
+use crate::replay::Player;
+use crate::station::Station;
+
+/// Where station time meets the wall clock: station time `station_s` was `unix_us`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallAnchor {
+    pub station_s: f64,
+    pub unix_us: u64,
+}
+
+impl WallAnchor {
+    /// The wall-clock time of station time `t`, µs since the Unix epoch.
+    pub fn at(&self, t: f64) -> u64 {
+        let us = self.unix_us as f64 + (t - self.station_s) * 1e6;
+        us.round().clamp(0.0, u64::MAX as f64) as u64
+    }
+}
+
+/// The anchor of a recording file: its modification time is the time of its last
+/// record (the recorder appends to the end and flushes every 0.1 s). A recording holds
+/// station time only; a copy that did not keep the time moves every timestamp by the
+/// same amount, never their order or spacing.
+pub fn anchor_from_file(path: &std::path::Path, rec: &Recording) -> io::Result<WallAnchor> {
+    let modified = std::fs::metadata(path)?.modified()?;
+    let unix_us = modified
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| u64::try_from(d.as_micros()).unwrap_or(u64::MAX));
+    Ok(WallAnchor {
+        station_s: rec.span().map_or(0.0, |(_, end)| end),
+        unix_us,
+    })
+}
+
+/// What an export wrote.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct TlogSummary {
+    pub messages: u64,
+    pub heartbeats: u64,
+}
+
+/// Write `rec` as a `.tlog` to `out`, system id `sysid`, times from `anchor`.
+pub fn write_tlog<W: Write>(
+    rec: &Recording,
+    sysid: u8,
+    anchor: WallAnchor,
+    mut out: W,
+) -> io::Result<TlogSummary> {
+    let mut station = Station::with_clock(StationClock::manual());
+    let mut player = Player::new(rec);
+    let mut telemetry = Telemetry::default();
+    let mut sequence = 0u8;
+    let mut summary = TlogSummary::default();
+    let mut msgs = Vec::new();
+    let mut emit = |t: f64, msgs: &mut Vec<MavMessage>, out: &mut W| -> io::Result<()> {
+        for m in msgs.drain(..) {
+            let header = MavHeader {
+                system_id: u32::from(sysid),
+                component_id: COMPONENT_ID,
+                sequence,
+            };
+            sequence = sequence.wrapping_add(1);
+            let Some(f) = frame(header, &m) else {
+                continue;
+            };
+            out.write_all(&anchor.at(t).to_be_bytes())?;
+            out.write_all(&f)?;
+            summary.messages += 1;
+            summary.heartbeats += u64::from(matches!(m, MavMessage::HEARTBEAT(_)));
+        }
+        Ok(())
+    };
+    for r in &rec.records {
+        // The rounds due before this record: the bridge's 1 Hz runs on between records.
+        while telemetry.next_round() < r.t {
+            let t = telemetry.next_round();
+            telemetry.step(t, &station, &mut msgs);
+            emit(t, &mut msgs, &mut out)?;
+        }
+        player.advance_to(&mut station, r.t);
+        telemetry.step(r.t, &station, &mut msgs);
+        emit(r.t, &mut msgs, &mut out)?;
+    }
+    out.flush()?;
+    Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_anchor_maps_station_time_to_the_wall_clock() {
+        let a = WallAnchor {
+            station_s: 10.0,
+            unix_us: 1_800_000_000_000_000,
+        };
+        assert_eq!(a.at(10.0), 1_800_000_000_000_000);
+        assert_eq!(a.at(10.5), 1_800_000_000_500_000);
+        assert_eq!(a.at(9.0), 1_799_999_999_000_000);
+    }
+}

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # CPU of `hexa-gcs monitor` on a simulated vehicle at full telemetry, without and with
-# one MAVLink endpoint (a UDP client receiving everything), alternating runs so both
-# see the same machine. Prints cores used by the station per run.
+# one MAVLink endpoint (a UDP client receiving everything), and with the endpoint but
+# the core stepped on its grid only (HEXA_CORE_PACING=grid: the station before it was
+# woken by the link), alternating runs so all see the same machine. Prints cores used
+# by the station per run.
 #
 #   cargo build --release -p hexa-gcs -p hexa-sim --bins
 #   docs/tools/bridge_cpu.sh [SECONDS_PER_RUN] [ROUNDS]
@@ -43,4 +45,6 @@ print(n)' $((SECS + 4)) > /tmp/bridge_cpu_client.txt &
 for _ in $(seq "$ROUNDS"); do
     run "without bridge"
     run "with udpout   " --mavlink udpout:127.0.0.1:14550
+    # The core on its 5 ms grid only, as before issue 31 (not woken by the link).
+    HEXA_CORE_PACING=grid run "udpout, grid  " --mavlink udpout:127.0.0.1:14550
 done

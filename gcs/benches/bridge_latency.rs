@@ -1,12 +1,12 @@
-//! MAVLink bridge latency: from a telemetry token written to the station's serial port
-//! (a real pty) to its MAVLink message arriving at a client's UDP socket, through the
-//! station's link thread, its core thread (which steps every 5 ms) and the bridge's
-//! socket thread. The baseline, measured in the same run on the same tokens: the time
-//! until the token is in the station's telemetry store, which is where a window's
-//! plot would read it — so the difference is what the bridge adds. The bridge runs in
-//! the core step that takes the token into the store, so the two are close: this loop
-//! alternates between looking at the store and at the socket, which bounds how finely
-//! it can tell them apart (tens of µs).
+//! MAVLink bridge latency: from a telemetry cycle's last attitude token written to the
+//! station's serial port (a real pty) to its ATTITUDE arriving at a client's UDP
+//! socket, through the station's link thread, its core thread and the bridge's socket
+//! thread. Measured twice in one run, on the same tokens: with the core stepping on
+//! its 5 ms grid only (the station before issue 31: the baseline) and with the core
+//! woken by the link as tokens arrive (the station now). Beside each, the time until
+//! the token is in the station's telemetry store, which is where a window's plot would
+//! read it. This loop alternates between looking at the store and at the socket,
+//! which bounds how finely it can tell them apart (tens of µs).
 //!
 //! `cargo bench -p hexa-gcs --bench bridge_latency`
 
@@ -17,21 +17,28 @@ use std::time::{Duration, Instant};
 
 use hexa_gcs::bridge::{Bridge, BridgeConfig};
 use hexa_gcs::station::{LinkTarget, Station};
-use hexa_gcs::station_core::{CoreThread, SharedCore, StationCore};
+use hexa_gcs::station_core::{CoreThread, Pacing, SharedCore, StationCore};
 use hexa_protocol::{Link, TokenId, push_token};
 use mavlink::dialects::common::MavMessage;
 
 const SAMPLES: usize = 600;
-/// Tokens are written at 50 Hz, faster than the vehicle's 30 Hz attitude, slower than
-/// the 5 ms core step, so each one is measured on its own.
+/// About one cycle every 20–25 ms, near the vehicle's 30 Hz attitude and slower than
+/// the 5 ms core step, so each is measured on its own.
 const PERIOD: Duration = Duration::from_millis(20);
+/// The loop sees each result right after a core step, so a fixed pause would land
+/// every token at the same phase of the core's grid, and the baseline would be what
+/// that one phase costs: each pause adds k × 1.37 ms modulo 5 ms, every phase in turn.
+fn phase(k: usize) -> Duration {
+    Duration::from_micros((k as u64 * 1370) % 5000)
+}
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     let i = ((sorted.len() - 1) as f64 * p).round() as usize;
     sorted[i]
 }
 
-fn main() {
+/// Store and client latencies, ms, of every token measured with the core paced so.
+fn measure(pacing: Pacing) -> (Vec<f64>, Vec<f64>) {
     let pty = nix::pty::openpty(None, None).expect("openpty");
     for fd in [pty.master.as_fd(), pty.slave.as_fd()] {
         let mut t = nix::sys::termios::tcgetattr(fd).expect("tcgetattr");
@@ -44,9 +51,6 @@ fn main() {
         .to_string();
     let mut master = std::fs::File::from(pty.master);
     let client = UdpSocket::bind("127.0.0.1:0").expect("client");
-    client
-        .set_read_timeout(Some(Duration::from_millis(200)))
-        .expect("timeout");
     let mut station = Station::new();
     station.connect(LinkTarget::Serial {
         path,
@@ -66,34 +70,44 @@ fn main() {
         })
         .expect("bridge"),
     );
-    let core = CoreThread::spawn(SharedCore::new(core), None).expect("core");
+    let core = CoreThread::spawn_paced(SharedCore::new(core), None, pacing).expect("core");
     std::thread::sleep(Duration::from_millis(500));
     let (mut to_store, mut to_mavlink) = (Vec::new(), Vec::new());
     let mut buf = [0u8; 2048];
+    client
+        .set_read_timeout(Some(Duration::from_micros(200)))
+        .expect("timeout");
     for k in 0..SAMPLES {
-        // A distinct roll each time, in 0.01°: the ATTITUDE that carries it is this one.
+        // A cycle: `tm`, then the attitude (ATTITUDE goes out on its last token, `ez`);
+        // a distinct roll each time, in 0.01°, says which ATTITUDE carries it.
         let wire = (k % 9000) as i32 + 1;
-        let mut bytes = Vec::new();
-        push_token(&mut bytes, Link::Downlink, TokenId::EstRoll, wire, true).expect("token");
+        let mut head = Vec::new();
+        push_token(
+            &mut head,
+            Link::Downlink,
+            TokenId::Clock,
+            k as i32 * 20,
+            true,
+        )
+        .expect("tm");
+        push_token(&mut head, Link::Downlink, TokenId::EstRoll, wire, true).expect("ex");
+        push_token(&mut head, Link::Downlink, TokenId::EstPitch, 0, true).expect("ey");
+        let mut last = Vec::new();
+        push_token(&mut last, Link::Downlink, TokenId::EstYaw, 0, true).expect("ez");
+        master.write_all(&head).expect("write");
+        std::thread::sleep(Duration::from_millis(2));
         let t0 = Instant::now();
-        master.write_all(&bytes).expect("write");
+        master.write_all(&last).expect("write");
         let mut stored = None;
         let mut sent = None;
         while t0.elapsed() < Duration::from_millis(500) && (sent.is_none() || stored.is_none()) {
-            if stored.is_none()
-                && core
-                    .shared()
-                    .lock()
-                    .station
-                    .store
-                    .latest_value(TokenId::EstRoll)
-                    == Some(wire)
-            {
+            let in_store = || {
+                let c = core.shared().lock();
+                c.station.store.cycle_of_latest(TokenId::EstYaw) == Some(k as i32 * 20)
+            };
+            if stored.is_none() && in_store() {
                 stored = Some(t0.elapsed());
             }
-            client
-                .set_read_timeout(Some(Duration::from_micros(200)))
-                .expect("timeout");
             if let Ok(n) = client.recv(&mut buf) {
                 let got = hexa_gcs::bridge::transport::parse_datagram(&buf[..n]).0;
                 for (_, m) in got {
@@ -110,33 +124,50 @@ fn main() {
             to_store.push(s.as_secs_f64() * 1e3);
             to_mavlink.push(m.as_secs_f64() * 1e3);
         }
-        std::thread::sleep(PERIOD);
+        std::thread::sleep(PERIOD + phase(k));
     }
     for v in [&mut to_store, &mut to_mavlink] {
         v.sort_by(f64::total_cmp);
     }
-    {
-        let c = core.shared().lock();
-        assert!(
-            !to_mavlink.is_empty(),
-            "no ATTITUDE came back: link {:?} ({}), roll in the store {:?}, bridge {}",
-            c.station.link_state(),
-            c.station.port_detail(),
-            c.station.store.latest_value(TokenId::EstRoll),
-            c.bridge
-                .as_ref()
-                .map_or(String::new(), |b| b.status_line(0.0)),
-        );
-    }
-    println!("{} of {SAMPLES} tokens measured", to_mavlink.len());
-    println!(
-        "pty → station store (baseline):  median {:.2} ms  p99 {:.2} ms",
-        percentile(&to_store, 0.5),
-        percentile(&to_store, 0.99)
+    let c = core.shared().lock();
+    assert!(
+        !to_mavlink.is_empty(),
+        "no ATTITUDE came back: link {:?} ({}), bridge {}",
+        c.station.link_state(),
+        c.station.port_detail(),
+        c.bridge
+            .as_ref()
+            .map_or(String::new(), |b| b.status_line(0.0)),
     );
+    (to_store, to_mavlink)
+}
+
+fn main() {
+    let mut medians = Vec::new();
+    for (pacing, name) in [
+        (Pacing::GridOnly, "core on its 5 ms grid (baseline)"),
+        (Pacing::GridAndEvents, "core woken by the link (now)"),
+    ] {
+        let (store, mavlink) = measure(pacing);
+        println!("{name}: {} of {SAMPLES} tokens measured", mavlink.len());
+        println!(
+            "  pty → station store:   median {:.2} ms  p90 {:.2} ms  p99 {:.2} ms",
+            percentile(&store, 0.5),
+            percentile(&store, 0.9),
+            percentile(&store, 0.99)
+        );
+        println!(
+            "  pty → MAVLink client:  median {:.2} ms  p90 {:.2} ms  p99 {:.2} ms",
+            percentile(&mavlink, 0.5),
+            percentile(&mavlink, 0.9),
+            percentile(&mavlink, 0.99)
+        );
+        medians.push(percentile(&mavlink, 0.5));
+    }
     println!(
-        "pty → MAVLink client (bridge):   median {:.2} ms  p99 {:.2} ms",
-        percentile(&to_mavlink, 0.5),
-        percentile(&to_mavlink, 0.99)
+        "median pty → client: {:.2} ms → {:.2} ms ({:.1}× faster)",
+        medians[0],
+        medians[1],
+        medians[0] / medians[1]
     );
 }

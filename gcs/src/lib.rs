@@ -26,3 +26,4 @@ pub mod stepinfo;
 pub mod store;
 pub mod tuning;
 pub mod ui;
+pub mod wake;

@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use crate::bridge::Bridge;
 use crate::station::{LinkTarget, Station};
-use crate::station_core::{CoreThread, SharedCore, StationCore};
+use crate::station_core::{CoreThread, Pacing, SharedCore, StationCore};
 
 /// One status line: mode, battery, link quality.
 pub fn status_line(s: &Station, now: f64) -> String {
@@ -65,7 +65,14 @@ pub fn run(mut station: Station, target: LinkTarget, bridge: Option<Bridge>) -> 
     }
     let mut core = StationCore::new(station);
     core.bridge = bridge;
-    let core = CoreThread::spawn(SharedCore::new(core), None)?;
+    // Diagnostic (docs/PERFORMANCE.md): HEXA_CORE_PACING=grid steps the core on its
+    // 5 ms grid only, as before issue 31, to measure what waking it costs.
+    let pacing = if std::env::var("HEXA_CORE_PACING").as_deref() == Ok("grid") {
+        Pacing::GridOnly
+    } else {
+        Pacing::GridAndEvents
+    };
+    let core = CoreThread::spawn_paced(SharedCore::new(core), None, pacing)?;
     let mut next_line = 1.0;
     let out = std::io::stdout();
     while !stop.load(Ordering::Relaxed) {

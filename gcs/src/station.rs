@@ -104,6 +104,9 @@ pub struct Station {
     pub operator: Option<OperatorFeed>,
     /// What the gesture tokens say: the last verdict, the inputs accepted and refused.
     pub gestures: GestureHistory,
+    /// Rung by the link thread when it has queued events (the core thread waits on it
+    /// between its grid steps, so telemetry is taken in as it arrives).
+    pub wake: crate::wake::Wake,
 }
 
 impl Station {
@@ -139,6 +142,7 @@ impl Station {
             camera: None,
             operator: None,
             gestures: GestureHistory::default(),
+            wake: crate::wake::Wake::default(),
         }
     }
 
@@ -198,7 +202,7 @@ impl Station {
                 }
             });
         self.recording_path = recorder.as_ref().map(|r| r.path().to_owned());
-        match LinkHandle::spawn(connector, self.clock.clone(), recorder) {
+        match LinkHandle::spawn_waking(connector, self.clock.clone(), recorder, self.wake.clone()) {
             Ok(h) => {
                 self.link = Some(h);
                 self.target = Some(target);

@@ -67,6 +67,7 @@ impl StationCore {
         self.motor_test_duty(now);
         self.tuning.update(&mut self.station, now);
         if let Some(b) = self.bridge.as_mut() {
+            b.wake_with(&self.station.wake);
             b.step(
                 now,
                 &mut self.station,
@@ -163,15 +164,36 @@ pub struct CoreThread {
     thread: Option<JoinHandle<()>>,
 }
 
+/// When the core thread steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pacing {
+    /// Every [`CORE_PERIOD_S`], and, while a MAVLink bridge is attached, at once
+    /// whenever the link or a MAVLink client rings the station's
+    /// [`Wake`](crate::wake::Wake): the station's way.
+    GridAndEvents,
+    /// Every [`CORE_PERIOD_S`] only (the station before issue 31): the baseline the
+    /// bridge latency benchmark measures against.
+    GridOnly,
+}
+
 impl CoreThread {
     /// Start stepping `shared`; `gamepads` (if given) is called once on the thread.
     pub fn spawn(shared: SharedCore, gamepads: Option<GamepadFactory>) -> io::Result<CoreThread> {
+        CoreThread::spawn_paced(shared, gamepads, Pacing::GridAndEvents)
+    }
+
+    /// [`spawn`](Self::spawn) with the pacing given.
+    pub fn spawn_paced(
+        shared: SharedCore,
+        gamepads: Option<GamepadFactory>,
+        pacing: Pacing,
+    ) -> io::Result<CoreThread> {
         let stop = Arc::new(AtomicBool::new(false));
         let stalled = Arc::new(AtomicBool::new(false));
         let (sh, st, sl) = (shared.clone(), stop.clone(), stalled.clone());
         let thread = std::thread::Builder::new()
             .name("hexa-core".into())
-            .spawn(move || core_thread(sh, gamepads, st, sl))?;
+            .spawn(move || core_thread(sh, gamepads, st, sl, pacing))?;
         Ok(CoreThread {
             shared,
             stop,
@@ -211,6 +233,7 @@ fn core_thread(
     gamepads: Option<GamepadFactory>,
     stop: Arc<AtomicBool>,
     stalled: Arc<AtomicBool>,
+    pacing: Pacing,
 ) {
     let mut source = gamepads.and_then(|make| match make() {
         Ok(s) => Some(s),
@@ -222,9 +245,14 @@ fn core_thread(
     });
     let period = Duration::from_secs_f64(CORE_PERIOD_S);
     let mut events = Vec::new();
+    let wake = shared.lock().station.wake.clone();
     // The thread's own pacing is wall time; what it stamps is the station clock.
     let mut due = Instant::now();
     while !stop.load(Ordering::Acquire) {
+        // Only a MAVLink client needs telemetry sooner than the next grid step (a window
+        // draws at most every 16 ms): without a bridge the core keeps to its grid, and
+        // costs what it did.
+        let mut wake_on_events = false;
         if !stalled.load(Ordering::Acquire) {
             events.clear();
             if let Some(s) = source.as_mut() {
@@ -233,16 +261,32 @@ fn core_thread(
             let mut core = shared.lock();
             let now = core.station.clock.now();
             core.step(now, &events);
+            wake_on_events = pacing == Pacing::GridAndEvents && core.bridge.is_some();
         }
         due += period;
         let now = Instant::now();
-        if due > now {
-            std::thread::sleep(due - now);
-        } else {
+        if due <= now {
             // Behind (a busy machine): keep the grid, skip what was missed.
             while due <= now {
                 due += period;
             }
+        }
+        // Until the next grid step, the link's telemetry and the MAVLink clients'
+        // requests are taken in as they come: a bridge client gets a token within a
+        // fraction of a millisecond, not up to a whole period later. What runs on a
+        // grid (heartbeats, kill repeats, the Manual stream) fires on its own due
+        // times, however many steps come between.
+        if !wake_on_events {
+            std::thread::sleep(due.saturating_duration_since(Instant::now()));
+            continue;
+        }
+        while wake.wait_until(due) {
+            if stop.load(Ordering::Acquire) || stalled.load(Ordering::Acquire) {
+                continue;
+            }
+            let mut core = shared.lock();
+            let now = core.station.clock.now();
+            core.step(now, &[]);
         }
     }
 }

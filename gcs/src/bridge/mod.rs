@@ -14,6 +14,7 @@
 pub mod downlink;
 pub mod endpoint;
 pub mod modes;
+pub mod params;
 pub mod requests;
 pub mod signing;
 pub mod tlog;
@@ -178,6 +179,7 @@ pub struct Bridge {
     clients: Vec<Client>,
     out: Vec<MavMessage>,
     signing: Option<std::sync::Arc<mavlink::SigningData>>,
+    wake: std::sync::Arc<std::sync::OnceLock<crate::wake::Wake>>,
 }
 
 impl Bridge {
@@ -185,14 +187,13 @@ impl Bridge {
     pub fn open(config: BridgeConfig) -> Result<Bridge, BridgeError> {
         let (tx, inbound) = bounded(INBOUND_QUEUE);
         let signing = config.signing_key.map(signing::signing_data);
+        let wake = std::sync::Arc::new(std::sync::OnceLock::new());
         let mut transports = Vec::new();
         for (i, e) in config.endpoints.iter().enumerate() {
-            let t =
-                Transport::open(i, e.clone(), tx.clone(), signing.clone()).map_err(|error| {
-                    BridgeError {
-                        endpoint: e.clone(),
-                        error,
-                    }
+            let t = Transport::open(i, e.clone(), tx.clone(), signing.clone(), wake.clone())
+                .map_err(|error| BridgeError {
+                    endpoint: e.clone(),
+                    error,
                 })?;
             log::info!("MAVLink {} (bound to {})", t.endpoint, t.local);
             transports.push(t);
@@ -207,7 +208,16 @@ impl Bridge {
             clients: Vec::new(),
             out: Vec::new(),
             signing,
+            wake,
         })
+    }
+
+    /// Ring `wake` when a client's message arrives (the station core's doorbell; the
+    /// first one given stays).
+    pub fn wake_with(&self, wake: &crate::wake::Wake) {
+        if self.wake.get().is_none() {
+            let _ = self.wake.set(wake.clone());
+        }
     }
 
     /// Where each endpoint is bound (for tests and the log: udpout's port is the OS's).

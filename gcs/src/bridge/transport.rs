@@ -6,7 +6,7 @@
 use std::io::{self, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream, UdpSocket};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -17,6 +17,7 @@ use mavlink::{MAVLinkMessageRaw, MavHeader, MavlinkReader, Message, SigningData}
 
 use super::endpoint::{Endpoint, Mode};
 use super::signing::{Admission, admit};
+use crate::wake::Wake;
 
 /// Frames waiting to be written per endpoint; past this a frame is dropped and counted
 /// (a peer that stops reading must not grow the station's memory).
@@ -78,13 +79,14 @@ pub struct Transport {
 }
 
 impl Transport {
-    /// Bind `endpoint`; parsed messages go to `inbound` tagged with `index`. With
-    /// `signing`, only messages it admits do.
+    /// Bind `endpoint`; parsed messages go to `inbound` tagged with `index`, ringing
+    /// `wake` once set. With `signing`, only messages it admits do.
     pub fn open(
         index: usize,
         endpoint: Endpoint,
         inbound: Sender<Inbound>,
         signing: Option<Arc<SigningData>>,
+        wake: Arc<OnceLock<Wake>>,
     ) -> io::Result<Transport> {
         let stats = Arc::new(EndpointStats::default());
         let stop = Arc::new(AtomicBool::new(false));
@@ -95,6 +97,7 @@ impl Transport {
             stats: stats.clone(),
             stop: stop.clone(),
             signing,
+            wake,
         };
         let (local, threads) = match endpoint.mode {
             Mode::UdpOut | Mode::UdpIn => open_udp(&endpoint, ctx, out_rx)?,
@@ -138,6 +141,8 @@ struct Ctx {
     stats: Arc<EndpointStats>,
     stop: Arc<AtomicBool>,
     signing: Option<Arc<SigningData>>,
+    /// The station core's doorbell, once the bridge is attached to one.
+    wake: Arc<OnceLock<Wake>>,
 }
 
 impl Ctx {
@@ -155,6 +160,10 @@ impl Ctx {
         };
         if let Err(TrySendError::Full(_)) = self.inbound.try_send(m) {
             EndpointStats::add(&self.stats.overflow_in);
+        }
+        // A request is answered now, not at the core's next grid step.
+        if let Some(w) = self.wake.get() {
+            w.notify();
         }
     }
 }

@@ -99,6 +99,9 @@ struct EventQueue {
     tx: Sender<LinkEvent>,
     capacity: usize,
     drops: Arc<DropCounters>,
+    /// Rung once a read's (or a port change's) events are queued: the core takes them
+    /// now, not at its next grid step.
+    wake: crate::wake::Wake,
 }
 
 impl EventQueue {
@@ -106,6 +109,13 @@ impl EventQueue {
     /// a dropped event is counted, never waited for: this thread also writes the kill.
     fn offer(&self, e: LinkEvent) {
         let is_port = matches!(e, LinkEvent::Port { .. });
+        self.queue(e, is_port);
+        if is_port {
+            self.wake.notify();
+        }
+    }
+
+    fn queue(&self, e: LinkEvent, is_port: bool) {
         let room = if is_port {
             self.capacity
         } else {
@@ -225,7 +235,17 @@ impl LinkHandle {
         clock: StationClock,
         recorder: Option<Recorder>,
     ) -> io::Result<LinkHandle> {
-        LinkHandle::spawn_with_queues(connector, clock, recorder, EVENT_QUEUE, COMMAND_QUEUE)
+        LinkHandle::spawn_waking(connector, clock, recorder, crate::wake::Wake::default())
+    }
+
+    /// [`spawn`](Self::spawn), ringing `wake` whenever events are queued.
+    pub fn spawn_waking(
+        connector: Box<dyn Connector>,
+        clock: StationClock,
+        recorder: Option<Recorder>,
+        wake: crate::wake::Wake,
+    ) -> io::Result<LinkHandle> {
+        LinkHandle::spawn_inner(connector, clock, recorder, EVENT_QUEUE, COMMAND_QUEUE, wake)
     }
 
     /// [`spawn`](Self::spawn) with queues of the given sizes (tests fill small ones).
@@ -236,6 +256,18 @@ impl LinkHandle {
         event_queue: usize,
         command_queue: usize,
     ) -> io::Result<LinkHandle> {
+        let wake = crate::wake::Wake::default();
+        LinkHandle::spawn_inner(connector, clock, recorder, event_queue, command_queue, wake)
+    }
+
+    fn spawn_inner(
+        connector: Box<dyn Connector>,
+        clock: StationClock,
+        recorder: Option<Recorder>,
+        event_queue: usize,
+        command_queue: usize,
+        wake: crate::wake::Wake,
+    ) -> io::Result<LinkHandle> {
         let event_queue = event_queue.max(PORT_EVENT_RESERVE + 1);
         let (ev_tx, ev_rx) = crossbeam_channel::bounded(event_queue);
         let command_capacity = command_queue.max(KILL_RESERVE + 1);
@@ -245,6 +277,7 @@ impl LinkHandle {
             tx: ev_tx,
             capacity: event_queue,
             drops: drops.clone(),
+            wake,
         };
         let stop = Arc::new(AtomicBool::new(false));
         let description = connector.describe();
@@ -392,6 +425,7 @@ fn link_thread(
                     if noise > 0 {
                         events.offer(LinkEvent::Noise { t, bytes: noise });
                     }
+                    events.wake.notify();
                 }
                 Err(e) => break Some(e),
             }

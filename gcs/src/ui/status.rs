@@ -17,7 +17,13 @@ pub fn status_ui(ui: &mut egui::Ui, station: &Station, now: f64) {
                 .size(16.0),
         );
         ui.separator();
-        let motors = station.motor_state().map_or("—", |m| m.name());
+        // Armed reports its motors as running (`fa` 1); they turn at idle on the floor.
+        let motors = match (station.mode(), station.motor_state()) {
+            (Some(hexa_protocol::FlightMode::Armed), Some(hexa_protocol::MotorState::Flying)) => {
+                "idle (disarms itself after 10 s)"
+            }
+            (_, m) => m.map_or("—", |m| m.name()),
+        };
         ui.label(format!("Motors: {motors}"));
         ui.separator();
         match station.failsafe() {

@@ -221,6 +221,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                         s.heartbeats,
                         out.display()
                     );
+                    if s.messages == 0 {
+                        eprintln!(
+                            "hexa-gcs: {} holds no vehicle telemetry: the log is empty",
+                            file.display()
+                        );
+                    }
                 }
                 None => {
                     let rows = hexa_gcs::export::write_csv(&rec, w)?;

@@ -245,14 +245,13 @@ fn core_thread(
     });
     let period = Duration::from_secs_f64(CORE_PERIOD_S);
     let mut events = Vec::new();
-    let wake = shared.lock().station.wake.clone();
     // The thread's own pacing is wall time; what it stamps is the station clock.
     let mut due = Instant::now();
     while !stop.load(Ordering::Acquire) {
         // Only a MAVLink client needs telemetry sooner than the next grid step (a window
         // draws at most every 16 ms): without a bridge the core keeps to its grid, and
         // costs what it did.
-        let mut wake_on_events = false;
+        let mut wake = None;
         if !stalled.load(Ordering::Acquire) {
             events.clear();
             if let Some(s) = source.as_mut() {
@@ -261,7 +260,11 @@ fn core_thread(
             let mut core = shared.lock();
             let now = core.station.clock.now();
             core.step(now, &events);
-            wake_on_events = pacing == Pacing::GridAndEvents && core.bridge.is_some();
+            // Taken each step: the window replaces the station (a recording opened,
+            // back to live), and its doorbell with it.
+            if pacing == Pacing::GridAndEvents && core.bridge.is_some() {
+                wake = Some(core.station.wake.clone());
+            }
         }
         due += period;
         let now = Instant::now();
@@ -276,13 +279,15 @@ fn core_thread(
         // fraction of a millisecond, not up to a whole period later. What runs on a
         // grid (heartbeats, kill repeats, the Manual stream) fires on its own due
         // times, however many steps come between.
-        if !wake_on_events {
+        let Some(wake) = wake else {
             std::thread::sleep(due.saturating_duration_since(Instant::now()));
             continue;
-        }
-        while wake.wait_until(due) {
+        };
+        // A flood of rings (a busy link, a client sending as fast as it can) never
+        // holds off the grid step: its gamepad poll, its kill chord, its stop check.
+        while Instant::now() < due && wake.wait_until(due) {
             if stop.load(Ordering::Acquire) || stalled.load(Ordering::Acquire) {
-                continue;
+                break;
             }
             let mut core = shared.lock();
             let now = core.station.clock.now();

@@ -388,6 +388,9 @@ pub struct GestureCommand {
     pub refused: bool,
 }
 
+/// Values kept per token with their cycle ([`TelemetryStore::value_as_of_cycle`]).
+pub const CYCLE_SLOTS: usize = 4;
+
 /// Every downlink quantity's [`Series`], indexed by token, plus the commands sent.
 #[derive(Debug, Clone)]
 pub struct TelemetryStore {
@@ -396,11 +399,12 @@ pub struct TelemetryStore {
     gesture_commands: Vec<GestureCommand>,
     /// Last wire value of every token, and when it arrived.
     latest: Vec<Option<(f64, i32)>>,
-    /// Per token, its last two wire values with the telemetry cycle (the `tm` before
-    /// them, ms) each belongs to: one station step may take in the end of one cycle and
-    /// the start of the next, and a message must not mix them (SPEC §3: the tokens after
-    /// a `tm` belong to that time).
-    by_cycle: Vec<[Option<(i32, i32)>; 2]>,
+    /// Per token, its last [`CYCLE_SLOTS`] wire values with the telemetry cycle (the
+    /// `tm` before them, ms) each belongs to, newest first: one station step may take in
+    /// the end of one cycle and the start of the next (several, when it lags: a replay
+    /// at 16×), and a message must not take a value from a cycle after its own (SPEC §3:
+    /// the tokens after a `tm` belong to that time).
+    by_cycle: Vec<[Option<(i32, i32)>; CYCLE_SLOTS]>,
     /// The `tm` of the cycle arriving now.
     cycle: Option<i32>,
 }
@@ -418,7 +422,7 @@ impl TelemetryStore {
             commands: Vec::new(),
             gesture_commands: Vec::new(),
             latest: vec![None; COUNT],
-            by_cycle: vec![[None; 2]; COUNT],
+            by_cycle: vec![[None; CYCLE_SLOTS]; COUNT],
             cycle: None,
         }
     }
@@ -433,10 +437,16 @@ impl TelemetryStore {
             *l = Some((t, wire));
         }
         if id == TokenId::Clock {
+            // The vehicle's clock went back: a reboot. Its earlier cycles are no
+            // earlier than the new ones; forget them.
+            if self.cycle.is_some_and(|c| wire < c) {
+                self.by_cycle.fill([None; CYCLE_SLOTS]);
+            }
             self.cycle = Some(wire);
         }
         if let (Some(c), Some(slots)) = (self.cycle, self.by_cycle.get_mut(id as usize)) {
-            *slots = [Some((c, wire)), slots[0]];
+            slots.rotate_right(1);
+            slots[0] = Some((c, wire));
         }
     }
 
@@ -446,13 +456,15 @@ impl TelemetryStore {
     }
 
     /// The wire value `id` had as of cycle `cycle`: sent in it, or held from an earlier
-    /// one — never one from a later cycle (`None` when only later ones are known).
+    /// one. Only when every value kept is from a later cycle (a step more than
+    /// [`CYCLE_SLOTS`] cycles behind) the oldest of them: near, rather than none.
     pub fn value_as_of_cycle(&self, id: TokenId, cycle: i32) -> Option<i32> {
         let slots = self.by_cycle.get(id as usize)?;
-        slots
-            .iter()
-            .flatten()
+        let mut known = slots.iter().flatten();
+        known
+            .clone()
             .find(|(c, _)| *c <= cycle)
+            .or_else(|| known.next_back())
             .map(|(_, v)| *v)
     }
 
@@ -518,5 +530,39 @@ impl TelemetryStore {
                 .first()
                 .map_or(DEFAULT_CAP_SAMPLES, |s| s.cap_chunks * CHUNK),
         );
+    }
+}
+
+#[cfg(test)]
+mod cycle_tests {
+    use super::*;
+
+    #[test]
+    fn values_as_of_a_cycle_are_never_later_ones_and_a_reboot_forgets_the_old() {
+        let mut s = TelemetryStore::with_cap(64);
+        // Before any `tm`: no cycle known.
+        s.record(0.0, TokenId::GyroX, 5);
+        assert_eq!(s.cycle_of_latest(TokenId::GyroX), None);
+        for (tm, gyro) in [(100, 1), (133, 2), (166, 3)] {
+            s.record(0.1, TokenId::Clock, tm);
+            s.record(0.1, TokenId::GyroX, gyro);
+        }
+        assert_eq!(s.cycle_of_latest(TokenId::GyroX), Some(166));
+        assert_eq!(s.value_as_of_cycle(TokenId::GyroX, 133), Some(2));
+        assert_eq!(s.value_as_of_cycle(TokenId::GyroX, 150), Some(2), "held");
+        assert_eq!(s.value_as_of_cycle(TokenId::GyroX, 500), Some(3));
+        // Older than anything kept: the oldest kept, not nothing.
+        assert_eq!(s.value_as_of_cycle(TokenId::GyroX, 50), Some(1));
+        // Only CYCLE_SLOTS are kept.
+        for (tm, gyro) in [(200, 4), (233, 5), (266, 6)] {
+            s.record(0.2, TokenId::Clock, tm);
+            s.record(0.2, TokenId::GyroX, gyro);
+        }
+        assert_eq!(s.value_as_of_cycle(TokenId::GyroX, 133), Some(3));
+        // A reboot: the clock starts again; the old cycles are forgotten.
+        s.record(0.3, TokenId::Clock, 1);
+        assert_eq!(s.value_as_of_cycle(TokenId::GyroX, 1), None);
+        s.record(0.3, TokenId::GyroX, 9);
+        assert_eq!(s.value_as_of_cycle(TokenId::GyroX, 1), Some(9));
     }
 }

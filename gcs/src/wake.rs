@@ -19,6 +19,11 @@ impl Wake {
         bell.notify_one();
     }
 
+    /// Whether `other` is this same doorbell (a clone of it).
+    pub fn same(&self, other: &Wake) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+
     /// Wait until rung or `deadline`; whether it was rung. Each ring is taken once.
     pub fn wait_until(&self, deadline: Instant) -> bool {
         let (rung, bell) = &*self.0;

@@ -410,3 +410,97 @@ fn on_a_driven_clock_heartbeats_sit_exactly_on_their_grid_and_a_stall_skips_slot
     // 7.35 s of clock minus the 0.35 s stall's three or four slots.
     assert!((70..=73).contains(&hb.len()), "{} heartbeats", hb.len());
 }
+
+/// Issue 31: with a MAVLink bridge attached the core also steps whenever the link or a
+/// client rings it. A client flooding the bridge with valid frames as fast as it can
+/// must change nothing on the grid: heartbeats at 10 Hz without a gap, the Manual
+/// stream at 25 Hz, the gamepad still read — and the thread still stops at once.
+#[test]
+fn a_flooding_mavlink_client_does_not_hold_off_the_grid_duties() {
+    use hexa_gcs::bridge::{Bridge, BridgeConfig, Endpoint, Mode};
+    use mavlink::dialects::common::{HEARTBEAT_DATA, MavMessage};
+
+    let (fake, station) = Fake::connected_station();
+    let mut core = StationCore::new(station);
+    let bridge = Bridge::open(BridgeConfig {
+        endpoints: vec![Endpoint {
+            mode: Mode::UdpIn,
+            addr: "127.0.0.1:0".parse().expect("addr"),
+        }],
+        commands: false,
+        sysid: 1,
+        signing_key: None,
+    })
+    .expect("bridge");
+    let to = bridge.local_addrs()[0];
+    core.bridge = Some(bridge);
+    let core = SharedCore::new(core);
+    let vehicle = fake_vehicle(fake.clone(), Duration::from_secs(4), |_| {
+        (FlightMode::Manual, 1)
+    });
+    // The gamepad, counting how often the grid step reads it (every 5 ms: 200 Hz).
+    let polls = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+    struct CountingPad(std::sync::Arc<std::sync::atomic::AtomicU64>, StillPad);
+    impl InputSource for CountingPad {
+        fn poll(&mut self, out: &mut Vec<InputEvent>) {
+            self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            self.1.poll(out);
+        }
+    }
+    let p = polls.clone();
+    let pad: GamepadFactory = Box::new(move || {
+        Ok(Box::new(CountingPad(p, StillPad { sent: false })) as Box<dyn InputSource>)
+    });
+    let thread = CoreThread::spawn(core.clone(), Some(pad)).expect("core thread");
+    let client = std::net::UdpSocket::bind("127.0.0.1:0").expect("client");
+    let frame = hexa_gcs::bridge::frame(
+        mavlink::MavHeader {
+            system_id: 255,
+            component_id: 190,
+            sequence: 0,
+        },
+        &MavMessage::HEARTBEAT(HEARTBEAT_DATA::DEFAULT),
+    )
+    .expect("frame");
+    let start = Instant::now();
+    let mut sent = 0u64;
+    while start.elapsed() < Duration::from_secs(3) {
+        if client.send_to(&frame, to).is_ok() {
+            sent += 1;
+        }
+    }
+    let poll_rate = polls.load(std::sync::atomic::Ordering::Relaxed) as f64 / 3.0;
+    let stopping = Instant::now();
+    drop(thread);
+    let stop_took = stopping.elapsed();
+    let _ = vehicle.join();
+    let totals = core.lock().bridge.as_ref().map(|b| b.totals());
+    println!("flood: {sent} frames sent in 3 s; bridge {totals:?}; stop took {stop_took:?}");
+    assert!(sent > 10_000, "a flood: {sent}");
+    println!("gamepad read {poll_rate:.0} times a second");
+    assert!(
+        poll_rate > 150.0,
+        "the grid step kept its pace: {poll_rate:.0} Hz"
+    );
+    assert!(
+        stop_took < Duration::from_millis(500),
+        "stopped in {stop_took:?}"
+    );
+    let hb = sent_times(&core, TokenId::Heartbeat);
+    let span = hb.last().copied().unwrap_or(0.0) - hb.first().copied().unwrap_or(0.0);
+    let rate = (hb.len() as f64 - 1.0) / span;
+    println!("heartbeats {rate:.2} Hz, max gap {:.3} s", max_gap(&hb));
+    assert!(span > 2.5, "heartbeats throughout: {span:.2} s");
+    assert!((rate - 10.0).abs() < 1.0, "heartbeat rate {rate:.3} Hz");
+    assert!(max_gap(&hb) < 0.3, "heartbeat gap {:.3} s", max_gap(&hb));
+    for id in manual_stream() {
+        let t = sent_times(&core, id);
+        let span = t.last().copied().unwrap_or(0.0) - t.first().copied().unwrap_or(0.0);
+        let rate = (t.len() as f64 - 1.0) / span;
+        assert!(
+            span > 2.5 && (rate - 25.0).abs() < 2.5,
+            "{} at {rate:.2} Hz over {span:.2} s",
+            id.entry().name
+        );
+    }
+}

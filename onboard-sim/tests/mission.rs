@@ -556,5 +556,43 @@ fn a_landing_asked_as_tracking_begins_ends_on_the_floor() {
             b.v.truth().position.z
         );
         assert_eq!(b.v.pwm(), [1000; 6]);
+        let up = -b.v.truth().position.z;
+        assert!(
+            up < 0.05,
+            "seed {seed}: motors off {up:.2} m above the floor"
+        );
+    }
+}
+
+/// The other side of the rule above: an ultrasonic sensor that never answers (dead,
+/// unplugged) is not taken for the floor while the vehicle flies. It takes off on
+/// its other estimates, lands, and its motors stop only near the floor, never at
+/// flight height.
+#[test]
+fn a_silent_sonar_is_not_taken_for_the_floor_in_the_air() {
+    let mut config = VehicleConfig {
+        seed: 3,
+        ..VehicleConfig::default()
+    };
+    // Nothing in range, ever: every reading is "no echo".
+    config.sensors.ultrasonic_min_m = 50.0;
+    config.sensors.ultrasonic_max_m = 60.0;
+    let mut b = Bench::new(config);
+    b.run(3.0);
+    b.send(TokenId::TakeOff, 1);
+    assert!(b.run_until(5.0, |b| b.mode() == FlightMode::Tracking));
+    b.run(6.0);
+    let flying = -b.v.truth().position.z;
+    b.send(TokenId::Land, 1);
+    let mut lowest_cut = None;
+    b.run_until(30.0, |b| {
+        if b.mode() == FlightMode::Ground && lowest_cut.is_none() {
+            lowest_cut = Some(-b.v.truth().position.z);
+        }
+        b.mode() == FlightMode::Ground
+    });
+    println!("flying at {flying:.2} m; motors stopped at {lowest_cut:?} m");
+    if let Some(up) = lowest_cut {
+        assert!(up < 0.1, "motors stopped {up:.2} m above the floor");
     }
 }

@@ -272,6 +272,16 @@ pub fn status_text(severity: MavSeverity, text: &str) -> Vec<MavMessage> {
         }));
         rest = &rest[cut..];
     }
+    // A chunked text that fills its last chunk exactly ends with an empty one: a client
+    // knows the end by a chunk shorter than 50.
+    if id != 0 && text.len().is_multiple_of(STATUSTEXT_CHARS) {
+        out.push(MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+            severity,
+            text: "".into(),
+            id,
+            chunk_seq: out.len().min(255) as u8,
+        }));
+    }
     out
 }
 

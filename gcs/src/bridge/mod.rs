@@ -42,6 +42,8 @@ pub const VEHICLE_HEARD_S: f64 = 2.0;
 pub const CLIENT_HEARD_S: f64 = 5.0;
 /// Parsed messages waiting for the core; past this they are dropped and counted.
 pub const INBOUND_QUEUE: usize = 1024;
+/// Messages taken from the inbound queue per core step.
+pub const INBOUND_PER_STEP: usize = 64;
 /// MAVLink's component id of an autopilot.
 pub const COMPONENT_ID: u8 = 1;
 
@@ -179,7 +181,7 @@ pub struct Bridge {
     clients: Vec<Client>,
     out: Vec<MavMessage>,
     signing: Option<std::sync::Arc<mavlink::SigningData>>,
-    wake: std::sync::Arc<std::sync::OnceLock<crate::wake::Wake>>,
+    wake: std::sync::Arc<std::sync::Mutex<Option<crate::wake::Wake>>>,
 }
 
 impl Bridge {
@@ -187,14 +189,20 @@ impl Bridge {
     pub fn open(config: BridgeConfig) -> Result<Bridge, BridgeError> {
         let (tx, inbound) = bounded(INBOUND_QUEUE);
         let signing = config.signing_key.map(signing::signing_data);
-        let wake = std::sync::Arc::new(std::sync::OnceLock::new());
+        let wake = std::sync::Arc::new(std::sync::Mutex::new(None));
+        let intake = transport::Intake {
+            signing: signing.clone(),
+            wake: wake.clone(),
+            own: Some((u32::from(config.sysid), COMPONENT_ID)),
+        };
         let mut transports = Vec::new();
         for (i, e) in config.endpoints.iter().enumerate() {
-            let t = Transport::open(i, e.clone(), tx.clone(), signing.clone(), wake.clone())
-                .map_err(|error| BridgeError {
+            let t = Transport::open(i, e.clone(), tx.clone(), intake.clone()).map_err(|error| {
+                BridgeError {
                     endpoint: e.clone(),
                     error,
-                })?;
+                }
+            })?;
             log::info!("MAVLink {} (bound to {})", t.endpoint, t.local);
             transports.push(t);
         }
@@ -212,11 +220,12 @@ impl Bridge {
         })
     }
 
-    /// Ring `wake` when a client's message arrives (the station core's doorbell; the
-    /// first one given stays).
+    /// Ring `wake` when a client's message arrives: the station core's doorbell, which
+    /// changes when the window replaces its station.
     pub fn wake_with(&self, wake: &crate::wake::Wake) {
-        if self.wake.get().is_none() {
-            let _ = self.wake.set(wake.clone());
+        let mut slot = self.wake.lock().unwrap_or_else(|p| p.into_inner());
+        if !slot.as_ref().is_some_and(|w| w.same(wake)) {
+            *slot = Some(wake.clone());
         }
     }
 
@@ -236,7 +245,13 @@ impl Bridge {
         let mut out = std::mem::take(&mut self.out);
         out.clear();
         self.uplink.station_stick = station_stick;
-        while let Ok(m) = self.inbound.try_recv() {
+        // At most so many per step, the rest at the next: a flood of requests must not
+        // hold the core (and the vehicle's heartbeat) for long; past the queue's size
+        // messages are dropped and counted.
+        for _ in 0..INBOUND_PER_STEP {
+            let Ok(m) = self.inbound.try_recv() else {
+                break;
+            };
             self.heard(now, &m);
             let from = uplink::Sender {
                 system: m.header.system_id,

@@ -37,8 +37,26 @@ impl WallAnchor {
 /// The anchor of a recording file: its modification time is the time of its last
 /// record (the recorder appends to the end and flushes every 0.1 s). A recording holds
 /// station time only; a copy that did not keep the time moves every timestamp by the
-/// same amount, never their order or spacing.
+/// same amount, never their order or spacing. A recording damaged midway lost its end,
+/// so its last record read is not the file's last: then the start time the station
+/// put in the file's name (local time, to the millisecond) anchors its first record.
 pub fn anchor_from_file(path: &std::path::Path, rec: &Recording) -> io::Result<WallAnchor> {
+    if matches!(rec.tail, crate::recording::Tail::Damaged { .. }) {
+        if let (Some(unix_us), Some((start, _))) = (start_in_name(path), rec.span()) {
+            log::warn!(
+                "{}: damaged midway; times from the start in its name",
+                path.display()
+            );
+            return Ok(WallAnchor {
+                station_s: start,
+                unix_us,
+            });
+        }
+        log::warn!(
+            "{}: damaged midway and no start time in its name: times are late by what was lost",
+            path.display()
+        );
+    }
     let modified = std::fs::metadata(path)?.modified()?;
     let unix_us = modified
         .duration_since(std::time::UNIX_EPOCH)
@@ -47,6 +65,16 @@ pub fn anchor_from_file(path: &std::path::Path, rec: &Recording) -> io::Result<W
         station_s: rec.span().map_or(0.0, |(_, end)| end),
         unix_us,
     })
+}
+
+/// The start time in a station recording's name (`hexa-2026-12-21_18-02-58.123.hexarec`,
+/// local time), µs since the Unix epoch.
+fn start_in_name(path: &std::path::Path) -> Option<u64> {
+    let stem = path.file_name()?.to_str()?.strip_prefix("hexa-")?;
+    let stamp = stem.strip_suffix(".hexarec")?;
+    let naive = chrono::NaiveDateTime::parse_from_str(stamp, "%Y-%m-%d_%H-%M-%S%.3f").ok()?;
+    let local = naive.and_local_timezone(chrono::Local).earliest()?;
+    u64::try_from(local.timestamp_micros()).ok()
 }
 
 /// What an export wrote.
@@ -105,6 +133,23 @@ pub fn write_tlog<W: Write>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_recordings_name_gives_its_start() {
+        let t = start_in_name(std::path::Path::new(
+            "/x/hexa-2026-12-21_18-02-58.123.hexarec",
+        ))
+        .expect("parses");
+        let back = chrono::DateTime::from_timestamp_micros(t as i64)
+            .expect("valid")
+            .with_timezone(&chrono::Local);
+        assert_eq!(
+            back.format("%Y-%m-%d_%H-%M-%S%.3f").to_string(),
+            "2026-12-21_18-02-58.123"
+        );
+        assert!(start_in_name(std::path::Path::new("/x/flight.hexarec")).is_none());
+        assert!(start_in_name(std::path::Path::new("/x/hexa-garbage.hexarec")).is_none());
+    }
 
     #[test]
     fn the_anchor_maps_station_time_to_the_wall_clock() {

@@ -6,7 +6,7 @@
 use std::io::{self, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream, UdpSocket};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -43,7 +43,8 @@ pub struct EndpointStats {
     pub messages_in: AtomicU64,
     /// Datagrams without one valid MAVLink message, and frames that did not parse.
     pub garbage_in: AtomicU64,
-    /// Datagrams from an address other than the udpout peer, ignored.
+    /// Datagrams from an address other than the udpout peer, and frames with our own
+    /// system and component id, ignored.
     pub foreign_in: AtomicU64,
     /// Messages dropped because the station core did not take them in time.
     pub overflow_in: AtomicU64,
@@ -79,14 +80,13 @@ pub struct Transport {
 }
 
 impl Transport {
-    /// Bind `endpoint`; parsed messages go to `inbound` tagged with `index`, ringing
-    /// `wake` once set. With `signing`, only messages it admits do.
+    /// Bind `endpoint`; parsed messages go to `inbound` tagged with `index`, taken in
+    /// as `intake` says.
     pub fn open(
         index: usize,
         endpoint: Endpoint,
         inbound: Sender<Inbound>,
-        signing: Option<Arc<SigningData>>,
-        wake: Arc<OnceLock<Wake>>,
+        intake: Intake,
     ) -> io::Result<Transport> {
         let stats = Arc::new(EndpointStats::default());
         let stop = Arc::new(AtomicBool::new(false));
@@ -96,8 +96,7 @@ impl Transport {
             inbound,
             stats: stats.clone(),
             stop: stop.clone(),
-            signing,
-            wake,
+            intake,
         };
         let (local, threads) = match endpoint.mode {
             Mode::UdpOut | Mode::UdpIn => open_udp(&endpoint, ctx, out_rx)?,
@@ -140,9 +139,19 @@ struct Ctx {
     inbound: Sender<Inbound>,
     stats: Arc<EndpointStats>,
     stop: Arc<AtomicBool>,
-    signing: Option<Arc<SigningData>>,
-    /// The station core's doorbell, once the bridge is attached to one.
-    wake: Arc<OnceLock<Wake>>,
+    intake: Intake,
+}
+
+/// How an endpoint takes messages in: shared by all of a bridge's endpoints.
+#[derive(Clone, Default)]
+pub struct Intake {
+    /// With a key, only messages it admits.
+    pub signing: Option<Arc<SigningData>>,
+    /// The station core's doorbell, rung per message once the bridge is attached.
+    pub wake: Arc<Mutex<Option<Wake>>>,
+    /// Our own system and component: a frame claiming them is ours coming back (a
+    /// loop, or a captured signed frame replayed: its stream is not one we track).
+    pub own: Option<(u32, u8)>,
 }
 
 impl Ctx {
@@ -162,7 +171,13 @@ impl Ctx {
             EndpointStats::add(&self.stats.overflow_in);
         }
         // A request is answered now, not at the core's next grid step.
-        if let Some(w) = self.wake.get() {
+        if let Some(w) = self
+            .intake
+            .wake
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .as_ref()
+        {
             w.notify();
         }
     }
@@ -176,11 +191,17 @@ pub struct Parsed {
     pub garbage: u64,
     pub unsigned: u64,
     pub bad_signature: u64,
+    /// Frames with our own system and component id.
+    pub own: u64,
 }
 
 /// The message in a raw frame the signing admitted, or what to count instead.
-fn decode(raw: &MAVLinkMessageRaw, signing: Option<&SigningData>, p: &mut Parsed) {
-    match admit(raw, signing) {
+fn decode(raw: &MAVLinkMessageRaw, intake: &Intake, p: &mut Parsed) {
+    if intake.own == Some((raw.system_id(), raw.component_id())) {
+        p.own += 1;
+        return;
+    }
+    match admit(raw, intake.signing.as_deref()) {
         Admission::Admitted => {}
         Admission::Unsigned => return p.unsigned += 1,
         Admission::BadSignature => return p.bad_signature += 1,
@@ -200,26 +221,26 @@ fn decode(raw: &MAVLinkMessageRaw, signing: Option<&SigningData>, p: &mut Parsed
 
 /// Every message in one datagram, in order, and what was dropped; a datagram without
 /// any frame counts as garbage. Frames with a bad checksum are skipped by the crate's
-/// framing; with `signing`, only the frames it admits are messages.
-pub fn parse_datagram_signed(bytes: &[u8], signing: Option<&SigningData>) -> Parsed {
+/// framing; with a key, only the frames it admits are messages.
+pub fn parse_datagram_with(bytes: &[u8], intake: &Intake) -> Parsed {
     let mut reader = MavlinkReader::new(bytes);
     let mut p = Parsed::default();
     loop {
         match reader.read_any_raw_message::<MavMessage>() {
-            Ok(raw) => decode(&raw, signing, &mut p),
+            Ok(raw) => decode(&raw, intake, &mut p),
             Err(MessageReadError::Parse(_)) => p.garbage += 1,
             Err(MessageReadError::Io(_)) => break,
         }
     }
-    if p.messages.is_empty() && p.garbage + p.unsigned + p.bad_signature == 0 {
+    if p.messages.is_empty() && p.garbage + p.unsigned + p.bad_signature + p.own == 0 {
         p.garbage = 1;
     }
     p
 }
 
-/// [`parse_datagram_signed`] without a key: the messages and the garbage count.
+/// [`parse_datagram_with`] without a key: the messages and the garbage count.
 pub fn parse_datagram(bytes: &[u8]) -> (Vec<(MavHeader, MavMessage)>, u64) {
-    let p = parse_datagram_signed(bytes, None);
+    let p = parse_datagram_with(bytes, &Intake::default());
     (p.messages, p.garbage)
 }
 
@@ -229,6 +250,7 @@ impl Ctx {
             (p.garbage, &self.stats.garbage_in),
             (p.unsigned, &self.stats.unsigned_in),
             (p.bad_signature, &self.stats.bad_signature_in),
+            (p.own, &self.stats.foreign_in),
         ] {
             c.fetch_add(n, Ordering::Relaxed);
         }
@@ -300,7 +322,7 @@ fn udp_reader(
             EndpointStats::add(&ctx.stats.foreign_in);
             continue;
         }
-        let parsed = parse_datagram_signed(&buf[..n], ctx.signing.as_deref());
+        let parsed = parse_datagram_with(&buf[..n], &ctx.intake);
         ctx.count(&parsed);
         if !parsed.messages.is_empty() && fixed_peer.is_none() {
             // Only a sender that speaks MAVLink (signed, with a key) becomes the one
@@ -414,7 +436,7 @@ fn tcp_reader(stream: TcpStream, from: SocketAddr, ctx: Ctx) {
         match reader.read_any_raw_message::<MavMessage>() {
             Ok(raw) => {
                 let mut p = Parsed::default();
-                decode(&raw, ctx.signing.as_deref(), &mut p);
+                decode(&raw, &ctx.intake, &mut p);
                 ctx.count(&p);
                 for (h, m) in p.messages {
                     ctx.deliver(from, h, m);

@@ -5,7 +5,7 @@
 //! `--mavlink-commands` nothing here reaches the vehicle.
 
 use hexa_protocol::fsm::{self, Effect, Input, Preconditions};
-use hexa_protocol::{FlightMode, TokenId};
+use hexa_protocol::{FlightMode, MotorState, TokenId};
 use mavlink::dialects::common::{
     COMMAND_ACK_DATA, COMMAND_LONG_DATA, MANUAL_CONTROL_DATA, MavCmd, MavMessage, MavModeFlag,
     MavResult, MavSeverity,
@@ -391,6 +391,20 @@ impl Uplink {
                 let mode = station.mode();
                 // Asked for what already holds: answered, nothing sent (MAVSDK and
                 // QGroundControl disarm after a landing the vehicle ended itself).
+                let motor_test = station.motor_state() == Some(MotorState::Test);
+                if !arm && motor_test {
+                    // The HEARTBEAT says armed while the bench test spins them; that
+                    // test is the station's, and stops there (or by KILL).
+                    return self.refuse(
+                        now,
+                        from,
+                        &name,
+                        "the motor test is on: stop it at the station, or force the disarm (KILL)",
+                        false,
+                        station,
+                        out,
+                    );
+                }
                 let already = match (arm, mode) {
                     (true, Some(m)) => m.motors_on(),
                     (false, Some(m)) => m == FlightMode::Ground,
@@ -732,5 +746,17 @@ mod tests {
         assert_eq!(joined, long);
         let one = status_text(MavSeverity::MAV_SEVERITY_INFO, "mode Tracking");
         assert!(matches!(&one[..], [MavMessage::STATUSTEXT(s)] if s.id == 0));
+        // Exactly two chunks' worth: an empty third ends it.
+        let full = "x".repeat(100);
+        let parts = status_text(MavSeverity::MAV_SEVERITY_INFO, &full);
+        assert_eq!(parts.len(), 3);
+        assert!(matches!(&parts[2], MavMessage::STATUSTEXT(s)
+            if s.text.to_str().unwrap_or("?").is_empty() && s.chunk_seq == 2));
+        // Exactly one chunk: not chunked, no end marker needed.
+        let fifty = "y".repeat(50);
+        assert!(
+            matches!(&status_text(MavSeverity::MAV_SEVERITY_INFO, &fifty)[..],
+            [MavMessage::STATUSTEXT(s)] if s.id == 0)
+        );
     }
 }

@@ -495,7 +495,12 @@ impl Firmware {
                 self.touchdown.forget_range();
             }
             FlightMode::Manual | FlightMode::Armed => self.killed = false,
-            FlightMode::Landing => self.touchdown.restart_count(),
+            FlightMode::Landing => {
+                // Still the state landed from: a landing right after the take-off.
+                let fresh = self.fsm.state() == FlightMode::Tracking
+                    && self.fsm.time_in_state(now.0) < touchdown::FRESH_TRACKING_S;
+                self.touchdown.restart_count(fresh);
+            }
             FlightMode::Tracking => self.vision_seen = false,
         }
         self.fsm.force(to, now.0);

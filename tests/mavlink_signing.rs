@@ -8,10 +8,9 @@
 
 mod support;
 
-use std::path::Path;
 use std::process::{Command, Stdio};
 
-use support::{Proc, bin, free_udp_port, python_with, sim_pty, temp_dir};
+use support::{Proc, bin, free_udp_port, python_with, run_client, sim_pty, temp_dir};
 
 const PASSPHRASE: &str = "hexa field test 2026";
 
@@ -39,18 +38,10 @@ fn only_signed_fresh_messages_command_the_vehicle() {
             .spawn()
             .expect("hexa-gcs monitor"),
     );
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/clients/pymavlink_signing.py");
-    let out = Command::new(python)
-        .arg(&script)
-        .arg(port.to_string())
-        .arg(PASSPHRASE)
-        .output()
-        .expect("python3");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success() && stdout.lines().last().is_some_and(|l| l.starts_with("ok:")),
-        "{stdout}{}",
-        String::from_utf8_lossy(&out.stderr)
+    let stdout = run_client(
+        python,
+        "pymavlink_signing.py",
+        &[port.to_string(), PASSPHRASE.to_owned()],
     );
     println!("{stdout}");
     // The station's own count of what it dropped, from its last status line.

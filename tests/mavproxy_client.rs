@@ -18,7 +18,7 @@ fn mavproxy_arms_takes_off_and_lands_by_mode_as_a_person_types() {
     let (_sim, pty) = sim_pty(&["--seed", "8"]);
     let port = free_udp_port();
     let _station = station_with_mavlink(&pty, &format!("udpin:127.0.0.1:{port}"), "mavproxy");
-    let out = run_client(python, "mavproxy_session.py", port);
+    let out = run_client(python, "mavproxy_session.py", &[port.to_string()]);
     println!("{out}");
     for said in [
         "COMPONENT_ARM_DISARM: ACCEPTED",

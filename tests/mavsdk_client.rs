@@ -18,7 +18,7 @@ fn mavsdk_arms_takes_off_waits_for_in_air_lands_and_sees_it_disarm() {
     let (_sim, pty) = sim_pty(&["--seed", "8"]);
     let port = free_udp_port();
     let _station = station_with_mavlink(&pty, &format!("udpout:127.0.0.1:{port}"), "mavsdk");
-    let out = run_client(python, "mavsdk_flight.py", port);
+    let out = run_client(python, "mavsdk_flight.py", &[port.to_string()]);
     println!("{out}");
     for step in [
         "version:",

@@ -11,7 +11,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
-use support::{Proc, bin, python_with, sim_pty, temp_dir};
+use support::{Proc, bin, python_with, run_client, sim_pty, temp_dir};
 
 fn unix_us() -> u128 {
     SystemTime::now()
@@ -61,20 +61,15 @@ fn a_recorded_session_exports_as_a_tlog_pymavlink_reads() {
     let said = export(&tlog);
     assert!(said.contains("MAVLink messages"), "{said}");
     export(&csv);
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/clients/tlog_check.py");
-    let out = Command::new(python)
-        .arg(&script)
-        .arg(&tlog)
-        .arg(&csv)
-        .arg(start.to_string())
-        .arg(end.to_string())
-        .output()
-        .expect("python3");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success() && stdout.lines().last().is_some_and(|l| l.starts_with("ok:")),
-        "{stdout}{}",
-        String::from_utf8_lossy(&out.stderr)
+    let stdout = run_client(
+        python,
+        "tlog_check.py",
+        &[
+            tlog.as_os_str().to_owned(),
+            csv.as_os_str().to_owned(),
+            start.to_string().into(),
+            end.to_string().into(),
+        ],
     );
     println!("{said}{stdout}");
     // Each record: 8-byte big-endian µs, then a MAVLink 2 frame (0xFD).

@@ -300,15 +300,15 @@ pub fn station_with_mavlink(pty: &str, endpoint: &str, tag: &str) -> Proc {
     )
 }
 
-/// Run `tests/clients/<script> <port>`; its stdout, the test failing with everything
+/// Run `tests/clients/<script> <args…>`; its stdout, the test failing with everything
 /// it printed unless it exited 0 with a last line starting `ok:`.
-pub fn run_client(python: &str, script: &str, port: u16) -> String {
+pub fn run_client<A: AsRef<std::ffi::OsStr>>(python: &str, script: &str, args: &[A]) -> String {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/clients")
         .join(script);
     let out = Command::new(python)
         .arg(&path)
-        .arg(port.to_string())
+        .args(args)
         .output()
         .expect("python3");
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();

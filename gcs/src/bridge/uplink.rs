@@ -437,40 +437,22 @@ impl Uplink {
                 let standard = Some(c.param1)
                     .filter(|p| p.fract() == 0.0 && *p >= 0.0 && *p <= 255.0)
                     .map(|p| p as u32);
-                match standard.and_then(modes::from_standard) {
-                    Some(want) => match self.input_to(want, station) {
-                        Ok(Some(i)) => i,
-                        Ok(None) => {
-                            console(
-                                station,
-                                now,
-                                from,
-                                &format!("{name}: already in that mode"),
-                                false,
-                            );
-                            return MavResult::MAV_RESULT_ACCEPTED;
-                        }
-                        Err(reason) => {
-                            return self.refuse(now, from, &name, &reason, false, station, out);
-                        }
-                    },
-                    None => return MavResult::MAV_RESULT_UNSUPPORTED,
+                let Some(want) = standard.and_then(modes::from_standard) else {
+                    return MavResult::MAV_RESULT_UNSUPPORTED;
+                };
+                let to = self.input_to(want, station);
+                match self.mode_request(now, from, &name, to, station, out) {
+                    Ok(i) => i,
+                    Err(result) => return result,
                 }
             }
-            _ => match self.input_for_mode(c, station) {
-                Ok(Some(i)) => i,
-                Ok(None) => {
-                    console(
-                        station,
-                        now,
-                        from,
-                        &format!("{name}: already in that mode"),
-                        false,
-                    );
-                    return MavResult::MAV_RESULT_ACCEPTED;
+            _ => {
+                let to = self.input_for_mode(c, station);
+                match self.mode_request(now, from, &name, to, station, out) {
+                    Ok(i) => i,
+                    Err(result) => return result,
                 }
-                Err(reason) => return self.refuse(now, from, &name, &reason, false, station, out),
-            },
+            }
         };
         if input == Input::Kill {
             // Kill from every state, whatever the station believes, repeated until the
@@ -533,6 +515,33 @@ impl Uplink {
                 MavResult::MAV_RESULT_ACCEPTED
             }
             Err(e) => self.refuse(now, from, &name, &e.to_string(), true, station, out),
+        }
+    }
+
+    /// A mode request's input, or its answer: already there (ACCEPTED, nothing sent),
+    /// or refused with the reason.
+    fn mode_request(
+        &mut self,
+        now: f64,
+        from: Sender,
+        name: &str,
+        to: Result<Option<Input>, String>,
+        station: &mut Station,
+        out: &mut Vec<MavMessage>,
+    ) -> Result<Input, MavResult> {
+        match to {
+            Ok(Some(i)) => Ok(i),
+            Ok(None) => {
+                console(
+                    station,
+                    now,
+                    from,
+                    &format!("{name}: already in that mode"),
+                    false,
+                );
+                Err(MavResult::MAV_RESULT_ACCEPTED)
+            }
+            Err(reason) => Err(self.refuse(now, from, name, &reason, false, station, out)),
         }
     }
 

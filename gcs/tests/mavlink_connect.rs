@@ -231,13 +231,34 @@ fn arm_and_disarm_go_through_the_contract() {
     assert_eq!(acks(&got), vec![(ARM, MavResult::MAV_RESULT_DENIED)]);
     assert!(texts(&got).iter().any(|t| t.contains("in the air")));
     assert_eq!(r.commands_sent().len(), 2);
+    // MAVProxy's `land`: DO_LAND_START to component 0 is the landing input.
+    r.send(&MavMessage::COMMAND_LONG(
+        mavlink::dialects::common::COMMAND_LONG_DATA {
+            command: MavCmd::MAV_CMD_DO_LAND_START,
+            target_system: 1,
+            target_component: 0,
+            ..mavlink::dialects::common::COMMAND_LONG_DATA::DEFAULT
+        },
+    ));
+    assert_eq!(
+        acks(&r.run(0.1)),
+        vec![(
+            MavCmd::MAV_CMD_DO_LAND_START,
+            MavResult::MAV_RESULT_ACCEPTED
+        )]
+    );
+    assert!(
+        r.commands_sent()[2].starts_with("Cl1"),
+        "{:?}",
+        r.commands_sent()
+    );
     r.command(ARM, 0.0, 21196.0);
     assert_eq!(
         acks(&r.run(0.1)),
         vec![(ARM, MavResult::MAV_RESULT_ACCEPTED)]
     );
     assert!(
-        r.commands_sent()[2].starts_with("Kk1"),
+        r.commands_sent()[3].starts_with("Kk1"),
         "{:?}",
         r.commands_sent()
     );

@@ -62,6 +62,13 @@ impl Bench {
         self.v.firmware().state()
     }
 
+    /// Send `Ca1` and run 0.1 s; the mode it left the vehicle in.
+    fn arm(&mut self) -> FlightMode {
+        self.send(TokenId::Arm, 1);
+        self.run(0.1);
+        self.mode()
+    }
+
     fn run_until(&mut self, timeout: f64, mut pred: impl FnMut(&Bench) -> bool) -> bool {
         for _ in 0..(timeout * 100.0) as u64 {
             self.run(0.01);
@@ -457,9 +464,7 @@ fn armed_idles_on_the_floor_takes_off_and_disarms_by_itself() {
     assert!((9.95..10.2).contains(&after), "disarmed after {after:.2} s");
     assert_eq!(b.v.pwm(), [1000; 6]);
     // Disarm: motors off at once.
-    b.send(TokenId::Arm, 1);
-    b.run(0.1);
-    assert_eq!(b.mode(), FlightMode::Armed);
+    assert_eq!(b.arm(), FlightMode::Armed);
     b.send(TokenId::Arm, 0);
     b.v.step();
     assert_eq!((b.mode(), b.v.pwm()), (FlightMode::Ground, [1000; 6]));
@@ -472,9 +477,7 @@ fn arming_keeps_every_rule_of_take_off() {
     let mut b = Bench::new(VehicleConfig::default());
     b.v.apply_fault(Fault::Battery(20.4)); // 3.4 V a cell
     b.run(3.0);
-    b.send(TokenId::Arm, 1);
-    b.run(0.1);
-    assert_eq!(b.mode(), FlightMode::Ground);
+    assert_eq!(b.arm(), FlightMode::Ground);
     assert_eq!(b.v.pwm(), [1000; 6]);
     assert_eq!(
         b.last.get(&TokenId::RejectCode),
@@ -486,25 +489,19 @@ fn arming_keeps_every_rule_of_take_off() {
     let mut b = Bench::new(VehicleConfig::default());
     b.heartbeats = false;
     b.run(3.0);
-    b.send(TokenId::Arm, 1);
-    b.run(0.1);
-    assert_eq!(b.mode(), FlightMode::Ground);
+    assert_eq!(b.arm(), FlightMode::Ground);
 
     // Kill from Armed: Ground in the same tick, the flag raised.
     let mut b = Bench::new(VehicleConfig::default());
     b.run(3.0);
-    b.send(TokenId::Arm, 1);
-    b.run(0.1);
-    assert_eq!(b.mode(), FlightMode::Armed);
+    assert_eq!(b.arm(), FlightMode::Armed);
     b.send(TokenId::Kill, 1);
     b.v.step();
     assert_eq!((b.mode(), b.v.pwm()), (FlightMode::Ground, [1000; 6]));
     b.run(0.01);
     assert!(b.v.firmware().failsafe().contains(Failsafe::KILLED));
     // Arming again clears the kill flag, as a take-off does.
-    b.send(TokenId::Arm, 1);
-    b.run(0.1);
-    assert_eq!(b.mode(), FlightMode::Armed);
+    assert_eq!(b.arm(), FlightMode::Armed);
     assert!(!b.v.firmware().failsafe().contains(Failsafe::KILLED));
 
     // Link lost while armed: disarmed within the link timeout.
@@ -522,9 +519,7 @@ fn arming_keeps_every_rule_of_take_off() {
     assert!(b.v.firmware().failsafe().contains(Failsafe::BATTERY_LOW));
     b.v.apply_fault(Fault::Battery(21.42)); // recovers at rest: still a flat pack
     b.run(5.0);
-    b.send(TokenId::Arm, 1);
-    b.run(0.1);
-    assert_eq!(b.mode(), FlightMode::Ground);
+    assert_eq!(b.arm(), FlightMode::Ground);
     assert_eq!(
         b.v.firmware().commands().last_reason,
         RejectReason::Precondition as u8

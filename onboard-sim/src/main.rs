@@ -18,7 +18,7 @@ use hexa_sim::LinkConfig;
 use hexa_sim::faults::Fault;
 use hexa_sim::fc::FlightController;
 use hexa_sim::onboard::gestures::GestureModel;
-use hexa_sim::pil::{PilOptions, QemuFc};
+use hexa_sim::pil::{Board, Channel, PilOptions, QemuFc};
 use hexa_sim::transport::{self, Port, PtyHost, SerialDevice};
 use hexa_sim::{Vehicle, VehicleConfig, script};
 
@@ -125,7 +125,16 @@ enum Command {
         /// Serve the vehicle on a pty instead (prints `PTY <path>` first).
         #[arg(long)]
         pty: bool,
-        /// The image (default: where `cargo build -p hexa-fc --target
+        /// The board: `mps2` (QEMU's mps2-an386, image `hexa-fc`) or `f405` (the
+        /// STM32F405 on QEMU's netduinoplus2, image `hexa-fc-f405`).
+        #[arg(long, value_enum, default_value_t = Board::Mps2)]
+        board: Board,
+        /// What carries the ticks after the boot: `semihosting` (a frame per trap,
+        /// faster than real time) or `uart` (the board's UART, byte by byte, as on a
+        /// real board: about 0.8× real time).
+        #[arg(long, value_enum, default_value_t = ChannelArg::Semihosting)]
+        pil_channel: ChannelArg,
+        /// The image (default: the board's, where `cargo build -p hexa-fc --target
         /// thumbv7em-none-eabihf --profile fc` puts it).
         #[arg(long, value_name = "ELF")]
         image: Option<PathBuf>,
@@ -291,6 +300,24 @@ fn parse_room(s: &str) -> Result<[f64; 4], String> {
     }
 }
 
+/// `pil --pil-channel`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ChannelArg {
+    /// ARM semihosting on two host FIFOs: a frame per trap (QEMU only).
+    Semihosting,
+    /// The board's UART, byte by byte, as a real board has it.
+    Uart,
+}
+
+impl From<ChannelArg> for Channel {
+    fn from(c: ChannelArg) -> Channel {
+        match c {
+            ChannelArg::Semihosting => Channel::Semihosting,
+            ChannelArg::Uart => Channel::Uart,
+        }
+    }
+}
+
 /// `run` and `pil --script`: the script flown into the CSV, and the last line.
 fn fly_script<F: FlightController>(
     v: &mut Vehicle<F>,
@@ -322,16 +349,20 @@ fn print_costs(fc: &QemuFc) {
     let mean = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.0}"));
     eprintln!(
         "hexa-sim: MCU instructions (mean/max): attitude step {}/{}, position step {}/{}, \
-         whole tick {}/{}, per sample {}; stack peak {} B; real-time factor {:.2}",
-        mean(c.attitude.mean_instructions()),
-        c.attitude.max_instructions(),
-        mean(c.position.mean_instructions()),
-        c.position.max_instructions(),
-        mean(c.tick.mean_instructions()),
-        c.tick.max_instructions(),
+         whole tick {}/{}, per sample {}; stack peak {} B; real-time factor {:.2} \
+         ({:.0} µs a tick; {:.1} B down, {:.1} B up a tick)",
+        mean(c.mean_instructions(&c.attitude)),
+        c.max_instructions(&c.attitude),
+        mean(c.mean_instructions(&c.position)),
+        c.max_instructions(&c.position),
+        mean(c.mean_instructions(&c.tick)),
+        c.max_instructions(&c.tick),
         mean(c.sample_instructions()),
         c.stack_peak,
-        c.real_time_factor()
+        c.real_time_factor(),
+        c.wall_per_tick().as_secs_f64() * 1e6,
+        c.bytes_to_fc as f64 / c.exchanged.max(1) as f64,
+        c.bytes_from_fc as f64 / c.exchanged.max(1) as f64,
     );
 }
 
@@ -402,16 +433,18 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             script,
             out,
             pty,
+            board,
+            pil_channel,
             image,
             qemu,
         } => {
             let config = config(&common);
-            let options = PilOptions {
-                image: image.unwrap_or_else(PilOptions::default_image),
-                qemu,
-                estimator: common.estimator.into(),
-                link: config.link,
-            };
+            let mut options = PilOptions::new(board, common.estimator.into(), config.link);
+            options.qemu = qemu;
+            options.channel = pil_channel.into();
+            if let Some(image) = image {
+                options.image = image;
+            }
             // A bad script is refused before the emulator boots.
             let lines = match &script {
                 Some(path) => Some(script::parse_file(path)?),

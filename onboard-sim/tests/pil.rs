@@ -1,12 +1,13 @@
-//! Processor in the loop (SPEC §11): the firmware built for the Cortex-M4F (`hexa-fc`,
-//! `f32`) in QEMU's mps2-an386, beside the same firmware built for the host (`f64`).
+//! Processor in the loop (SPEC §11): the firmware built for the Cortex-M4F (`f32`) on
+//! both boards — `hexa-fc` in QEMU's mps2-an386, `hexa-fc-f405` on its netduinoplus2
+//! (the STM32F405) — beside the same firmware built for the host (`f64`).
 //!
-//! The image is built here if it is missing or stale (`cargo build -p hexa-fc --target
+//! The images are built here if missing or stale (`cargo build -p hexa-fc --target
 //! thumbv7em-none-eabihf --profile fc`). Without the target or `qemu-system-arm` these
 //! tests say SKIPPED and pass, except under `CI=true`, where they fail: CI installs both.
 
 use std::io::{BufRead, BufReader, Read, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
@@ -21,12 +22,19 @@ use hexa_sim::fc::FlightController;
 use hexa_sim::firmware::Firmware;
 use hexa_sim::hal::{Detection, Pwm, Sample};
 use hexa_sim::params::{AttitudeEstimator, CameraMode};
-use hexa_sim::pil::{PilOptions, QemuFc};
+use hexa_sim::pil::{Board, Channel, PilError, PilOptions, QemuFc, Tamper, TamperKind};
 use hexa_sim::{Vehicle, VehicleConfig, script};
 
-/// The image, built once per test binary; `None`: skip (outside CI).
-fn image() -> Option<&'static Path> {
-    static IMAGE: OnceLock<Result<std::path::PathBuf, String>> = OnceLock::new();
+/// Both boards.
+const BOARDS: [Board; 2] = [Board::Mps2, Board::F405];
+
+/// `board`'s image, both built once per test binary; `None`: skip (outside CI).
+fn image(board: Board) -> Option<PathBuf> {
+    built().then(|| board.default_image())
+}
+
+fn built() -> bool {
+    static IMAGE: OnceLock<Result<(), String>> = OnceLock::new();
     let built = IMAGE.get_or_init(|| {
         if Command::new("qemu-system-arm")
             .arg("--version")
@@ -57,31 +65,29 @@ fn image() -> Option<&'static Path> {
                 String::from_utf8_lossy(&out.stderr)
             ));
         }
-        Ok(PilOptions::default_image())
+        Ok(())
     });
     match built {
-        Ok(p) => Some(p.as_path()),
+        Ok(()) => true,
         Err(why) if std::env::var("CI").as_deref() == Ok("true") => {
             panic!("CI must run the processor-in-the-loop tests: {why}")
         }
         Err(why) => {
             eprintln!("SKIPPED: {why}");
-            None
+            false
         }
     }
 }
 
-fn qemu(config: &VehicleConfig, image: &Path) -> QemuFc {
+fn options(config: &VehicleConfig, board: Board) -> PilOptions {
+    PilOptions::new(board, config.firmware.attitude_estimator, config.link)
+}
+
+fn qemu(config: &VehicleConfig, board: Board) -> QemuFc {
     // The tests run in parallel threads: the emulator must not die with the thread that
     // started it before the test is over, which it does not (it lives in the test's
     // own thread) — and it dies with the process if a test is killed.
-    QemuFc::start(&PilOptions {
-        image: image.to_owned(),
-        qemu: "qemu-system-arm".into(),
-        estimator: config.firmware.attitude_estimator,
-        link: config.link,
-    })
-    .expect("the image boots in QEMU")
+    QemuFc::start(&options(config, board)).expect("the image boots in QEMU")
 }
 
 /// The host firmware, recording every tick's inputs.
@@ -171,11 +177,15 @@ fn config() -> VehicleConfig {
 /// by on real recordings, docs/IMU.md). Both estimators.
 #[test]
 fn the_mcu_build_computes_what_the_host_build_does() {
-    let Some(image) = image() else { return };
-    for estimator in [AttitudeEstimator::Inertial, AttitudeEstimator::Dcm] {
-        let mut c = config();
-        c.firmware.attitude_estimator = estimator;
-        compare_builds(&c, image);
+    if !built() {
+        return;
+    }
+    for board in BOARDS {
+        for estimator in [AttitudeEstimator::Inertial, AttitudeEstimator::Dcm] {
+            let mut c = config();
+            c.firmware.attitude_estimator = estimator;
+            compare_builds(&c, board);
+        }
     }
 }
 
@@ -196,7 +206,7 @@ fn exact(id: TokenId) -> bool {
     matches!(id.entry().unit, hexa_protocol::Unit::None) || id == TokenId::Clock
 }
 
-fn compare_builds(c: &VehicleConfig, image: &Path) {
+fn compare_builds(c: &VehicleConfig, board: Board) {
     let recorder = Recorder {
         fw: Firmware::new(&c.firmware, c.link),
         uplink: Vec::new(),
@@ -213,7 +223,7 @@ fn compare_builds(c: &VehicleConfig, image: &Path) {
     assert!(ticks.len() >= 16_000);
 
     let mut host = Firmware::new(&c.firmware, c.link);
-    let mut mcu = qemu(c, image);
+    let mut mcu = qemu(c, board);
     let (mut worst_pwm, mut worst_att, mut tracking) = (0i32, 0f64, 0);
     let (mut down_host, mut down_mcu) = (Vec::new(), Vec::new());
     for (k, (now, samples, uplink)) in ticks.iter().enumerate() {
@@ -254,14 +264,14 @@ fn compare_builds(c: &VehicleConfig, image: &Path) {
     }
     let costs = mcu.costs();
     println!(
-        "{:?}: native vs MCU over {} ticks: worst PWM difference {worst_pwm} µs, worst \
-         attitude difference {worst_att:.4}°, {} downlink tokens of which {inexact} differ \
-         in the last digits; MCU attitude step {:?} instructions, position step {:?}",
+        "{board}, {:?}: native vs MCU over {} ticks: worst PWM difference {worst_pwm} µs, \
+         worst attitude difference {worst_att:.4}°, {} downlink tokens of which {inexact} \
+         differ in the last digits; MCU attitude step {:?} instructions, position step {:?}",
         c.firmware.attitude_estimator,
         ticks.len(),
         th.len(),
-        costs.attitude.mean_instructions(),
-        costs.position.mean_instructions()
+        costs.mean_instructions(&costs.attitude),
+        costs.mean_instructions(&costs.position)
     );
     assert!(
         tracking > 8000,
@@ -327,29 +337,40 @@ fn fly<F: FlightController>(v: &mut Vehicle<F>, text: &str) -> Vec<u8> {
 /// both figures are printed beside the host run's with the same seed.
 #[test]
 fn a_pil_hover_holds_as_the_native_one_does() {
-    let Some(image) = image() else { return };
+    if !built() {
+        return;
+    }
     let text = include_str!("../../assets/scenarios/hover.txt");
     let c = config();
     let mut native = Vehicle::new(&c).expect("valid");
     let (n_rms, n_max, n_rows) = hold_error(&fly(&mut native, text), 10.0);
-    let mut pil = Vehicle::with_fc(&c, qemu(&c, image)).expect("valid");
-    let (p_rms, p_max, p_rows) = hold_error(&fly(&mut pil, text), 10.0);
-    let costs = pil.fc().costs();
-    println!(
-        "hover hold error, t ≥ 10 s: native RMS {n_rms:.4} m, worst {n_max:.4} m ({n_rows} rows); \
-         PIL RMS {p_rms:.4} m, worst {p_max:.4} m ({p_rows} rows); real-time factor {:.2}",
-        costs.real_time_factor()
-    );
-    assert!(n_rows >= 1400 && p_rows >= 1400, "both held in Tracking");
+    assert!(n_rows >= 1400, "native held in Tracking");
     assert!(n_rms <= 0.07 && n_max <= 0.16, "native: {n_rms} {n_max}");
-    assert!(p_rms <= 0.07 && p_max <= 0.16, "PIL: {p_rms} {p_max}");
+    for board in BOARDS {
+        let mut pil = Vehicle::with_fc(&c, qemu(&c, board)).expect("valid");
+        let (p_rms, p_max, p_rows) = hold_error(&fly(&mut pil, text), 10.0);
+        let costs = pil.fc().costs();
+        println!(
+            "hover hold error, t ≥ 10 s: native RMS {n_rms:.4} m, worst {n_max:.4} m \
+             ({n_rows} rows); PIL on {board} RMS {p_rms:.4} m, worst {p_max:.4} m ({p_rows} \
+             rows); real-time factor {:.2}",
+            costs.real_time_factor()
+        );
+        assert!(p_rows >= 1400, "{board}: held in Tracking");
+        assert!(
+            p_rms <= 0.07 && p_max <= 0.16,
+            "PIL on {board}: {p_rms} {p_max}"
+        );
+    }
 }
 
 /// Take off, proceed, land on the MCU: the modes the host run goes through, the
 /// distance setpoint one step (0.25 m) closer, on the ground at the end.
 #[test]
 fn a_pil_mission_takes_off_proceeds_and_lands() {
-    let Some(image) = image() else { return };
+    if !built() {
+        return;
+    }
     let text = "2 send Ct1;\n14 send Cp1;\n20 send Cl1;\n34 end\n";
     let mut c = config();
     c.firmware.attitude_estimator = AttitudeEstimator::Inertial;
@@ -370,46 +391,48 @@ fn a_pil_mission_takes_off_proceeds_and_lands() {
     let native_csv = fly(&mut native, text);
     let (n_modes, n_dist) = modes(&native_csv);
     let (n_rms, n_max, _) = hold_error(&native_csv, 10.0);
-    let mut pil = Vehicle::with_fc(&c, qemu(&c, image)).expect("valid");
-    let csv = fly(&mut pil, text);
-    let (p_modes, p_dist) = modes(&csv);
-    let (p_rms, p_max, _) = hold_error(&csv, 10.0);
-    println!(
-        "mission modes native {n_modes:?}, PIL {p_modes:?}; hold error in Tracking from \
-         10 s: native RMS {n_rms:.4} m, worst {n_max:.4} m; PIL RMS {p_rms:.4} m, worst \
-         {p_max:.4} m"
-    );
-    assert_eq!(
-        p_modes,
-        ["0", "1", "2", "3", "0"],
-        "Ground, Preflight, Tracking, Landing, Ground"
-    );
-    assert_eq!(p_modes, n_modes);
-    assert_eq!((p_dist, n_dist), (1.25, 1.25), "one proceed step closer");
-    // The native run's own figures are the bound (the proceed's step in the setpoint
-    // is in both), with 2 cm and 5 cm of margin: under a third of the hold test's bounds.
-    assert!(
-        p_rms <= n_rms + 0.02,
-        "PIL RMS {p_rms} against native {n_rms}"
-    );
-    assert!(
-        p_max <= n_max + 0.05,
-        "PIL worst {p_max} against native {n_max}"
-    );
-    assert_eq!(pil.report().state, FlightMode::Ground);
-    assert!(pil.plant().max_impact_mps < 1.0, "a soft touchdown");
+    for board in BOARDS {
+        let mut pil = Vehicle::with_fc(&c, qemu(&c, board)).expect("valid");
+        let csv = fly(&mut pil, text);
+        let (p_modes, p_dist) = modes(&csv);
+        let (p_rms, p_max, _) = hold_error(&csv, 10.0);
+        println!(
+            "mission modes native {n_modes:?}, PIL on {board} {p_modes:?}; hold error in \
+             Tracking from 10 s: native RMS {n_rms:.4} m, worst {n_max:.4} m; PIL RMS \
+             {p_rms:.4} m, worst {p_max:.4} m"
+        );
+        assert_eq!(
+            p_modes,
+            ["0", "1", "2", "3", "0"],
+            "{board}: Ground, Preflight, Tracking, Landing, Ground"
+        );
+        assert_eq!(p_modes, n_modes);
+        assert_eq!((p_dist, n_dist), (1.25, 1.25), "one proceed step closer");
+        // The native run's own figures are the bound (the proceed's step in the
+        // setpoint is in both), with 2 cm and 5 cm of margin: under a third of the
+        // hold test's bounds.
+        assert!(
+            p_rms <= n_rms + 0.02,
+            "{board}: PIL RMS {p_rms} against native {n_rms}"
+        );
+        assert!(
+            p_max <= n_max + 0.05,
+            "{board}: PIL worst {p_max} against native {n_max}"
+        );
+        assert_eq!(pil.report().state, FlightMode::Ground);
+        assert!(
+            pil.plant().max_impact_mps < 1.0,
+            "{board}: a soft touchdown"
+        );
+    }
 }
 
 /// A missing image and a missing emulator are errors that say what to do.
 #[test]
 fn a_missing_image_or_emulator_is_a_clear_error() {
     let c = config();
-    let mut o = PilOptions {
-        image: "/nonexistent/hexa-fc".into(),
-        qemu: "qemu-system-arm".into(),
-        estimator: c.firmware.attitude_estimator,
-        link: c.link,
-    };
+    let mut o = options(&c, Board::Mps2);
+    o.image = "/nonexistent/hexa-fc".into();
     let e = QemuFc::start(&o).expect_err("no image");
     assert!(e.to_string().contains("cargo build -p hexa-fc"), "{e}");
     o.image = std::env::current_exe().expect("this test binary");
@@ -421,12 +444,106 @@ fn a_missing_image_or_emulator_is_a_clear_error() {
     );
 }
 
+/// One board's image on the other board's machine does not boot there: an error that
+/// names the image the board wants, within the answer timeout, not a hang.
+#[test]
+fn an_image_on_the_wrong_board_is_a_clear_error() {
+    if !built() {
+        return;
+    }
+    let c = config();
+    for (board, other) in [(Board::Mps2, Board::F405), (Board::F405, Board::Mps2)] {
+        let mut o = options(&c, board);
+        o.image = other.default_image();
+        o.answer_timeout = Duration::from_secs(3);
+        let started = Instant::now();
+        let e = QemuFc::start(&o).expect_err("the wrong image");
+        println!("{} on --board {board}: {e}", other.image_name());
+        assert!(started.elapsed() < Duration::from_secs(15));
+        assert!(matches!(e, PilError::NoBoot { .. }), "{e}");
+        assert!(e.to_string().contains(board.image_name()), "{e}");
+    }
+}
+
+/// Lockstep is repeatable byte for byte, whatever carries it: the same seeded take-off
+/// on both boards, over semihosting and over the UART, writes the same CSV.
+#[test]
+fn every_board_and_channel_fly_the_same_bytes() {
+    if !built() {
+        return;
+    }
+    let text = "1 send Ct1;\n5 end\n";
+    let c = config();
+    let mut first: Option<(String, Vec<u8>)> = None;
+    for board in BOARDS {
+        for channel in [Channel::Semihosting, Channel::Uart] {
+            let mut o = options(&c, board);
+            o.channel = channel;
+            let fc = QemuFc::start(&o).expect("boots");
+            let mut v = Vehicle::with_fc(&c, fc).expect("valid");
+            let csv = fly(&mut v, text);
+            let costs = v.fc().costs();
+            let name = format!("{board} over {channel:?}");
+            println!(
+                "{name}: {} rows, real-time factor {:.2}, {:.1} B down and {:.1} B up a tick",
+                csv.iter().filter(|b| **b == b'\n').count(),
+                costs.real_time_factor(),
+                costs.bytes_to_fc as f64 / costs.exchanged as f64,
+                costs.bytes_from_fc as f64 / costs.exchanged as f64,
+            );
+            assert_eq!(v.fc().failure(), None, "{name}");
+            assert_eq!(v.report().state, FlightMode::Tracking, "{name}: took off");
+            match &first {
+                None => first = Some((name, csv)),
+                Some((n0, c0)) => assert!(*c0 == csv, "{name} flew other bytes than {n0}"),
+            }
+        }
+    }
+}
+
+/// A frame damaged or cut short between the plant and the image, either way and on
+/// either channel, stops the run with a message that says so — the vehicle never flies
+/// on from a tick it did not get.
+#[test]
+fn a_damaged_or_truncated_frame_stops_the_run_with_a_message() {
+    if !built() {
+        return;
+    }
+    let c = config();
+    let cases = [
+        (TamperKind::CorruptToFc, "received a damaged frame"),
+        (TamperKind::CorruptFromFc, "arrived damaged"),
+        (TamperKind::TruncateToFc, "no answer"),
+        (TamperKind::TruncateFromFc, "truncated"),
+    ];
+    for channel in [Channel::Semihosting, Channel::Uart] {
+        for (kind, says) in cases {
+            let mut o = options(&c, Board::F405);
+            o.channel = channel;
+            o.answer_timeout = Duration::from_secs(2);
+            o.tamper = Some(Tamper { tick: 300, kind });
+            let fc = QemuFc::start(&o).expect("boots");
+            let mut v = Vehicle::with_fc(&c, fc).expect("valid");
+            v.run_for(0.5);
+            let failure = v.fc().failure();
+            println!("{channel:?}, {kind:?}: {failure:?}");
+            let failure = failure.unwrap_or_else(|| panic!("{channel:?} {kind:?}: not caught"));
+            assert!(failure.contains(says), "{channel:?} {kind:?}: {failure}");
+            assert!(failure.contains("tick 300"), "{failure}");
+            // Stopped where it broke: motors off from there on, and no more exchanges.
+            assert_eq!(v.fc().costs().exchanged, 300, "{channel:?} {kind:?}");
+        }
+    }
+}
+
 /// A station flies the MCU over `hexa-sim pil --pty`: the ground link multiplexed on
 /// the PIL UART. Heartbeats and a take-off go in; telemetry comes back, and the mode
 /// the MCU reports (`fm`) reaches Tracking.
 #[test]
 fn a_station_flies_the_mcu_over_a_pty() {
-    let Some(image) = image() else { return };
+    let Some(image) = image(Board::Mps2) else {
+        return;
+    };
     let child = Command::new(env!("CARGO_BIN_EXE_hexa-sim"))
         .args(["pil", "--pty", "--camera", "model", "--image"])
         .arg(image)
@@ -505,10 +622,26 @@ fn a_station_flies_the_mcu_over_a_pty() {
 /// is echoed (`kh`); without sensor drivers it reports its sensors not ready.
 #[test]
 fn on_its_own_timer_the_image_keeps_the_telemetry_schedule() {
+    if !built() {
+        return;
+    }
+    for board in BOARDS {
+        on_its_own_timer(board);
+    }
+}
+
+fn on_its_own_timer(board: Board) {
     use hexa_sim::firmware::pil::{self, Configure, Deframed, Deframer, Message};
-    let Some(image) = image() else { return };
+    let image = board.default_image();
     let child = Command::new("qemu-system-arm")
-        .args(["-M", "mps2-an386", "-display", "none", "-monitor", "none"])
+        .args([
+            "-M",
+            board.machine(),
+            "-display",
+            "none",
+            "-monitor",
+            "none",
+        ])
         .args([
             "-chardev",
             "stdio,id=uart0,mux=off,signal=off",
@@ -530,6 +663,7 @@ fn on_its_own_timer_the_image_keeps_the_telemetry_schedule() {
         checksum: true,
         estimator: 0,
         tick_us: 0,
+        channel: Channel::Uart,
     });
     let mut frame = [0u8; pil::MAX_FRAME];
     let n = pil::encode_frame(&configure, Micros::ZERO, &mut frame).expect("frame");
@@ -589,16 +723,19 @@ fn on_its_own_timer_the_image_keeps_the_telemetry_schedule() {
     let rate = cycles / (f64::from(last - first) * 1e-3);
     let plan = hexa_sim::firmware::telemetry::plan(115_200, true);
     println!(
-        "{} cycles in {} ms of the board's time: {rate:.2} Hz (plan {:.2} Hz); kh {echo:?}, fp {readiness:?}",
+        "{board}: {} cycles in {} ms of the board's time: {rate:.2} Hz (plan {:.2} Hz); kh {echo:?}, fp {readiness:?}",
         clock.len(),
         last - first,
         plan.cycle_hz
     );
     assert!(
         last >= 3000,
-        "three seconds of the board's clock: {last} ms"
+        "{board}: three seconds of the board's clock: {last} ms"
     );
-    assert!((rate / plan.cycle_hz - 1.0).abs() < 0.02, "{rate} Hz");
+    assert!(
+        (rate / plan.cycle_hz - 1.0).abs() < 0.02,
+        "{board}: {rate} Hz"
+    );
     assert_eq!(echo, Some(7), "the heartbeat came through raw");
     let sensors_ok = hexa_protocol::Readiness::SENSORS_OK.0;
     assert!(readiness.is_some_and(|r| r & i32::from(sensors_ok) == 0));

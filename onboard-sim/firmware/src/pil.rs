@@ -15,6 +15,11 @@
 //!
 //! A frame is `SYNC, len, payload[len], crc8(payload)`; the receiver hunts for `SYNC`
 //! again after a bad length or checksum, counting the error.
+//!
+//! The frames travel on a [`Channel`]: the UART always carries the boot and the
+//! configuration (it is what a real board has); under QEMU the host may move the
+//! exchange to ARM semihosting, where one trap carries a whole frame instead of one
+//! byte per ≈90 µs (docs/PERFORMANCE.md, "PIL at the wall clock").
 
 use hexa_protocol::gesture::GestureClass;
 use hexa_protocol::{Failsafe, FlightMode};
@@ -24,7 +29,7 @@ use crate::hal::{Detection, GestureReport, GestureVerdict, Pwm, Sample};
 use crate::real::Real;
 
 /// Bumped whenever a message's layout changes; the host checks the MCU's [`Boot`].
-pub const VERSION: u8 = 1;
+pub const VERSION: u8 = 2;
 /// First byte of every frame.
 pub const SYNC: u8 = 0xA5;
 /// Longest payload (one length byte).
@@ -47,6 +52,7 @@ mod tag {
     pub const TICK: u8 = b'T';
     pub const OUT: u8 = b'O';
     pub const ERROR: u8 = b'E';
+    pub const ECHO: u8 = b'X';
     // Samples inside a tick.
     pub const GYRO: u8 = 1; // + board (0, 1)
     pub const ACCEL: u8 = 3; // + board
@@ -79,7 +85,53 @@ pub struct Boot {
     pub version: u8,
     /// Bits of the firmware's `Real`: 32 on the MCU.
     pub real_bits: u8,
+    /// Which board support the image was built with ([`board`]).
+    pub board: u8,
+    /// What SysTick counts per second there: the loop costs' unit.
+    pub core_hz: u32,
 }
+
+/// Board codes of [`Boot::board`].
+pub mod board {
+    /// QEMU's `mps2-an386` (`hexa-fc`).
+    pub const MPS2_AN386: u8 = 1;
+    /// An STM32F405, or QEMU's `netduinoplus2` (`hexa-fc-f405`).
+    pub const STM32F405: u8 = 2;
+}
+
+/// What carries the frames after the configuration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Channel {
+    /// The board's UART, byte by byte: what a real board has.
+    #[default]
+    Uart,
+    /// ARM semihosting on two host files ([`SEMIHOSTING_TO_FC`], [`SEMIHOSTING_FROM_FC`]),
+    /// a whole frame per trap. Only under an emulator (or a debugger): on a board on its
+    /// own the trap faults, so the host asks for it only when it started QEMU with it.
+    Semihosting,
+}
+
+impl Channel {
+    fn code(self) -> u8 {
+        match self {
+            Channel::Uart => 0,
+            Channel::Semihosting => 1,
+        }
+    }
+    fn from_code(code: u8) -> Result<Channel, WireError> {
+        match code {
+            0 => Ok(Channel::Uart),
+            1 => Ok(Channel::Semihosting),
+            _ => Err(WireError::BadValue("channel")),
+        }
+    }
+}
+
+/// The host file the MCU reads frames from on [`Channel::Semihosting`], relative to the
+/// emulator's working directory (NUL-terminated, as the trap wants it).
+pub const SEMIHOSTING_TO_FC: &[u8] = b"pil-to-fc\0";
+/// The host file the MCU writes its frames to.
+pub const SEMIHOSTING_FROM_FC: &[u8] = b"pil-from-fc\0";
 
 /// Host → MCU, once: build the firmware with these settings (the flight parameters are
 /// the firmware's defaults; gains change over the uplink, as on a real vehicle).
@@ -93,6 +145,8 @@ pub struct Configure {
     /// Simulated time each tick advances, µs. 0: no ticks — the MCU runs on its own
     /// 1 kHz timer and UART0 carries the ground link's bytes raw from then on.
     pub tick_us: u32,
+    /// Where the frames go after this one; the MCU answers the configuration there.
+    pub channel: Channel,
 }
 
 /// Host → MCU: one step. The MCU's clock advances `tick_us` first.
@@ -140,7 +194,12 @@ pub enum Message {
         tag: u8,
         code: u8,
     },
+    /// Either way: answered with the same bytes (the channel's round trip, measured).
+    Echo(heapless::Vec<u8, MAX_ECHO>),
 }
+
+/// Bytes an [`Message::Echo`] carries at most (the payload less its tag).
+pub const MAX_ECHO: usize = MAX_PAYLOAD - 1;
 
 /// Bytes written into a fixed buffer.
 struct Writer<'a> {
@@ -168,6 +227,8 @@ impl Writer<'_> {
     fn f32(&mut self, v: f32) -> Result<(), WireError> {
         self.put(&v.to_le_bytes())
     }
+    // `Real` is `f32` on the MCU and `f64` on the host: the cast is real on one of them.
+    #[allow(clippy::unnecessary_cast)]
     fn real(&mut self, v: Real) -> Result<(), WireError> {
         self.f32(v as f32)
     }
@@ -388,6 +449,13 @@ fn read_sample(r: &mut Reader<'_>, tag: u8, now: Micros) -> Result<Sample, WireE
 }
 
 impl Message {
+    /// An echo of `bytes` (at most [`MAX_ECHO`]).
+    pub fn echo(bytes: &[u8]) -> Result<Message, WireError> {
+        Ok(Message::Echo(
+            heapless::Vec::from_slice(bytes).map_err(|_| WireError::TooLong)?,
+        ))
+    }
+
     /// The payload of this message into `buf`; its length. Sample times are written
     /// relative to `now`, the tick's time (the receiver's clock after the tick).
     pub fn encode(&self, now: Micros, buf: &mut [u8]) -> Result<usize, WireError> {
@@ -397,6 +465,8 @@ impl Message {
                 w.u8(tag::BOOT)?;
                 w.u8(b.version)?;
                 w.u8(b.real_bits)?;
+                w.u8(b.board)?;
+                w.u32(b.core_hz)?;
             }
             Message::Configure(c) => {
                 w.u8(tag::CONFIGURE)?;
@@ -405,6 +475,7 @@ impl Message {
                 w.u8(u8::from(c.strict) | (u8::from(c.checksum) << 1))?;
                 w.u8(c.estimator)?;
                 w.u32(c.tick_us)?;
+                w.u8(c.channel.code())?;
             }
             Message::Tick(t) => {
                 w.u8(tag::TICK)?;
@@ -442,6 +513,10 @@ impl Message {
                 w.u8(*t)?;
                 w.u8(*code)?;
             }
+            Message::Echo(bytes) => {
+                w.u8(tag::ECHO)?;
+                w.put(bytes)?;
+            }
         }
         Ok(w.len)
     }
@@ -453,6 +528,8 @@ impl Message {
             tag::BOOT => Message::Boot(Boot {
                 version: r.u8()?,
                 real_bits: r.u8()?,
+                board: r.u8()?,
+                core_hz: r.u32()?,
             }),
             tag::CONFIGURE => {
                 let version = r.u8()?;
@@ -467,6 +544,7 @@ impl Message {
                     checksum: flags & 2 != 0,
                     estimator: r.u8()?,
                     tick_us: r.u32()?,
+                    channel: Channel::from_code(r.u8()?)?,
                 })
             }
             tag::TICK => {
@@ -530,6 +608,10 @@ impl Message {
                 tag: r.u8()?,
                 code: r.u8()?,
             },
+            tag::ECHO => {
+                let rest = r.take(r.buf.len())?;
+                Message::Echo(heapless::Vec::from_slice(rest).map_err(|_| WireError::TooLong)?)
+            }
             other => return Err(WireError::UnknownTag(other)),
         };
         if !r.is_empty() {
@@ -738,6 +820,48 @@ mod tests {
     }
 
     #[test]
+    fn the_control_messages_survive_the_wire_exactly() {
+        let now = Micros(0);
+        for m in [
+            Message::Boot(Boot {
+                version: VERSION,
+                real_bits: 32,
+                board: board::STM32F405,
+                core_hz: 168_000_000,
+            }),
+            Message::Configure(Configure {
+                baud: 115_200,
+                strict: true,
+                checksum: false,
+                estimator: 1,
+                tick_us: 1000,
+                channel: Channel::Semihosting,
+            }),
+            Message::Echo(heapless::Vec::from_slice(&[SYNC; MAX_ECHO]).unwrap()),
+            Message::Echo(heapless::Vec::new()),
+            Message::Error { tag: b'T', code: 5 },
+        ] {
+            assert_eq!(roundtrip(&m, now), m);
+        }
+        // A channel this side does not know is refused, not guessed.
+        let mut buf = [0u8; MAX_PAYLOAD];
+        let c = Message::Configure(Configure {
+            baud: 115_200,
+            strict: false,
+            checksum: false,
+            estimator: 0,
+            tick_us: 1000,
+            channel: Channel::Uart,
+        });
+        let n = c.encode(now, &mut buf).unwrap();
+        buf[n - 1] = 7;
+        assert_eq!(
+            Message::decode(&buf[..n], now),
+            Err(WireError::BadValue("channel"))
+        );
+    }
+
+    #[test]
     fn an_imu_sample_costs_fourteen_bytes() {
         let now = Micros(1000);
         let mut t = Tick::default();
@@ -806,7 +930,7 @@ mod tests {
 
         #[test]
         fn any_payload_after_a_real_tag_decodes_or_fails_cleanly(
-            tag in proptest::sample::select(&b"BCTOE"[..]),
+            tag in proptest::sample::select(&b"BCTOEX"[..]),
             rest in proptest::collection::vec(proptest::num::u8::ANY, 0..254),
         ) {
             let mut payload = std::vec![tag];

@@ -1,7 +1,4 @@
-//! Board support for QEMU mps2-an386 (the real board will get its own module
-//! with the same surface: `Uart`, `systick`, fault reporting).
+//! Board support: one module per board, each implementing [`crate::board::Board`].
 
-pub mod fault;
-pub mod stack;
-pub mod systick;
-pub mod uart;
+pub mod f405;
+pub mod mps2;

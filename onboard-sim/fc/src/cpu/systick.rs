@@ -2,21 +2,18 @@
 //!
 //! * [`FreeRunning`]: 24-bit down-counter on the core clock, no interrupt.
 //!   Cheap cycle-level timestamps; any interval < 2^24 ticks (671 ms at
-//!   25 MHz) is measured exactly, longer ones alias (wrap).
+//!   25 MHz, 100 ms at 168 MHz) is measured exactly, longer ones alias (wrap).
 //! * [`Millis`]: 1 kHz interrupt incrementing a millisecond counter, the
 //!   on-hardware scheduler tick.
 //!
-//! Clock: QEMU mps2-an386 feeds SysTick "cpuclk" = SYSCLK = 25 MHz
-//! (CLKSOURCE=1) and "refclk" = 1 MHz (CLKSOURCE=0). Under
-//! `-icount shift=0` one guest instruction is 1 ns of virtual time, so one
-//! SysTick count is 40 instructions (measured by the `selftest` feature).
+//! SysTick counts the core clock (CLKSOURCE=1), whatever the board makes it: QEMU's
+//! mps2-an386 runs it at 25 MHz, its netduinoplus2 at a fixed 168 MHz, a real
+//! STM32F405 at what its clock tree was brought up to (`Board::core_hz`). Under QEMU's
+//! `-icount shift=0` one guest instruction is 1 ns of virtual time, so one count is
+//! 10⁹ / core_hz instructions: 40 on the mps2, about 6 on the F405.
 
 use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::{SYST, syst::SystClkSource};
-use cortex_m_rt::exception;
-
-/// Core (and APB) clock of the QEMU MPS2 models. STM32F405 target: 168 MHz.
-pub const CORE_HZ: u32 = 25_000_000;
 /// SysTick RVR/CVR are 24 bits wide.
 pub const COUNTER_MASK: u32 = 0x00FF_FFFF;
 
@@ -82,8 +79,9 @@ impl Millis {
     }
 }
 
-#[exception]
-fn SysTick() {
+/// The SysTick exception's work (each image's bin installs the handler).
+#[inline]
+pub fn on_interrupt() {
     // Single writer (this handler), so a Relaxed RMW is sufficient.
     MILLIS.fetch_add(1, Ordering::Relaxed);
 }

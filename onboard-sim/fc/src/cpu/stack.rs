@@ -1,7 +1,8 @@
-//! Stack depth, measured: a window below the reset stack pointer is painted with a
-//! pattern at boot, and the deepest word no longer holding it is the peak. The window
-//! is 64 KiB, an STM32F405's CCM RAM: a deeper stack reads as 64 KiB (and would not
-//! fit there).
+//! Stack depth, measured: a window below the stack pointer is painted with a pattern,
+//! and the deepest word no longer holding it is the peak, counted from the top of the
+//! stack (the reset stack pointer): every frame above it counts, whichever function
+//! painted. The window is 64 KiB, an STM32F405's CCM RAM: a deeper stack reads as
+//! 64 KiB (and would not fit there).
 
 use core::ptr::{read_volatile, write_volatile};
 use core::sync::atomic::{AtomicU32, Ordering};
@@ -15,30 +16,32 @@ static TOP: AtomicU32 = AtomicU32::new(0);
 static BOTTOM: AtomicU32 = AtomicU32::new(0);
 
 unsafe extern "C" {
-    /// Lowest address the stack may use (cortex-m-rt's linker script).
+    /// Lowest address the stack may use, and its top (cortex-m-rt's linker script).
     static _stack_end: u32;
+    static _stack_start: u32;
 }
 
-/// Paint the window below the stack pointer of the caller, which becomes the top the
-/// peak is measured from. Call first thing after reset, and again from the main loop
-/// to forget a deep setup; never with an interrupt enabled.
+/// Paint the window below the caller's stack pointer. Call first thing after reset,
+/// and again from the main loop to forget a deep setup; never with an interrupt
+/// enabled.
 pub fn paint() {
-    let top = cortex_m::register::msp::read() & !3;
-    // Only the symbol's address is taken, never its value.
+    let sp = cortex_m::register::msp::read() & !3;
+    // Only the symbols' addresses are taken, never their values.
     let floor = core::ptr::addr_of!(_stack_end) as u32;
+    let top = core::ptr::addr_of!(_stack_start) as u32;
     let bottom = top.saturating_sub(WINDOW).max(floor);
     TOP.store(top, Ordering::Relaxed);
     BOTTOM.store(bottom, Ordering::Relaxed);
     let mut addr = bottom;
-    while addr + MARGIN < top {
-        // SAFETY: [bottom, top - MARGIN) is unused stack: below the stack pointer and
+    while addr + MARGIN < sp {
+        // SAFETY: [bottom, sp - MARGIN) is unused stack: below the stack pointer and
         // above everything the linker placed; no interrupt is enabled yet.
         unsafe { write_volatile(addr as *mut u32, PATTERN) };
         addr += 4;
     }
 }
 
-/// The deepest stack use since [`paint`], bytes.
+/// The deepest stack use since [`paint`], bytes from the top of the stack.
 pub fn peak_bytes() -> u32 {
     let top = TOP.load(Ordering::Relaxed);
     let mut addr = BOTTOM.load(Ordering::Relaxed);

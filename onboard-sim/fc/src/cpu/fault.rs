@@ -1,16 +1,15 @@
-//! Panic and HardFault reporting over UART0.
+//! Panic and HardFault reports on the board's ground UART.
 //!
-//! Both paths re-initialise UART0 from scratch via `steal_uart0`, because a
-//! panic may occur before (or while) the owner set it up, and nothing else
-//! will run afterwards.
+//! Both paths take the UART afresh (`Board::steal_serial`), because a panic may come
+//! before (or while) its owner set it up, and nothing else runs afterwards. The host
+//! shows what arrives outside frames in its error (`hexa-sim pil`: "it said: …").
 
 use core::fmt::Write;
 use core::panic::PanicInfo;
 use cortex_m::peripheral::DCB;
-use cortex_m_rt::{ExceptionFrame, exception};
+use cortex_m_rt::ExceptionFrame;
 
-use super::systick::CORE_HZ;
-use super::uart::Uart;
+use crate::board::Board;
 
 fn halt() -> ! {
     // With a debugger attached, stop right here; without one `bkpt` would
@@ -23,27 +22,25 @@ fn halt() -> ! {
     }
 }
 
-#[panic_handler]
-fn panic(info: &PanicInfo) -> ! {
+/// The panic handler's body.
+pub fn panicked<B: Board>(info: &PanicInfo) -> ! {
     cortex_m::interrupt::disable();
     // SAFETY: the normal UART owner never runs again after this point.
-    let mut uart = unsafe { Uart::steal_uart0() };
-    uart.init(CORE_HZ, 115_200);
+    let mut uart = unsafe { B::steal_serial() };
     // Formatting errors cannot be reported anywhere else; ignore them.
     let _ = write!(uart, "\r\nPANIC: {info}\r\n");
     halt()
 }
 
-#[exception]
-unsafe fn HardFault(ef: &ExceptionFrame) -> ! {
-    // SAFETY: as in `panic`.
-    let mut uart = unsafe { Uart::steal_uart0() };
-    uart.init(CORE_HZ, 115_200);
+/// The HardFault handler's body.
+pub fn hard_fault<B: Board>(frame: &ExceptionFrame) -> ! {
+    // SAFETY: as in `panicked`.
+    let mut uart = unsafe { B::steal_serial() };
     let _ = write!(
         uart,
         "\r\nHARDFAULT pc={:#010x} lr={:#010x}\r\n",
-        ef.pc(),
-        ef.lr()
+        frame.pc(),
+        frame.lr()
     );
     halt()
 }

@@ -1,4 +1,5 @@
 //! Driver for the ARM CMSDK APB UART (UART0 of the MPS2 AN385/AN386 images).
+//! This board's register map stays in this directory (`crate::board`).
 //!
 //! Register map (ARM DDI0479C; same as QEMU hw/char/cmsdk-apb-uart.c):
 //!   0x00 DATA      r: RX byte (reading clears RXFULL)   w: TX byte
@@ -14,6 +15,8 @@
 
 use core::ptr::{read_volatile, write_volatile};
 use core::sync::atomic::{AtomicBool, Ordering};
+
+use crate::board::Serial;
 
 /// UART0 on AN385/AN386 (IRQ 0 = RX, 1 = TX; overruns ORed onto IRQ 12).
 pub const UART0_BASE: usize = 0x4000_4000;
@@ -86,24 +89,21 @@ impl Uart {
         self.write(STATE, STATE_RXOVERRUN | (1 << 2));
         self.write(CTRL, CTRL_TX_EN | CTRL_RX_EN);
     }
+}
 
+impl Serial for Uart {
     /// Blocking: waits while the single TX holding byte is still occupied
     /// (in QEMU only when the host side of the chardev is not draining).
-    #[inline]
-    pub fn write_byte(&mut self, b: u8) {
-        while self.read(STATE) & STATE_TXFULL != 0 {}
-        self.write(DATA, u32::from(b));
-    }
-
-    pub fn write_all(&mut self, bytes: &[u8]) {
+    fn write_all(&mut self, bytes: &[u8]) {
         for &b in bytes {
-            self.write_byte(b);
+            while self.read(STATE) & STATE_TXFULL != 0 {}
+            self.write(DATA, u32::from(b));
         }
     }
 
     /// Non-blocking: the received byte, if one is waiting.
     #[inline]
-    pub fn read_byte(&mut self) -> Option<u8> {
+    fn read_byte(&mut self) -> Option<u8> {
         if self.read(STATE) & STATE_RXFULL != 0 {
             // Reading DATA clears RXFULL and lets QEMU deliver the next byte.
             Some(self.read(DATA) as u8)

@@ -10,7 +10,7 @@ use crate::bridge::Bridge;
 use crate::station::{LinkTarget, Station};
 use crate::station_core::{CoreThread, Pacing, SharedCore, StationCore};
 
-/// One status line: mode, battery, link quality.
+/// One status line: mode, battery, the vehicle's clock, link quality.
 pub fn status_line(s: &Station, now: f64) -> String {
     let mode = s.mode().map_or("?", |m| m.name());
     let flags: Vec<&str> = s
@@ -20,6 +20,12 @@ pub fn status_line(s: &Station, now: f64) -> String {
     let bat = s
         .battery_volts()
         .map_or("?".to_owned(), |v| format!("{v:.2} V"));
+    // The vehicle's own clock (`tm`): beside `t=` it shows a vehicle that runs slow
+    // (a flight controller behind the wall clock) or restarted.
+    let vehicle_clock = s
+        .store
+        .latest_physical(hexa_protocol::TokenId::Clock)
+        .map_or("?".to_owned(), |v| format!("{v:.3} s"));
     let q = &s.quality;
     let c = q.counters;
     let silence = q
@@ -35,7 +41,7 @@ pub fn status_line(s: &Station, now: f64) -> String {
         String::new()
     };
     format!(
-        "t={now:.1} link={} mode={mode} flags={} battery={bat} rx={:.0} tok/s {:.0} B/s tx={:.0} B/s errors(syntax={} overflow={} checksum={} unknown={} range={}) heard={silence}{drops}",
+        "t={now:.1} link={} mode={mode} flags={} battery={bat} vehicle_clock={vehicle_clock} rx={:.0} tok/s {:.0} B/s tx={:.0} B/s errors(syntax={} overflow={} checksum={} unknown={} range={}) heard={silence}{drops}",
         s.link_state_at(now).label(),
         if flags.is_empty() {
             "none".into()

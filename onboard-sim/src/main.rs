@@ -130,8 +130,8 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Board::Mps2)]
         board: Board,
         /// What carries the ticks after the boot: `semihosting` (a frame per trap,
-        /// faster than real time) or `uart` (the board's UART, byte by byte, as on a
-        /// real board: about 0.8× real time).
+        /// several times faster than real time) or `uart` (the board's UART, byte by
+        /// byte, as on a real board: about real time on mps2, half of it on f405).
         #[arg(long, value_enum, default_value_t = ChannelArg::Semihosting)]
         pil_channel: ChannelArg,
         /// The image (default: the board's, where `cargo build -p hexa-fc --target
@@ -460,7 +460,17 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 println!("PTY {}", host.path.display());
                 use std::io::Write;
                 std::io::stdout().flush().context("stdout")?;
+                let (wall, sim) = (std::time::Instant::now(), v.now());
                 let result = transport::run_scaled(&mut v, &mut host, &stop, common.speed);
+                let (wall, sim) = (
+                    wall.elapsed().as_secs_f64(),
+                    v.now().as_secs_f64() - sim.as_secs_f64(),
+                );
+                // Whether the MCU kept the station's pace: 1.00 at `--speed 1`.
+                eprintln!(
+                    "hexa-sim: {sim:.1} s of the vehicle's clock in {wall:.1} s of the wall's: {:.3}×",
+                    sim / wall.max(1e-9)
+                );
                 print_costs(v.fc());
                 return result.context("link");
             }

@@ -39,7 +39,7 @@ pub enum Board {
     /// QEMU's `mps2-an386` (Cortex-M4 FPGA image), the image `hexa-fc`.
     #[default]
     Mps2,
-    /// The STM32F405 on QEMU's `netduinoplus2`, the image `hexa-fc-f405`.
+    /// An STM32F405 (QEMU's `netduinoplus2`), the image `hexa-fc-f405`.
     F405,
 }
 
@@ -200,7 +200,8 @@ pub struct PilOptions {
     pub qemu: String,
     pub board: Board,
     /// Where the ticks go after the configuration: semihosting (fast, the default) or
-    /// the board's UART (as on a real board; about 0.8× real time).
+    /// the board's UART (as on a real board; about real time on the mps2, half on the
+    /// F405: docs/PERFORMANCE.md).
     pub channel: Channel,
     pub estimator: AttitudeEstimator,
     pub link: LinkConfig,

@@ -44,7 +44,11 @@ fn the_station_flies_the_mcu_at_the_wall_clock() {
         .read_line(&mut first)
         .expect("the PTY line");
     let _sim = Proc(sim);
-    let pty = first.trim().strip_prefix("PTY ").expect("PTY <path>").to_owned();
+    let pty = first
+        .trim()
+        .strip_prefix("PTY ")
+        .expect("PTY <path>")
+        .to_owned();
     let dir = temp_dir("pil-wall-clock");
     let mut gcs = Command::new(bin("hexa-gcs"))
         .args(["monitor", "--port", &pty, "--no-record"])
@@ -94,7 +98,18 @@ fn the_station_flies_the_mcu_at_the_wall_clock() {
         s1 - s0,
         v1 - v0
     );
-    assert!(s1 - s0 >= 30.0, "30 s of the station's clock: {:.1} s", s1 - s0);
-    assert!(ratio >= 0.98, "the vehicle ran at {ratio:.3}× the wall clock:\n{}", seen.join("\n"));
-    assert!(ratio <= 1.02, "the vehicle ran ahead of the wall clock: {ratio:.3}");
+    assert!(
+        s1 - s0 >= 30.0,
+        "30 s of the station's clock: {:.1} s",
+        s1 - s0
+    );
+    assert!(
+        ratio >= 0.98,
+        "the vehicle ran at {ratio:.3}× the wall clock:\n{}",
+        seen.join("\n")
+    );
+    assert!(
+        ratio <= 1.02,
+        "the vehicle ran ahead of the wall clock: {ratio:.3}"
+    );
 }

@@ -32,5 +32,11 @@ fn main() -> Result<(), Box<dyn Error>> {
         println!("cargo:rustc-link-arg-bin={bin}=-L{}", dir.display());
         println!("cargo:rustc-link-arg-bin={bin}=-Tlink.x");
     }
+    // The measurement examples (examples/) run on the mps2.
+    println!(
+        "cargo:rustc-link-arg-examples=-L{}",
+        out.join("mps2").display()
+    );
+    println!("cargo:rustc-link-arg-examples=-Tlink.x");
     Ok(())
 }

@@ -333,13 +333,21 @@ pub fn fc_image(board: hexa_sim::pil::Board) -> Option<PathBuf> {
             .output()
             .is_err()
         {
-            return Err("qemu-system-arm is not installed (apt-get install qemu-system-arm)".into());
+            return Err(
+                "qemu-system-arm is not installed (apt-get install qemu-system-arm)".into(),
+            );
         }
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let out = Command::new(cargo)
             .current_dir(root)
-            .args(["build", "-p", "hexa-fc", "--target", "thumbv7em-none-eabihf"])
+            .args([
+                "build",
+                "-p",
+                "hexa-fc",
+                "--target",
+                "thumbv7em-none-eabihf",
+            ])
             .args(["--profile", "fc"])
             .output()
             .map_err(|e| format!("cannot run cargo: {e}"))?;

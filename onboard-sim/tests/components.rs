@@ -300,11 +300,19 @@ fn the_firmware_depends_on_nothing_that_knows_the_plant() {
         ],
         "hexa-firmware's dependencies changed: it must stay no_std and plant-free"
     );
-    // The image is the firmware and the Cortex-M runtime: no onboard computer in it.
+    // The images are the firmware, the Cortex-M runtime, semihosting (the PIL channel)
+    // and the F405's register map: no onboard computer, no plant in them.
     let fc = dependencies(&format!("{dir}/fc/Cargo.toml"));
     assert_eq!(
         fc,
-        ["hexa-firmware", "cortex-m", "cortex-m-rt", "heapless"],
+        [
+            "hexa-firmware",
+            "cortex-m",
+            "cortex-m-rt",
+            "heapless",
+            "cortex-m-semihosting",
+            "stm32f4"
+        ],
         "{fc:?}"
     );
 }

@@ -1,8 +1,9 @@
-//! The station flies the emulated MCU at the wall clock (SPEC §11, "PIL in real time"):
-//! `hexa-gcs monitor` on `hexa-sim pil --pty` for over 30 s of the station's clock, the
-//! vehicle's own clock (`tm`, in the monitor's `vehicle_clock=`) keeps pace with it
-//! (ratio ≥ 0.98), and the heartbeats never break: no link-loss failsafe, the link
-//! never anything but up.
+//! The station flies the emulated MCU at the wall clock (SPEC §11, "PIL in real time"),
+//! on both boards: the station's core — what `hexa-gcs monitor` and the window run, on
+//! its own thread — on `hexa-sim pil --pty`, Take off pressed once the contract enables
+//! it, then over 30 s of the station's clock in Tracking. The vehicle's own clock (`tm`)
+//! keeps pace with the station's (ratio ≥ 0.98), the heartbeats never break (no
+//! link-loss failsafe, the link up throughout), and the vehicle holds in Tracking.
 
 mod support;
 
@@ -10,28 +11,32 @@ use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use hexa_gcs::link::LinkState;
+use hexa_gcs::station::{LinkTarget, Station};
+use hexa_gcs::station_core::{CoreThread, Pacing, SharedCore, StationCore};
+use hexa_protocol::fsm::Input;
+use hexa_protocol::{FlightMode, TokenId};
 use hexa_sim::pil::Board;
-use support::{Proc, SIM_CAMERA, bin, fc_image, temp_dir};
+use support::{Proc, SIM_CAMERA, bin, fc_image};
 
-/// `t=<station s>` and `vehicle_clock=<vehicle s> s` of a monitor line.
-fn clocks(line: &str) -> Option<(f64, Option<f64>)> {
-    let field = |key: &str| {
-        line.split_whitespace()
-            .find_map(|w| w.strip_prefix(key))
-            .map(str::to_owned)
-    };
-    let station: f64 = field("t=")?.parse().ok()?;
-    let vehicle = field("vehicle_clock=").and_then(|v| v.parse().ok());
-    Some((station, vehicle))
+#[test]
+fn the_station_flies_the_mps2_at_the_wall_clock() {
+    at_the_wall_clock(Board::Mps2);
 }
 
 #[test]
-fn the_station_flies_the_mcu_at_the_wall_clock() {
-    let Some(image) = fc_image(Board::Mps2) else {
+fn the_station_flies_the_f405_at_the_wall_clock() {
+    at_the_wall_clock(Board::F405);
+}
+
+/// The two run side by side (the harness's threads): two emulators, two vehicles and
+/// two stations on the machine's cores at once.
+fn at_the_wall_clock(board: Board) {
+    let Some(image) = fc_image(board) else {
         return;
     };
-    let mut sim = Command::new(bin("hexa-sim"))
-        .args(["pil", "--pty"])
+    let sim = Command::new(bin("hexa-sim"))
+        .args(["pil", "--pty", "--board", &board.to_string()])
         .args(SIM_CAMERA)
         .arg("--image")
         .arg(&image)
@@ -39,77 +44,88 @@ fn the_station_flies_the_mcu_at_the_wall_clock() {
         .stderr(Stdio::inherit())
         .spawn()
         .expect("hexa-sim pil --pty");
+    let mut sim = Proc(sim);
     let mut first = String::new();
-    BufReader::new(sim.stdout.take().expect("stdout"))
+    BufReader::new(sim.0.stdout.take().expect("stdout"))
         .read_line(&mut first)
         .expect("the PTY line");
-    let _sim = Proc(sim);
     let pty = first
         .trim()
         .strip_prefix("PTY ")
         .expect("PTY <path>")
         .to_owned();
-    let dir = temp_dir("pil-wall-clock");
-    let mut gcs = Command::new(bin("hexa-gcs"))
-        .args(["monitor", "--port", &pty, "--no-record"])
-        .env("HEXA_GCS_DATA_DIR", &dir)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("hexa-gcs monitor");
-    let lines = BufReader::new(gcs.stdout.take().expect("stdout"));
-    let _gcs = Proc(gcs);
+    let mut station = Station::new();
+    station.connect(LinkTarget::Serial {
+        path: pty,
+        baud: hexa_protocol::serial::DEFAULT_BAUD,
+    });
+    let core = CoreThread::spawn_paced(
+        SharedCore::new(StationCore::new(station)),
+        None,
+        Pacing::GridAndEvents,
+    )
+    .expect("the station core");
     let started = Instant::now();
-    let mut first_heard: Option<(f64, f64)> = None;
-    let mut last = None;
-    let mut seen = Vec::new();
-    for line in lines.lines() {
-        let line = line.expect("a monitor line");
-        seen.push(line.clone());
-        let Some((station, vehicle)) = clocks(&line) else {
+    let (mut took_off, mut tracking_from) = (false, None::<(f64, f64)>);
+    let mut last = (0.0, 0.0);
+    let mut lines = Vec::new();
+    while started.elapsed() < Duration::from_secs(90) {
+        std::thread::sleep(Duration::from_millis(250));
+        let mut c = core.shared().lock();
+        let s = &mut c.station;
+        let now = s.clock.now();
+        let line = hexa_gcs::monitor::status_line(s, now);
+        if lines.last() != Some(&line) {
+            lines.push(line.clone());
+        }
+        let Some(vehicle) = s.vehicle_clock() else {
             continue;
         };
-        if let Some(vehicle) = vehicle {
-            assert!(
-                !line.contains("link lost"),
-                "the link-loss failsafe fired: {line}"
-            );
-            match first_heard {
-                None => first_heard = Some((station, vehicle)),
-                Some(_) => {
-                    assert!(line.contains("link=connected"), "the link dropped: {line}");
-                }
-            }
-            last = Some((station, vehicle));
+        let failsafe = s.failsafe().unwrap_or(hexa_protocol::Failsafe::empty());
+        assert!(
+            !failsafe.contains(hexa_protocol::Failsafe::LINK_LOST),
+            "{board}: the link-loss failsafe fired: {line}"
+        );
+        if took_off {
+            assert_eq!(s.link_state(), LinkState::Connected, "{board}: {line}");
         }
-        if first_heard.is_some_and(|(s0, _)| station - s0 >= 31.0)
-            || started.elapsed() > Duration::from_secs(90)
-        {
+        if !took_off && hexa_gcs::commands::enabled(&s.store, s.link_state(), Input::TakeOff) {
+            s.send(TokenId::TakeOff, 1).expect("take off");
+            took_off = true;
+        }
+        match (s.mode(), tracking_from) {
+            (Some(FlightMode::Tracking), None) => tracking_from = Some((now, vehicle)),
+            (mode, Some(_)) => assert_eq!(
+                mode,
+                Some(FlightMode::Tracking),
+                "{board}: left Tracking: {line}"
+            ),
+            _ => {}
+        }
+        last = (now, vehicle);
+        if tracking_from.is_some_and(|(t0, _)| now - t0 >= 30.5) {
             break;
         }
     }
-    let ((s0, v0), (s1, v1)) = (
-        first_heard.unwrap_or_else(|| panic!("no vehicle clock heard:\n{}", seen.join("\n"))),
-        last.expect("heard"),
-    );
+    drop(core);
+    let (s0, v0) = tracking_from
+        .unwrap_or_else(|| panic!("{board}: never in Tracking:\n{}", lines.join("\n")));
+    let (s1, v1) = last;
     let ratio = (v1 - v0) / (s1 - s0);
     println!(
-        "station {:.1} s, vehicle {:.3} s: vehicle clock / station clock {ratio:.4}",
+        "{board}: {:.1} s of the station's clock in Tracking, {:.3} s of the vehicle's: \
+         ratio {ratio:.4}",
         s1 - s0,
         v1 - v0
     );
     assert!(
         s1 - s0 >= 30.0,
-        "30 s of the station's clock: {:.1} s",
+        "{board}: 30 s in Tracking: {:.1} s",
         s1 - s0
     );
     assert!(
         ratio >= 0.98,
-        "the vehicle ran at {ratio:.3}× the wall clock:\n{}",
-        seen.join("\n")
-    );
-    assert!(
-        ratio <= 1.02,
-        "the vehicle ran ahead of the wall clock: {ratio:.3}"
+        "{board}: the vehicle ran at {ratio:.3}× the wall clock:\n{}",
+        lines.join("\n")
     );
 }

@@ -21,5 +21,9 @@ for image in "$f32" "$f64"; do
     target/release/hexa-sim pil --camera model --seed 1 --script "$script" \
         --out "$out/pil.csv" --image "$image" 2>&1 | grep 'hexa-sim:'
 done
+echo "== hexa-fc-f405 (the STM32F405 board, f32)"
+llvm-size -A target/thumbv7em-none-eabihf/fc/hexa-fc-f405 | grep -E '^\.(vector_table|text|rodata|data|bss|uninit) '
+target/release/hexa-sim pil --board f405 --camera model --seed 1 --script "$script" \
+    --out "$out/pil_f405.csv" 2>&1 | grep 'hexa-sim:'
 echo "== native (host, f64)"
 target/release/hexa-sim run --camera model --seed 1 --script "$script" --out "$out/native.csv" 2>&1 | grep 'hexa-sim:'

@@ -23,8 +23,7 @@ pub fn status_line(s: &Station, now: f64) -> String {
     // The vehicle's own clock (`tm`): beside `t=` it shows a vehicle that runs slow
     // (a flight controller behind the wall clock) or restarted.
     let vehicle_clock = s
-        .store
-        .latest_physical(hexa_protocol::TokenId::Clock)
+        .vehicle_clock()
         .map_or("?".to_owned(), |v| format!("{v:.3} s"));
     let q = &s.quality;
     let c = q.counters;

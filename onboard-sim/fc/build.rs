@@ -22,8 +22,19 @@ fn main() -> Result<(), Box<dyn Error>> {
     }
 
     // cortex-m-rt's link.x does `INCLUDE memory.x`, found through the linker's search
-    // path: each bin gets a directory of its own in OUT_DIR holding its board's copy
-    // (and a stray memory.x in the working directory is never picked up).
+    // path: each bin gets a directory of its own in OUT_DIR holding its board's copy.
+    // The linker looks in its working directory (the workspace root) first, so a
+    // memory.x there would silently replace both boards' maps: refuse it.
+    let manifest = PathBuf::from(env::var_os("CARGO_MANIFEST_DIR").ok_or("no CARGO_MANIFEST_DIR")?);
+    for dir in [manifest.join("../.."), manifest.clone()] {
+        if dir.join("memory.x").exists() {
+            return Err(format!(
+                "{} would be linked instead of the boards' memory maps: remove it",
+                dir.join("memory.x").display()
+            )
+            .into());
+        }
+    }
     let out = PathBuf::from(env::var_os("OUT_DIR").ok_or("OUT_DIR not set by cargo")?);
     for (bin, board) in IMAGES {
         let dir = out.join(board);

@@ -350,7 +350,7 @@ fn print_costs(fc: &QemuFc) {
     eprintln!(
         "hexa-sim: MCU instructions (mean/max): attitude step {}/{}, position step {}/{}, \
          whole tick {}/{}, per sample {}; stack peak {} B; real-time factor {:.2} \
-         ({:.0} µs a tick; {:.1} B down, {:.1} B up a tick)",
+         ({:.0} µs a tick; {:.1} B to the MCU, {:.1} B from it)",
         mean(c.mean_instructions(&c.attitude)),
         c.max_instructions(&c.attitude),
         mean(c.mean_instructions(&c.position)),

@@ -485,7 +485,7 @@ fn every_board_and_channel_fly_the_same_bytes() {
             let costs = v.fc().costs();
             let name = format!("{board} over {channel:?}");
             println!(
-                "{name}: {} rows, real-time factor {:.2}, {:.1} B down and {:.1} B up a tick",
+                "{name}: {} rows, real-time factor {:.2}, {:.1} B to the MCU and {:.1} B from it a tick",
                 csv.iter().filter(|b| **b == b'\n').count(),
                 costs.real_time_factor(),
                 costs.bytes_to_fc as f64 / costs.exchanged as f64,
@@ -501,37 +501,51 @@ fn every_board_and_channel_fly_the_same_bytes() {
     }
 }
 
-/// A frame damaged or cut short between the plant and the image, either way and on
-/// either channel, stops the run with a message that says so — the vehicle never flies
-/// on from a tick it did not get.
+/// A frame damaged or cut short between the plant and the image, either way, on either
+/// channel and either board, stops the run with a message that names the tick — the
+/// vehicle never flies on from a tick it did not get. On semihosting the MCU sees a
+/// truncated frame at once (a host write is one read); on the UART the host's answer
+/// timeout is what catches it.
 #[test]
 fn a_damaged_or_truncated_frame_stops_the_run_with_a_message() {
     if !built() {
         return;
     }
     let c = config();
-    let cases = [
-        (TamperKind::CorruptToFc, "received a damaged frame"),
-        (TamperKind::CorruptFromFc, "arrived damaged"),
-        (TamperKind::TruncateToFc, "no answer"),
-        (TamperKind::TruncateFromFc, "truncated"),
-    ];
-    for channel in [Channel::Semihosting, Channel::Uart] {
-        for (kind, says) in cases {
-            let mut o = options(&c, Board::F405);
-            o.channel = channel;
-            o.answer_timeout = Duration::from_secs(2);
-            o.tamper = Some(Tamper { tick: 300, kind });
-            let fc = QemuFc::start(&o).expect("boots");
-            let mut v = Vehicle::with_fc(&c, fc).expect("valid");
-            v.run_for(0.5);
-            let failure = v.fc().failure();
-            println!("{channel:?}, {kind:?}: {failure:?}");
-            let failure = failure.unwrap_or_else(|| panic!("{channel:?} {kind:?}: not caught"));
-            assert!(failure.contains(says), "{channel:?} {kind:?}: {failure}");
-            assert!(failure.contains("tick 300"), "{failure}");
-            // Stopped where it broke: motors off from there on, and no more exchanges.
-            assert_eq!(v.fc().costs().exchanged, 300, "{channel:?} {kind:?}");
+    for board in BOARDS {
+        for channel in [Channel::Semihosting, Channel::Uart] {
+            let truncated_to_fc = match channel {
+                Channel::Semihosting => "received a truncated frame",
+                Channel::Uart => "no answer",
+            };
+            let cases = [
+                // Tick 0 too: the boot and the configuration before it are not ticks.
+                (0, TamperKind::CorruptToFc, "received a damaged frame"),
+                (300, TamperKind::CorruptToFc, "received a damaged frame"),
+                (300, TamperKind::CorruptFromFc, "arrived damaged"),
+                (300, TamperKind::TruncateToFc, truncated_to_fc),
+                (0, TamperKind::TruncateFromFc, "truncated"),
+            ];
+            for (tick, kind, says) in cases {
+                let mut o = options(&c, board);
+                o.channel = channel;
+                o.answer_timeout = Duration::from_secs(2);
+                o.tamper = Some(Tamper { tick, kind });
+                let fc = QemuFc::start(&o).expect("boots");
+                let mut v = Vehicle::with_fc(&c, fc).expect("valid");
+                v.run_for(0.5);
+                let name = format!("{board} {channel:?} {kind:?} at tick {tick}");
+                let failure = v.fc().failure();
+                println!("{name}: {failure:?}");
+                let failure = failure.unwrap_or_else(|| panic!("{name}: not caught"));
+                assert!(failure.contains(says), "{name}: {failure}");
+                assert!(
+                    failure.contains(&format!("tick {tick}")),
+                    "{name}: {failure}"
+                );
+                // Stopped where it broke: motors off from there on, no more exchanges.
+                assert_eq!(v.fc().costs().exchanged, tick, "{name}");
+            }
         }
     }
 }
@@ -617,7 +631,7 @@ fn a_station_flies_the_mcu_over_a_pty() {
 }
 
 /// The board on its own time: configured with a tick of 0, `hexa-fc` runs its loops off
-/// the 1 kHz SysTick interrupt and speaks the ground link raw on UART0. Its telemetry
+/// the 1 kHz SysTick interrupt and speaks the ground link raw on its ground UART (UART0, USART1). Its telemetry
 /// cycles come at the plan's rate by its own clock (`tm`), and a heartbeat typed at it
 /// is echoed (`kh`); without sensor drivers it reports its sensors not ready.
 #[test]

@@ -6,74 +6,35 @@
 //! board's UART, or — when the host's configuration asks for it, under QEMU — on
 //! semihosting ([`crate::cpu::semihosting`]), a frame per trap. A configuration with a
 //! tick of 0 puts the board on its own time instead ([`bench`]): a 1 kHz SysTick
-//! interrupt drives the loops, as on a flight controller, and the UART carries the
-//! ground link's bytes raw — the firmware on a bench with a station on its serial port,
+//! interrupt drives the loops, as on a flight controller, and the board's ground UART
+//! (UART0 on the mps2, USART1 on the F405) carries the ground link's bytes raw — the firmware on a bench with a station on its serial port,
 //! and no sensor drivers (so it reports its sensors not ready and refuses take-off).
 
 use hexa_firmware::clock::Micros;
 use hexa_firmware::params::{AttitudeEstimator, FirmwareParams};
-use hexa_firmware::pil::{self, Boot, Channel, Configure, Deframed, Deframer, Message, Out};
+use hexa_firmware::pil::{self, Boot, Channel, Configure, Deframed, Deframer, Message, Out, code};
 use hexa_firmware::real::Real;
 use hexa_firmware::{Firmware, LinkConfig};
 
-use crate::board::{Board, Serial};
+use crate::board::{Board, FrameLink, GROUND_BAUD, Serial, UartLink};
 use crate::cpu::semihosting::HostFiles;
 use crate::cpu::stack;
 use crate::cpu::systick::{self, FreeRunning, Millis};
 
-/// The PIL link's nominal rate (QEMU's UARTs ignore it; a bench adapter would not).
-const PIL_BAUD: u32 = 115_200;
+/// Ground-link bytes that came in the same read as the configuration that started the
+/// board on its own time: the first uplink there.
+type Leftover = heapless::Vec<u8, { pil::MAX_FRAME }>;
 
-/// Error codes of `Message::Error`.
-mod code {
-    pub const DECODE: u8 = 1;
-    pub const NOT_CONFIGURED: u8 = 2;
-    pub const UNEXPECTED: u8 = 3;
-    pub const ENCODE: u8 = 4;
-    pub const BAD_CRC: u8 = 5;
-    pub const BAUD: u8 = 6;
-    pub const CHANNEL: u8 = 7;
-}
-
-/// Where frames come from and go: the board's UART, or semihosting.
-pub trait FrameLink {
-    /// Wait for bytes; how many were put in `buf` (at least one, or 0: the other end
-    /// is gone).
-    fn read(&mut self, buf: &mut [u8]) -> usize;
-    fn write_all(&mut self, bytes: &[u8]);
-}
-
-/// The UART as a frame link: polled until a byte comes, then what else is waiting.
-struct Polled<'a, S: Serial>(&'a mut S);
-
-impl<S: Serial> FrameLink for Polled<'_, S> {
-    fn read(&mut self, buf: &mut [u8]) -> usize {
-        let mut n = 0;
-        while n < buf.len() {
-            match self.0.read_byte() {
-                Some(b) => {
-                    buf[n] = b;
-                    n += 1;
-                }
-                None if n > 0 => break,
-                None => continue,
-            }
-        }
-        n
-    }
-    fn write_all(&mut self, bytes: &[u8]) {
-        self.0.write_all(bytes);
-    }
-}
-
-/// What the exchange asked for once a configuration was answered.
-enum Next {
-    /// Go on where we are.
-    Stay,
-    /// Move to semihosting (the answer is sent there).
-    Semihosting,
-    /// The board on its own time.
-    FreeRun,
+/// Why [`serve`] returned. One at a time, on the stack of `run`, which never returns:
+/// no heap to box the answer in, and no need.
+#[allow(clippy::large_enum_variant)]
+enum Outcome {
+    /// A configuration moved the exchange to `Channel`; its answer goes out there.
+    Switch(Channel, Message),
+    /// A configuration with a tick of 0: the board on its own time.
+    FreeRun(Leftover),
+    /// The link failed or the other end left.
+    Gone,
 }
 
 pub fn run<B: Board>() -> ! {
@@ -81,7 +42,7 @@ pub fn run<B: Board>() -> ! {
     let Some(cp) = cortex_m::Peripherals::take() else {
         panic!("core peripherals taken twice");
     };
-    let mut board = B::init(PIL_BAUD);
+    let mut board = B::init(GROUND_BAUD);
     let clock = FreeRunning::start(cp.SYST);
     // The firmware lives in .bss, so the image's RAM figure counts it.
     let Some(slot) = cortex_m::singleton!(: Option<Firmware> = None) else {
@@ -96,53 +57,79 @@ pub fn run<B: Board>() -> ! {
         board: B::CODE,
         core_hz: board.core_hz(),
     };
-    let boot = server.boot();
-    let mut uart = Polled(board.serial());
-    send(&mut uart, &boot, Micros::ZERO);
-    match serve(&mut server, &mut uart, &clock) {
-        Next::FreeRun => {}
-        Next::Stay => unreachable_link(),
-        Next::Semihosting => match HostFiles::open() {
-            Some(mut files) => {
-                send(&mut files, &boot, Micros::ZERO);
-                match serve(&mut server, &mut files, &clock) {
-                    Next::FreeRun => {}
-                    // The host left (or asked to go back): nobody to serve.
-                    Next::Stay | Next::Semihosting => unreachable_link(),
+    let mut files: Option<HostFiles> = None;
+    let mut channel = Channel::Uart;
+    let mut first = server.boot();
+    let leftover = loop {
+        let outcome = match channel {
+            Channel::Uart => serve(&mut server, &mut UartLink(board.serial()), &clock, &first),
+            Channel::Semihosting => match files.as_mut() {
+                Some(f) => serve(&mut server, f, &clock, &first),
+                None => Outcome::Gone,
+            },
+        };
+        match outcome {
+            Outcome::FreeRun(leftover) => break leftover,
+            Outcome::Switch(Channel::Semihosting, answer) => {
+                if files.is_none() {
+                    files = HostFiles::open();
+                }
+                if files.is_some() {
+                    channel = Channel::Semihosting;
+                    first = answer;
+                } else {
+                    // Said on the UART, where the host still listens; stay there.
+                    channel = Channel::Uart;
+                    first = error(Some(b'C'), code::CHANNEL);
                 }
             }
-            None => {
-                // Said on the UART, which the host still reads: it stops with this.
-                send(&mut uart, &error(Some(b'C'), code::CHANNEL), Micros::ZERO);
-                unreachable_link()
+            Outcome::Switch(Channel::Uart, answer) => {
+                channel = Channel::Uart;
+                first = answer;
             }
-        },
-    }
+            Outcome::Gone => {
+                // The semihosting channel failed (the UART cannot): say so on the
+                // UART, which the host reads throughout, and wait to be stopped.
+                send(
+                    &mut UartLink(board.serial()),
+                    &error(None, code::CHANNEL),
+                    server.now,
+                );
+                loop {
+                    cortex_m::asm::wfi();
+                }
+            }
+        }
+    };
     let core_hz = board.core_hz();
     match server.fw.as_mut() {
-        Some(fw) => bench(board.serial(), clock.release(), core_hz, fw),
+        Some(fw) => bench(board.serial(), clock.release(), core_hz, fw, &leftover),
         None => panic!("free-running without a firmware"),
     }
 }
 
-/// Nothing left to talk to: idle quietly (the host stops the emulator).
-fn unreachable_link() -> ! {
-    loop {
-        cortex_m::asm::wfi();
-    }
-}
-
-/// Answer frames on `link` until a configuration moves the exchange elsewhere (or the
-/// other end goes: `Next::Stay`).
-fn serve(server: &mut Server, link: &mut impl FrameLink, clock: &FreeRunning) -> Next {
+/// Send `first`, then answer frames on `link` until a configuration moves the exchange
+/// elsewhere or the link goes.
+fn serve(
+    server: &mut Server,
+    link: &mut impl FrameLink,
+    clock: &FreeRunning,
+    first: &Message,
+) -> Outcome {
+    send(link, first, server.now);
+    let here = if link.whole_frames() {
+        Channel::Semihosting
+    } else {
+        Channel::Uart
+    };
     let mut deframer = Deframer::default();
     let mut bytes = [0u8; pil::MAX_FRAME];
     loop {
         let n = link.read(&mut bytes);
         if n == 0 {
-            return Next::Stay;
+            return Outcome::Gone;
         }
-        for &b in &bytes[..n] {
+        for (i, &b) in bytes[..n].iter().enumerate() {
             match deframer.push(b) {
                 Deframed::Pending => continue,
                 // Answered, so the host need not wait for a reply that will not come.
@@ -153,49 +140,52 @@ fn serve(server: &mut Server, link: &mut impl FrameLink, clock: &FreeRunning) ->
                 Deframed::Frame => {}
             }
             let next = Micros(server.now.0 + u64::from(server.tick_us));
-            let (reply, next_link) = match Message::decode(deframer.payload(), next) {
+            let reply = match Message::decode(deframer.payload(), next) {
                 Ok(Message::Configure(c)) => {
                     let reply = server.configure(&c);
                     // Building the firmware took stack the loop never needs: measure afresh.
                     stack::paint();
-                    let accepted = matches!(reply, Message::Boot(_));
-                    let next = match (accepted, c.tick_us, c.channel) {
-                        (false, _, _) => Next::Stay,
-                        (true, 0, _) => Next::FreeRun,
-                        (true, _, Channel::Semihosting) => Next::Semihosting,
-                        (true, _, Channel::Uart) => Next::Stay,
-                    };
-                    (reply, next)
+                    if matches!(reply, Message::Boot(_)) {
+                        if c.tick_us == 0 {
+                            send(link, &reply, server.now);
+                            let rest = &bytes[i + 1..n];
+                            return Outcome::FreeRun(
+                                Leftover::from_slice(rest).unwrap_or_default(),
+                            );
+                        }
+                        if c.channel != here {
+                            return Outcome::Switch(c.channel, reply);
+                        }
+                    }
+                    reply
                 }
-                Ok(m) => (server.handle(m, clock), Next::Stay),
-                Err(_) => (
-                    error(deframer.payload().first().copied(), code::DECODE),
-                    Next::Stay,
-                ),
+                Ok(m) => server.handle(m, clock),
+                Err(_) => error(deframer.payload().first().copied(), code::DECODE),
             };
-            match next_link {
-                // The answer goes out on the new channel (the caller sends it there).
-                Next::Semihosting => return Next::Semihosting,
-                Next::FreeRun => {
-                    send(link, &reply, server.now);
-                    return Next::FreeRun;
-                }
-                Next::Stay => send(link, &reply, server.now),
-            }
+            send(link, &reply, server.now);
+        }
+        if link.whole_frames() && deframer.in_frame() {
+            // A read is a whole host write: a frame still open here was cut short.
+            deframer.reset();
+            send(link, &error(None, code::TRUNCATED), server.now);
         }
     }
 }
 
 /// The board on its own time: every millisecond of SysTick the firmware's loops run
 /// (attitude and position when due, off the same `Rate`s as in the simulator), the
-/// ground UART sends its millisecond's worth, and what arrived on UART0 is uplink.
+/// ground UART sends its millisecond's worth, and what arrived on it is uplink.
 fn bench(
     uart: &mut impl Serial,
     syst: cortex_m::peripheral::SYST,
     core_hz: u32,
     fw: &mut Firmware,
+    first_uplink: &[u8],
 ) -> ! {
     let millis = Millis::start(syst, core_hz);
+    if !first_uplink.is_empty() {
+        fw.on_uplink(first_uplink, Micros::ZERO);
+    }
     let mut done = 0u32;
     loop {
         let mut uplink = [0u8; 16];
@@ -258,9 +248,9 @@ impl Server {
         })
     }
 
+    /// Everything but a configuration (which [`serve`] takes, as it may move the link).
     fn handle(&mut self, m: Message, clock: &FreeRunning) -> Message {
         match m {
-            Message::Configure(c) => self.configure(&c),
             Message::Echo(bytes) => Message::Echo(bytes),
             Message::Tick(t) => {
                 let Some(fw) = self.fw.as_mut() else {

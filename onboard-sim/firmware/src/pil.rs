@@ -1,5 +1,5 @@
-//! Processor in the loop (SPEC §11): what the host and `hexa-fc` say to each other over
-//! the flight controller's UART, one module for both ends so they cannot disagree.
+//! Processor in the loop (SPEC §11): what the host and `hexa-fc` say to each other, one
+//! module for both ends so they cannot disagree.
 //!
 //! The host (the plant, `hexa-sim pil`) and the MCU (the firmware in QEMU) run in
 //! lockstep: every simulated millisecond the host sends a [`Tick`] — the samples taken
@@ -44,6 +44,27 @@ pub const MAX_UPLINK_PER_TICK: usize = 32;
 pub const MAX_DOWNLINK_PER_TICK: usize = 160;
 /// The fastest ground link PIL carries (one answer is one frame of 255 bytes at most).
 pub const MAX_BAUD: u32 = 1_500_000;
+
+/// Why the MCU refused a message (`Message::Error`'s code).
+pub mod code {
+    /// The payload did not decode.
+    pub const DECODE: u8 = 1;
+    /// A tick before any configuration.
+    pub const NOT_CONFIGURED: u8 = 2;
+    /// A message the MCU does not take (an `Out`, a `Boot`).
+    pub const UNEXPECTED: u8 = 3;
+    /// Its answer did not fit a frame.
+    pub const ENCODE: u8 = 4;
+    /// A frame whose checksum did not match: damaged on the way.
+    pub const BAD_CRC: u8 = 5;
+    /// A ground link faster than [`super::MAX_BAUD`].
+    pub const BAUD: u8 = 6;
+    /// The semihosting channel could not be opened, or failed.
+    pub const CHANNEL: u8 = 7;
+    /// A frame cut short: on semihosting one host write is one whole frame, so a read
+    /// that ends inside one is a truncated frame.
+    pub const TRUNCATED: u8 = 8;
+}
 
 /// Message tags.
 mod tag {
@@ -143,7 +164,7 @@ pub struct Configure {
     /// 0: inertial filter, 1: DCM (`params::AttitudeEstimator`).
     pub estimator: u8,
     /// Simulated time each tick advances, µs. 0: no ticks — the MCU runs on its own
-    /// 1 kHz timer and UART0 carries the ground link's bytes raw from then on.
+    /// 1 kHz timer and its ground UART carries the ground link's bytes raw from then on.
     pub tick_us: u32,
     /// Where the frames go after this one; the MCU answers the configuration there.
     pub channel: Channel,
@@ -702,6 +723,16 @@ impl Default for Deframer {
 }
 
 impl Deframer {
+    /// Inside a frame: its start seen, its checksum not yet.
+    pub fn in_frame(&self) -> bool {
+        matches!(self.state, DeframeState::Len | DeframeState::Payload { .. })
+    }
+
+    /// Drop a partial frame and hunt for `SYNC` again.
+    pub fn reset(&mut self) {
+        self.state = DeframeState::Hunt;
+    }
+
     /// The payload of the frame just completed (valid after [`Deframed::Frame`]).
     pub fn payload(&self) -> &[u8] {
         match self.state {

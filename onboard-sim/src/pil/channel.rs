@@ -4,14 +4,13 @@
 //!
 //! One thread, no hop: `poll` waits on the emulator's stdout and the FIFO together, so
 //! an answer is read the moment QEMU writes it, and the emulator's exit (its stdout
-//! closing) or a panic text on the UART is seen while waiting on the FIFO.
+//! closing) or a panic's text on the UART ends the wait at once.
 
 use std::collections::VecDeque;
 use std::fs::File;
 use std::io::{Read, Write};
 use std::os::fd::AsFd;
 use std::path::PathBuf;
-use std::process::{ChildStdin, ChildStdout};
 use std::time::{Duration, Instant};
 
 use hexa_firmware::pil::{self, Channel, Deframed, Deframer};
@@ -21,6 +20,9 @@ use super::{PilError, TamperKind};
 
 /// Most of the MCU's text outside frames kept for an error message.
 const MAX_NOISE: usize = 512;
+/// How long text outside frames may run before it is taken for what it is: a panic or
+/// fault report (sent in one go), not the start of a late answer.
+const NOISE_GRACE: Duration = Duration::from_millis(200);
 
 /// The FIFOs of the semihosting channel, in a directory of their own that is QEMU's
 /// working directory (the image opens them by relative name).
@@ -54,22 +56,15 @@ impl Fifos {
             let name = std::str::from_utf8(name.strip_suffix(&[0]).unwrap_or(name))
                 .map_err(std::io::Error::other)?;
             let path = dir.join(name);
-            nix::unistd::mkfifo(
-                &path,
-                nix::sys::stat::Mode::S_IRUSR | nix::sys::stat::Mode::S_IWUSR,
-            )
-            .map_err(std::io::Error::from)?;
+            let mode = nix::sys::stat::Mode::S_IRUSR | nix::sys::stat::Mode::S_IWUSR;
+            nix::unistd::mkfifo(&path, mode).map_err(std::io::Error::from)?;
             std::fs::OpenOptions::new()
                 .read(true)
                 .write(true)
                 .open(&path)
         };
-        let made = (|| {
-            Ok::<_, std::io::Error>((
-                fifo(pil::SEMIHOSTING_TO_FC)?,
-                fifo(pil::SEMIHOSTING_FROM_FC)?,
-            ))
-        })();
+        let made = fifo(pil::SEMIHOSTING_TO_FC)
+            .and_then(|to_fc| Ok((to_fc, fifo(pil::SEMIHOSTING_FROM_FC)?)));
         match made {
             Ok((to_fc, from_fc)) => Ok(Fifos {
                 dir,
@@ -95,15 +90,18 @@ impl Drop for Fifos {
 struct Inbox {
     bytes: VecDeque<u8>,
     deframer: Deframer,
-    /// Bytes of the frame being assembled (for "stopped after K bytes of a frame").
+    /// Bytes of the frame being assembled (for "stopped after K bytes").
     in_frame: usize,
     /// Bytes skipped outside frames since the last frame.
     stray: usize,
 }
 
+/// A frame's payload, and how many stray bytes came before it.
+type Framed = (Vec<u8>, usize);
+
 impl Inbox {
     /// Deframe what was read; a frame's payload if one completed.
-    fn next_frame(&mut self, noise: &mut Vec<u8>) -> Result<Option<Vec<u8>>, PilError> {
+    fn next_frame(&mut self, noise: &mut Vec<u8>) -> Result<Option<Framed>, PilError> {
         while let Some(b) = self.bytes.pop_front() {
             let skipped = self.deframer.skipped;
             let step = self.deframer.push(b);
@@ -116,21 +114,22 @@ impl Inbox {
             }
             match step {
                 Deframed::Pending => {
-                    self.in_frame = if self.deframer.skipped == skipped {
+                    self.in_frame = if self.deframer.in_frame() {
                         self.in_frame + 1
                     } else {
                         0
                     }
                 }
                 Deframed::BadCrc => {
-                    return Err(PilError::Damaged {
-                        tick: 0,
-                        what: "an answer from the flight controller arrived damaged (its checksum does not match)".into(),
-                    });
+                    return Err(damaged(
+                        "an answer from the flight controller arrived damaged (its checksum \
+                         does not match)",
+                    ));
                 }
                 Deframed::Frame => {
                     self.in_frame = 0;
-                    return Ok(Some(self.deframer.payload().to_vec()));
+                    let stray = std::mem::take(&mut self.stray);
+                    return Ok(Some((self.deframer.payload().to_vec(), stray)));
                 }
             }
         }
@@ -138,17 +137,26 @@ impl Inbox {
     }
 }
 
+fn damaged(what: &str) -> PilError {
+    PilError::Damaged {
+        tick: 0,
+        what: what.into(),
+    }
+}
+
 /// What a wait for a frame ended with.
 pub(super) enum Got {
     /// A frame's payload, from the active channel.
     Frame(Vec<u8>),
-    /// A frame on the UART while semihosting is active: the image refusing the switch.
+    /// A frame on the UART while semihosting is active: the image refusing the switch,
+    /// or saying its channel failed.
     UartFrame(Vec<u8>),
 }
 
 pub(super) struct Pipes {
-    stdin: ChildStdin,
-    stdout: ChildStdout,
+    /// The emulator's stdin and stdout: the board's first UART.
+    stdin: File,
+    stdout: File,
     pub fifos: Option<Fifos>,
     pub active: Channel,
     uart: Inbox,
@@ -162,7 +170,7 @@ pub(super) struct Pipes {
 }
 
 impl Pipes {
-    pub fn new(stdin: ChildStdin, stdout: ChildStdout, fifos: Option<Fifos>) -> Pipes {
+    pub fn new(stdin: File, stdout: File, fifos: Option<Fifos>) -> Pipes {
         Pipes {
             stdin,
             stdout,
@@ -193,13 +201,22 @@ impl Pipes {
             Some(TamperKind::TruncateToFc) => bytes.truncate(frame.len() / 2),
             _ => {}
         }
-        // One write per frame: a FIFO write of up to 4 KiB is never split.
-        match (&mut self.fifos, self.active) {
-            (Some(f), Channel::Semihosting) => f.to_fc.write_all(&bytes)?,
-            _ => {
-                self.stdin.write_all(&bytes)?;
-                self.stdin.flush()?;
+        // One write per frame: a FIFO write of up to 4 KiB is never split, and the
+        // image reads it in one trap.
+        let written = match (&mut self.fifos, self.active) {
+            (Some(f), Channel::Semihosting) => f.to_fc.write_all(&bytes),
+            _ => self
+                .stdin
+                .write_all(&bytes)
+                .and_then(|()| self.stdin.flush()),
+        };
+        match written {
+            Ok(()) => {}
+            // The emulator is gone: say that, with what it said, not "broken pipe".
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+                return Err(PilError::Exited { said: self.said() });
             }
+            Err(e) => return Err(e.into()),
         }
         self.bytes_to_fc += bytes.len() as u64;
         Ok(())
@@ -213,13 +230,14 @@ impl Pipes {
     ) -> Result<Got, PilError> {
         let deadline = Instant::now() + timeout;
         self.answer_bytes = 0;
+        let skipped_before = self.uart.deframer.skipped;
+        let mut noise_since: Option<Instant> = None;
         loop {
             let semihosting = self.active == Channel::Semihosting;
-            if let Some(payload) = self.uart.next_frame(&mut self.noise)? {
+            if let Some((payload, stray)) = self.uart.next_frame(&mut self.noise)? {
                 if semihosting {
                     return Ok(Got::UartFrame(payload));
                 }
-                let stray = std::mem::take(&mut self.uart.stray);
                 if stray > 0 {
                     return Err(PilError::Damaged {
                         tick: 0,
@@ -228,15 +246,22 @@ impl Pipes {
                 }
                 return Ok(Got::Frame(payload));
             }
-            if semihosting {
-                if let Some(payload) = self.fifo.next_frame(&mut Vec::new())? {
-                    return Ok(Got::Frame(payload));
-                }
+            if semihosting && let Some((payload, stray)) = self.fifo.next_frame(&mut Vec::new())? {
                 // The FIFO carries nothing but frames: a stray byte is damage, not text.
-                if self.fifo.stray > 0 {
-                    return Err(PilError::Damaged {
+                if stray > 0 {
+                    return Err(damaged(
+                        "bytes outside any frame on the semihosting channel",
+                    ));
+                }
+                return Ok(Got::Frame(payload));
+            }
+            // Text outside frames, and no frame after it: a panic or a fault report.
+            if self.uart.deframer.skipped != skipped_before && self.uart.in_frame == 0 {
+                let since = *noise_since.get_or_insert_with(Instant::now);
+                if since.elapsed() >= NOISE_GRACE {
+                    return Err(PilError::Crashed {
                         tick: 0,
-                        what: "bytes outside any frame on the semihosting channel".into(),
+                        said: self.said(),
                     });
                 }
             }
@@ -254,7 +279,12 @@ impl Pipes {
                     partial,
                 });
             }
-            self.wait(left, tamper)?;
+            let wait = if noise_since.is_some() {
+                left.min(NOISE_GRACE / 4)
+            } else {
+                left
+            };
+            self.wait(wait, tamper)?;
         }
     }
 
@@ -286,45 +316,168 @@ impl Pipes {
             }
             let keep = if self.active == Channel::Uart {
                 self.bytes_from_fc += n as u64;
-                self.tamper_answer(&mut buf[..n], tamper);
-                self.answer_kept(n, tamper)
+                self.tamper_answer(&mut buf[..n], tamper)
             } else {
                 n
             };
-            self.uart.bytes.extend(&buf[..n.min(keep)]);
+            self.uart.bytes.extend(&buf[..keep]);
         }
         if fifo_ready && let Some(f) = &mut self.fifos {
             let n = f.from_fc.read(&mut buf)?;
             self.bytes_from_fc += n as u64;
-            self.tamper_answer(&mut buf[..n], tamper);
-            let n = n.min(self.answer_kept(n, tamper));
-            self.fifo.bytes.extend(&buf[..n]);
+            let keep = self.tamper_answer(&mut buf[..n], tamper);
+            self.fifo.bytes.extend(&buf[..keep]);
         }
         Ok(())
     }
 
-    /// A test's tamper on the answer: one byte of its payload flipped.
-    fn tamper_answer(&mut self, bytes: &mut [u8], tamper: Option<TamperKind>) {
-        if tamper == Some(TamperKind::CorruptFromFc) {
-            // The sixth byte of the answer: inside the payload of any frame.
-            if let Some(b) = 5usize
-                .checked_sub(self.answer_bytes)
-                .and_then(|i| bytes.get_mut(i))
-            {
-                *b ^= 0x5A;
+    /// A test's tamper on the answer's bytes as they arrive: the sixth byte flipped (in
+    /// an `Out`'s payload), or all but the first 8 dropped. How many bytes to keep.
+    fn tamper_answer(&mut self, bytes: &mut [u8], tamper: Option<TamperKind>) -> usize {
+        let before = self.answer_bytes;
+        self.answer_bytes += bytes.len();
+        match tamper {
+            Some(TamperKind::CorruptFromFc) => {
+                if let Some(b) = 5usize.checked_sub(before).and_then(|i| bytes.get_mut(i)) {
+                    *b ^= 0x5A;
+                }
+                bytes.len()
             }
+            Some(TamperKind::TruncateFromFc) => 8usize.saturating_sub(before).min(bytes.len()),
+            _ => bytes.len(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Pipes on two OS pipes: what the test writes to `mcu` arrives as the UART's
+    /// bytes, and the host's writes go to `sent`.
+    fn rig(semihosting: bool) -> (Pipes, File, File) {
+        let (stdout_r, stdout_w) = nix::unistd::pipe().unwrap();
+        let (stdin_r, stdin_w) = nix::unistd::pipe().unwrap();
+        let fifos = semihosting.then(|| Fifos::create().unwrap());
+        let mut p = Pipes::new(File::from(stdin_w), File::from(stdout_r), fifos);
+        if semihosting {
+            p.active = Channel::Semihosting;
+        }
+        (p, File::from(stdout_w), File::from(stdin_r))
+    }
+
+    fn framed(payload: &[u8]) -> Vec<u8> {
+        let mut f = [0u8; pil::MAX_FRAME];
+        let n = pil::frame(payload, &mut f).unwrap();
+        f[..n].to_vec()
+    }
+
+    const SHORT: Duration = Duration::from_millis(300);
+
+    #[test]
+    fn a_clean_frame_on_the_uart_is_taken() {
+        let (mut p, mut mcu, _sent) = rig(false);
+        mcu.write_all(&framed(b"Xhello")).unwrap();
+        match p.receive(SHORT, None) {
+            Ok(Got::Frame(payload)) => assert_eq!(payload, b"Xhello"),
+            _ => panic!("no frame"),
         }
     }
 
-    /// How many of `n` fresh bytes of the answer a test's truncating tamper lets
-    /// through (the first 8 of the answer), and the count moved on.
-    fn answer_kept(&mut self, n: usize, tamper: Option<TamperKind>) -> usize {
-        let before = self.answer_bytes;
-        self.answer_bytes += n;
-        if tamper == Some(TamperKind::TruncateFromFc) {
-            8usize.saturating_sub(before)
-        } else {
-            n
+    #[test]
+    fn stray_bytes_before_an_answer_are_damage() {
+        let (mut p, mut mcu, _sent) = rig(false);
+        let mut bytes = b"zz".to_vec();
+        bytes.extend(framed(b"Xhello"));
+        mcu.write_all(&bytes).unwrap();
+        let e = p.receive(SHORT, None).err().expect("refused");
+        assert!(e.to_string().contains("2 stray bytes"), "{e}");
+    }
+
+    #[test]
+    fn a_damaged_answer_is_caught() {
+        let (mut p, mut mcu, _sent) = rig(false);
+        let mut bytes = framed(b"Xhello");
+        bytes[3] ^= 1;
+        mcu.write_all(&bytes).unwrap();
+        let e = p.receive(SHORT, None).err().expect("refused");
+        assert!(e.to_string().contains("arrived damaged"), "{e}");
+    }
+
+    #[test]
+    fn a_truncated_answer_times_out_with_its_length() {
+        let (mut p, mut mcu, _sent) = rig(false);
+        mcu.write_all(&framed(b"Xhello")[..5]).unwrap();
+        match p.receive(SHORT, None) {
+            Err(PilError::Timeout { partial, .. }) => assert_eq!(partial, 5),
+            _ => panic!("not a timeout"),
         }
+    }
+
+    #[test]
+    fn a_panic_on_the_uart_ends_the_wait_on_semihosting() {
+        let (mut p, mut mcu, _sent) = rig(true);
+        mcu.write_all(b"\r\nPANIC: at server.rs:1\r\n").unwrap();
+        let started = Instant::now();
+        match p.receive(Duration::from_secs(20), None) {
+            Err(PilError::Crashed { said, .. }) => assert!(said.contains("PANIC"), "{said}"),
+            _ => panic!("not a crash"),
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(2),
+            "did not wait for the timeout"
+        );
+    }
+
+    #[test]
+    fn garbage_on_the_fifo_is_damage_even_before_a_whole_frame() {
+        let (mut p, _mcu, _sent) = rig(true);
+        let mut bytes = b"?".to_vec();
+        bytes.extend(framed(b"Xhello"));
+        let fifos = p.fifos.as_mut().unwrap();
+        fifos.from_fc.write_all(&bytes).unwrap();
+        let e = p.receive(SHORT, None).err().expect("refused");
+        assert!(e.to_string().contains("outside any frame"), "{e}");
+    }
+
+    #[test]
+    fn a_frame_on_the_uart_after_the_switch_is_reported_as_such() {
+        let (mut p, mut mcu, _sent) = rig(true);
+        mcu.write_all(&framed(&[b'E', b'C', pil::code::CHANNEL]))
+            .unwrap();
+        assert!(matches!(p.receive(SHORT, None), Ok(Got::UartFrame(_))));
+    }
+
+    #[test]
+    fn the_emulator_gone_is_said_either_way() {
+        let (mut p, mcu, sent) = rig(false);
+        drop(mcu);
+        assert!(matches!(
+            p.receive(SHORT, None),
+            Err(PilError::Exited { .. })
+        ));
+        drop(sent);
+        assert!(matches!(
+            p.send(&framed(b"X"), None),
+            Err(PilError::Exited { .. })
+        ));
+    }
+
+    #[test]
+    fn a_tamper_strikes_the_bytes_it_names() {
+        let (mut p, _mcu, sent) = rig(false);
+        let frame = framed(b"Xhello");
+        p.send(&frame, Some(TamperKind::TruncateToFc)).unwrap();
+        p.send(&frame, Some(TamperKind::CorruptToFc)).unwrap();
+        drop(p);
+        let mut got = Vec::new();
+        let mut sent = sent;
+        sent.read_to_end(&mut got).unwrap();
+        assert_eq!(got.len(), frame.len() / 2 + frame.len());
+        let corrupt = &got[frame.len() / 2..];
+        assert_eq!(
+            corrupt.iter().zip(&frame).filter(|(a, b)| a != b).count(),
+            1
+        );
     }
 }

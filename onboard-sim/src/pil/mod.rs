@@ -7,12 +7,16 @@
 //! ([`channel`] has the host's end). The station's bytes ride in the same exchange, so
 //! `hexa-sim pil --pty` serves a station as `hexa-sim pty` does.
 
+mod board;
 mod channel;
 mod costs;
+mod error;
 
 use std::collections::VecDeque;
+use std::fs::File;
+use std::os::fd::OwnedFd;
 use std::os::unix::process::CommandExt;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -26,149 +30,13 @@ use crate::fc::{FcReport, FlightController};
 use crate::hal::{PWM_OFF, Pwm, Sample};
 use crate::params::AttitudeEstimator;
 use crate::vehicle::PLANT_STEP_US;
+pub use board::Board;
 use channel::{Fifos, Got, Pipes};
 pub use costs::{Cost, LoopCosts};
+pub use error::PilError;
 
 /// How long a tick may take to answer before the emulator is declared hung.
 pub const ANSWER_TIMEOUT: Duration = Duration::from_secs(20);
-
-/// The flight-controller boards `hexa-fc` is built for, and the QEMU machine of each
-/// (`hexa-sim pil --board`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
-pub enum Board {
-    /// QEMU's `mps2-an386` (Cortex-M4 FPGA image), the image `hexa-fc`.
-    #[default]
-    Mps2,
-    /// An STM32F405 (QEMU's `netduinoplus2`), the image `hexa-fc-f405`.
-    F405,
-}
-
-impl Board {
-    /// The `-M` QEMU emulates it with.
-    pub fn machine(self) -> &'static str {
-        match self {
-            Board::Mps2 => "mps2-an386",
-            Board::F405 => "netduinoplus2",
-        }
-    }
-
-    /// The bin of `hexa-fc` built for it.
-    pub fn image_name(self) -> &'static str {
-        match self {
-            Board::Mps2 => "hexa-fc",
-            Board::F405 => "hexa-fc-f405",
-        }
-    }
-
-    /// `hexa_firmware::pil::board`'s code, as the image's boot message gives it.
-    pub fn code(self) -> u8 {
-        match self {
-            Board::Mps2 => pil::board::MPS2_AN386,
-            Board::F405 => pil::board::STM32F405,
-        }
-    }
-
-    fn of_code(code: u8) -> Option<Board> {
-        [Board::Mps2, Board::F405]
-            .into_iter()
-            .find(|b| b.code() == code)
-    }
-
-    /// Where `cargo build -p hexa-fc --target thumbv7em-none-eabihf --profile fc` puts
-    /// its image in this workspace (`CARGO_TARGET_DIR` honoured, a relative one taken
-    /// from the workspace root, where the build runs).
-    pub fn default_image(self) -> PathBuf {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let target = std::env::var_os("CARGO_TARGET_DIR")
-            .map_or_else(|| root.join("target"), |t| root.join(t));
-        target
-            .join("thumbv7em-none-eabihf/fc")
-            .join(self.image_name())
-    }
-}
-
-impl std::fmt::Display for Board {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Board::Mps2 => "mps2",
-            Board::F405 => "f405",
-        })
-    }
-}
-
-/// Why the flight controller in QEMU could not be started or stopped answering.
-#[derive(Debug, thiserror::Error)]
-pub enum PilError {
-    #[error(
-        "no flight-controller image at {0}: build it with `cargo build -p hexa-fc --target \
-         thumbv7em-none-eabihf --profile fc` (and `rustup target add thumbv7em-none-eabihf`), \
-         or name one with --image"
-    )]
-    NoImage(PathBuf),
-    #[error("cannot start {qemu}: {source} (install it: `sudo apt-get install qemu-system-arm`)")]
-    Spawn {
-        qemu: String,
-        source: std::io::Error,
-    },
-    #[error("the emulator's pipes: {0}")]
-    Io(#[from] std::io::Error),
-    #[error("no answer from the flight controller to tick {tick} within {after:?}{}{}", stopped_after(*.partial), mcu_said(.said))]
-    Timeout {
-        /// The exchange (counted from 0) that went unanswered.
-        tick: u64,
-        after: Duration,
-        said: String,
-        /// Bytes of a frame that had arrived when the wait ended (0: none).
-        partial: usize,
-    },
-    #[error("{image} did not boot on QEMU's {machine} ({how}): is it the image for this board? (`--board {board}` flies `{}`){}", .board.image_name(), mcu_said(.said))]
-    NoBoot {
-        image: PathBuf,
-        board: Board,
-        machine: &'static str,
-        /// "no boot message within 20s", "the emulator exited".
-        how: String,
-        said: String,
-    },
-    #[error("the image was built for another board (code {got}), not `--board {expected}`")]
-    WrongBoard { got: u8, expected: Board },
-    #[error("the emulator exited{}", mcu_said(.said))]
-    Exited { said: String },
-    #[error("the flight controller is at {mcu:?}, the plant at {host:?}: the two clocks parted")]
-    Desync { mcu: Micros, host: Micros },
-    #[error("the exchange with the flight controller broke at tick {tick}: {what}")]
-    Damaged { tick: u64, what: String },
-    #[error("PIL carries a ground link up to {max} baud, not {0}", max = pil::MAX_BAUD)]
-    Baud(u32),
-    #[error("the flight controller speaks protocol {got}, this host {expected}")]
-    Version { got: u8, expected: u8 },
-    #[error("the flight controller refused message {tag:?} (code {code})")]
-    Refused { tag: char, code: u8 },
-    #[error("unexpected answer from the flight controller: {0}")]
-    Unexpected(String),
-    #[error("a message did not fit the protocol: {0}")]
-    Wire(#[from] pil::WireError),
-}
-
-/// What the MCU printed outside frames (a panic or fault message), for an error.
-fn mcu_said(text: &str) -> String {
-    if text.is_empty() {
-        String::new()
-    } else {
-        format!("; it said: {text}")
-    }
-}
-
-fn stopped_after(partial: usize) -> String {
-    if partial == 0 {
-        String::new()
-    } else {
-        format!(" (a frame stopped after {partial} bytes: truncated)")
-    }
-}
-
-/// The MCU's error code for a frame whose checksum failed (`hexa-fc`'s server).
-const MCU_BAD_CRC: u8 = 5;
 
 /// A fault injected into one exchange, to test that damage is caught: the run must
 /// stop with a message, never fly on something else.
@@ -317,7 +185,11 @@ impl QemuFc {
         };
         let mut fc = QemuFc {
             child,
-            pipes: Pipes::new(stdin, stdout, fifos),
+            pipes: Pipes::new(
+                File::from(OwnedFd::from(stdin)),
+                File::from(OwnedFd::from(stdout)),
+                fifos,
+            ),
             uplink: VecDeque::new(),
             report: FcReport::default(),
             dropped: 0,
@@ -360,6 +232,7 @@ impl QemuFc {
                 channel: o.channel,
             }),
             Micros::ZERO,
+            None,
         )?;
         // The answer comes on the channel asked for.
         fc.pipes.active = o.channel;
@@ -375,15 +248,15 @@ impl QemuFc {
     /// One round trip of `payload` through the MCU (the channel's cost, measured).
     pub fn echo(&mut self, payload: &[u8]) -> Result<(), PilError> {
         let m = Message::echo(payload)?;
-        self.send(&m, Micros::ZERO)?;
-        match self.receive(Micros::ZERO)? {
+        self.send(&m, Micros::ZERO, None)?;
+        match self.receive(Micros::ZERO, None)? {
             back if back == m => Ok(()),
             other => Err(unexpected(other)),
         }
     }
 
     fn expect_boot(&mut self, board: Board) -> Result<pil::Boot, PilError> {
-        match self.receive(Micros::ZERO)? {
+        match self.receive(Micros::ZERO, None)? {
             Message::Boot(b) if b.version != pil::VERSION => Err(PilError::Version {
                 got: b.version,
                 expected: pil::VERSION,
@@ -399,65 +272,78 @@ impl QemuFc {
         }
     }
 
-    /// This exchange's tamper, if a test set one for it.
+    /// This tick's tamper, if a test set one for it (never the boot or the
+    /// configuration: only the ticks are counted).
     fn tamper_now(&self) -> Option<TamperKind> {
         self.tamper.filter(|t| t.tick == self.ticks).map(|t| t.kind)
     }
 
-    fn send(&mut self, m: &Message, now: Micros) -> Result<(), PilError> {
+    fn send(
+        &mut self,
+        m: &Message,
+        now: Micros,
+        tamper: Option<TamperKind>,
+    ) -> Result<(), PilError> {
         let mut frame = [0u8; pil::MAX_FRAME];
         let n = pil::encode_frame(m, now, &mut frame)?;
-        let tamper = self.tamper_now();
         self.pipes.send(&frame[..n], tamper)
     }
 
-    fn receive(&mut self, now: Micros) -> Result<Message, PilError> {
-        let tamper = self.tamper_now();
+    fn receive(&mut self, now: Micros, tamper: Option<TamperKind>) -> Result<Message, PilError> {
+        let tick = self.ticks;
+        // The channel cannot know the tick: this is where it is named.
         let got = self
             .pipes
             .receive(self.answer_timeout, tamper)
             .map_err(|e| match e {
-                PilError::Damaged { what, .. } => PilError::Damaged {
-                    tick: self.ticks,
-                    what,
-                },
+                PilError::Damaged { what, .. } => PilError::Damaged { tick, what },
+                PilError::Crashed { said, .. } => PilError::Crashed { tick, said },
                 PilError::Timeout {
                     after,
                     said,
                     partial,
                     ..
                 } => PilError::Timeout {
-                    tick: self.ticks,
+                    tick,
                     after,
                     said,
                     partial,
                 },
                 other => other,
             })?;
-        let payload = match got {
-            Got::Frame(p) => p,
-            // The image answered on the UART after a switch: it refused the channel.
-            Got::UartFrame(p) => {
-                return Err(match Message::decode(&p, now)? {
-                    Message::Error { code, .. } => PilError::Unexpected(format!(
-                        "the image could not open the semihosting channel (code {code}): \
-                         is this QEMU started with -semihosting-config? (--pil-channel uart \
-                         works without it)"
-                    )),
-                    other => unexpected(other),
-                });
-            }
+        let (payload, on_uart) = match got {
+            Got::Frame(p) => (p, false),
+            Got::UartFrame(p) => (p, true),
         };
         let m = Message::decode(&payload, now)?;
-        if let Message::Error {
-            code: MCU_BAD_CRC, ..
-        } = m
-        {
+        if let Message::Error { tag, code } = m {
+            let what = match code {
+                pil::code::BAD_CRC => {
+                    "the flight controller received a damaged frame (its checksum did not match)"
+                }
+                pil::code::TRUNCATED => "the flight controller received a truncated frame",
+                pil::code::CHANNEL if on_uart => {
+                    return Err(PilError::Unexpected(
+                        "the image could not use the semihosting channel: is this QEMU \
+                         started with -semihosting-config? (--pil-channel uart works \
+                         without it)"
+                            .into(),
+                    ));
+                }
+                _ => {
+                    return Err(PilError::Refused {
+                        tag: char::from(tag),
+                        code,
+                    });
+                }
+            };
             return Err(PilError::Damaged {
-                tick: self.ticks,
-                what: "the flight controller received a damaged frame (its checksum did not match)"
-                    .into(),
+                tick,
+                what: what.into(),
             });
+        }
+        if on_uart {
+            return Err(unexpected(m));
         }
         Ok(m)
     }
@@ -484,8 +370,9 @@ impl QemuFc {
             };
             let _ = tick.uplink.push(b);
         }
-        self.send(&Message::Tick(tick), now)?;
-        let out = match self.receive(now)? {
+        let tamper = self.tamper_now();
+        self.send(&Message::Tick(tick), now, tamper)?;
+        let out = match self.receive(now, tamper)? {
             Message::Out(o) => o,
             other => return Err(unexpected(other)),
         };

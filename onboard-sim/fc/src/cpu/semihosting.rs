@@ -10,7 +10,7 @@
 use cortex_m_semihosting::{nr, syscall};
 use hexa_firmware::pil::{SEMIHOSTING_FROM_FC, SEMIHOSTING_TO_FC};
 
-use crate::server::FrameLink;
+use crate::board::FrameLink;
 
 /// The two host files, open.
 pub struct HostFiles {
@@ -56,5 +56,11 @@ impl FrameLink for HostFiles {
             }
             bytes = &bytes[done..];
         }
+    }
+
+    fn whole_frames(&self) -> bool {
+        // The host writes a frame at once (under the FIFO's atomic 4 KiB) and reads
+        // here ask for a whole frame's length.
+        true
     }
 }

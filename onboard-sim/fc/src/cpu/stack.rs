@@ -1,8 +1,8 @@
 //! Stack depth, measured: a window below the stack pointer is painted with a pattern,
 //! and the deepest word no longer holding it is the peak, counted from the top of the
 //! stack (the reset stack pointer): every frame above it counts, whichever function
-//! painted. The window is 64 KiB, an STM32F405's CCM RAM: a deeper stack reads as
-//! 64 KiB (and would not fit there).
+//! painted. The window is 64 KiB, half the SRAM the F405 image is linked for: a
+//! deeper stack reads as 64 KiB, and would crowd the firmware's 38 KiB of statics.
 
 use core::ptr::{read_volatile, write_volatile};
 use core::sync::atomic::{AtomicU32, Ordering};

@@ -10,7 +10,7 @@ pub mod usart;
 use hexa_firmware::pil::board;
 use stm32f4::stm32f405::{GPIOA, Peripherals, RCC, USART1};
 
-use crate::board::Board;
+use crate::board::{Board, GROUND_BAUD};
 use clock::Clocks;
 use usart::Usart1;
 
@@ -43,6 +43,6 @@ impl Board for F405 {
     unsafe fn steal_serial() -> Usart1 {
         // SAFETY: the caller's promise: the owner of these peripherals never runs again.
         let (rcc, gpioa, usart1) = unsafe { (RCC::steal(), GPIOA::steal(), USART1::steal()) };
-        Usart1::init(usart1, &rcc, &gpioa, clock::pclk2_now(&rcc), 115_200)
+        Usart1::init(usart1, &rcc, &gpioa, clock::pclk2_now(&rcc), GROUND_BAUD)
     }
 }

@@ -22,6 +22,10 @@ impl Usart1 {
     pub fn init(regs: USART1, rcc: &RCC, gpioa: &GPIOA, pclk2_hz: u32, baud: u32) -> Usart1 {
         rcc.apb2enr().modify(|_, w| w.usart1en().enabled());
         rcc.ahb1enr().modify(|_, w| w.gpioaen().enabled());
+        // The errata sheet (ES0182, "Delay after an RCC peripheral clock enabling"):
+        // an access right after a clock enable may be lost; the barrier lets the
+        // enable land first.
+        cortex_m::asm::dsb();
         gpioa.afrh().modify(|_, w| w.afrh9().af7().afrh10().af7());
         gpioa
             .moder()

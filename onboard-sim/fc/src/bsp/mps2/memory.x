@@ -15,15 +15,4 @@ MEMORY
   RAM   : ORIGIN = 0x20000000, LENGTH = 4M
 }
 
-/* STM32F405 (real board), for reference only -- not used by this build:
- *
- * MEMORY
- * {
- *   FLASH : ORIGIN = 0x08000000, LENGTH = 1024K
- *   RAM   : ORIGIN = 0x20000000, LENGTH = 128K   (SRAM1 112K + SRAM2 16K)
- *   CCMRAM: ORIGIN = 0x10000000, LENGTH = 64K    (core-coupled: CPU only, no DMA)
- * }
- *
- * CCM RAM is not reachable by DMA, so keep DMA buffers (UART/SPI) in RAM and
- * put the stack or hot control-loop state in CCMRAM via a custom section.
- */
+/* The STM32F405's map is ../f405/memory.x (`hexa-fc-f405`). */

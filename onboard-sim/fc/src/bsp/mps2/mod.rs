@@ -5,7 +5,7 @@
 
 pub mod uart;
 
-use crate::board::Board;
+use crate::board::{Board, GROUND_BAUD};
 use hexa_firmware::pil::board;
 use uart::Uart;
 
@@ -39,7 +39,7 @@ impl Board for Mps2 {
     unsafe fn steal_serial() -> Uart {
         // SAFETY: the caller's promise (a panic or fault: the owner never runs again).
         let mut uart = unsafe { Uart::steal_uart0() };
-        uart.init(CORE_HZ, 115_200);
+        uart.init(CORE_HZ, GROUND_BAUD);
         uart
     }
 }

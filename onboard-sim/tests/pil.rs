@@ -7,13 +7,13 @@
 //! tests say SKIPPED and pass, except under `CI=true`, where they fail: CI installs both.
 
 use std::io::{BufRead, BufReader, Read, Write};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Command, Stdio};
-use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 mod support;
 
+use support::fc_image::built;
 use support::pty::{Reaper, open_raw, read_ready};
 
 use hexa_protocol::{Decoder, FlightMode, Link, TokenId, push_token};
@@ -31,52 +31,6 @@ const BOARDS: [Board; 2] = [Board::Mps2, Board::F405];
 /// `board`'s image, both built once per test binary; `None`: skip (outside CI).
 fn image(board: Board) -> Option<PathBuf> {
     built().then(|| board.default_image())
-}
-
-fn built() -> bool {
-    static IMAGE: OnceLock<Result<(), String>> = OnceLock::new();
-    let built = IMAGE.get_or_init(|| {
-        if Command::new("qemu-system-arm")
-            .arg("--version")
-            .output()
-            .is_err()
-        {
-            return Err(
-                "qemu-system-arm is not installed (apt-get install qemu-system-arm)".into(),
-            );
-        }
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let out = Command::new(cargo)
-            .current_dir(&root)
-            .args([
-                "build",
-                "-p",
-                "hexa-fc",
-                "--target",
-                "thumbv7em-none-eabihf",
-            ])
-            .args(["--profile", "fc"])
-            .output()
-            .map_err(|e| format!("cannot run cargo: {e}"))?;
-        if !out.status.success() {
-            return Err(format!(
-                "the image does not build (rustup target add thumbv7em-none-eabihf?):\n{}",
-                String::from_utf8_lossy(&out.stderr)
-            ));
-        }
-        Ok(())
-    });
-    match built {
-        Ok(()) => true,
-        Err(why) if std::env::var("CI").as_deref() == Ok("true") => {
-            panic!("CI must run the processor-in-the-loop tests: {why}")
-        }
-        Err(why) => {
-            eprintln!("SKIPPED: {why}");
-            false
-        }
-    }
 }
 
 fn options(config: &VehicleConfig, board: Board) -> PilOptions {

@@ -321,54 +321,12 @@ pub fn run_client<A: AsRef<std::ffi::OsStr>>(python: &str, script: &str, args: &
     stdout
 }
 
-/// The flight controller's image for `board` (`hexa_sim::pil::Board`), built once per
-/// test binary (`cargo build -p hexa-fc --target thumbv7em-none-eabihf --profile fc`).
-/// Without the target or `qemu-system-arm` the caller's test is SKIPPED and passes,
-/// except under `CI=true`, where CI installs both and their absence is a failure.
+/// The image build and its skip policy, shared with `onboard-sim/tests/pil.rs`.
+#[path = "../../onboard-sim/tests/support/fc_image.rs"]
+mod fc_images;
+
+/// The flight controller's image for `board` (`hexa_sim::pil::Board`), both built once
+/// per test binary; `None`: SKIPPED (outside CI).
 pub fn fc_image(board: hexa_sim::pil::Board) -> Option<PathBuf> {
-    static BUILT: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
-    let built = BUILT.get_or_init(|| {
-        if Command::new("qemu-system-arm")
-            .arg("--version")
-            .output()
-            .is_err()
-        {
-            return Err(
-                "qemu-system-arm is not installed (apt-get install qemu-system-arm)".into(),
-            );
-        }
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let out = Command::new(cargo)
-            .current_dir(root)
-            .args([
-                "build",
-                "-p",
-                "hexa-fc",
-                "--target",
-                "thumbv7em-none-eabihf",
-            ])
-            .args(["--profile", "fc"])
-            .output()
-            .map_err(|e| format!("cannot run cargo: {e}"))?;
-        if out.status.success() {
-            Ok(())
-        } else {
-            Err(format!(
-                "the image does not build (rustup target add thumbv7em-none-eabihf?):\n{}",
-                String::from_utf8_lossy(&out.stderr)
-            ))
-        }
-    });
-    match built {
-        Ok(()) => Some(board.default_image()),
-        Err(why) => {
-            assert!(
-                std::env::var("CI").as_deref() != Ok("true"),
-                "CI must run the processor-in-the-loop tests: {why}"
-            );
-            let _ = writeln!(std::io::stderr(), "SKIPPED: {why}");
-            None
-        }
-    }
+    fc_images::built().then(|| board.default_image())
 }

@@ -1,5 +1,6 @@
 //! Shared fixtures for the integration tests.
 
+pub mod fc_image;
 pub mod people;
 pub mod pty;
 pub mod scene;

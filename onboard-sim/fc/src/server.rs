@@ -7,8 +7,9 @@
 //! semihosting ([`crate::cpu::semihosting`]), a frame per trap. A configuration with a
 //! tick of 0 puts the board on its own time instead ([`bench`]): a 1 kHz SysTick
 //! interrupt drives the loops, as on a flight controller, and the board's ground UART
-//! (UART0 on the mps2, USART1 on the F405) carries the ground link's bytes raw — the firmware on a bench with a station on its serial port,
-//! and no sensor drivers (so it reports its sensors not ready and refuses take-off).
+//! (UART0 on the mps2, USART1 on the F405) carries the ground link's bytes raw — the
+//! firmware on a bench with a station on its serial port, and no sensor drivers (so it
+//! reports its sensors not ready and refuses take-off).
 
 use hexa_firmware::clock::Micros;
 use hexa_firmware::params::{AttitudeEstimator, FirmwareParams};

@@ -17,12 +17,13 @@ pub enum PilError {
          or name one with --image"
     )]
     NoImage(PathBuf),
-    #[error("cannot start {qemu}: {source} (install it: `sudo apt-get install qemu-system-arm`)")]
+    // The cause follows in the error's chain (`hexa-sim` prints it after a colon).
+    #[error("cannot start {qemu} (install it: `sudo apt-get install qemu-system-arm`)")]
     Spawn {
         qemu: String,
         source: std::io::Error,
     },
-    #[error("the emulator's pipes: {0}")]
+    #[error("the emulator's pipes")]
     Io(#[from] std::io::Error),
     #[error("no answer from the flight controller to tick {tick} within {after:?}{}{}", stopped_after(*.partial), mcu_said(.said))]
     Timeout {
@@ -60,7 +61,7 @@ pub enum PilError {
     Refused { tag: char, code: u8 },
     #[error("unexpected answer from the flight controller: {0}")]
     Unexpected(String),
-    #[error("a message did not fit the protocol: {0}")]
+    #[error("a message did not fit the protocol")]
     Wire(#[from] pil::WireError),
 }
 

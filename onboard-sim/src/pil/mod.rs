@@ -135,7 +135,13 @@ impl QemuFc {
             Channel::Semihosting => Some(Fifos::create()?),
             Channel::Uart => None,
         };
-        let mut command = Command::new(&o.qemu);
+        // A program named by a path is found from our directory, not from QEMU's.
+        let qemu = if o.qemu.contains('/') {
+            std::fs::canonicalize(&o.qemu).unwrap_or_else(|_| PathBuf::from(&o.qemu))
+        } else {
+            PathBuf::from(&o.qemu)
+        };
+        let mut command = Command::new(&qemu);
         // Its own process group: a Ctrl-C in the terminal reaches hexa-sim, which stops
         // the emulator itself (and the run ends with a reason, not "emulator exited").
         command.process_group(0);
@@ -412,6 +418,18 @@ impl QemuFc {
     }
 }
 
+/// An error and its causes, as one line (`anyhow`'s `{:#}` for a library error).
+fn with_causes(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        text.push_str(": ");
+        text.push_str(&c.to_string());
+        cause = c.source();
+    }
+    text
+}
+
 fn unexpected(m: Message) -> PilError {
     match m {
         Message::Error { tag, code } => PilError::Refused {
@@ -440,8 +458,9 @@ impl FlightController for QemuFc {
         match self.exchange(now, samples, tx) {
             Ok(pwm) => pwm,
             Err(e) => {
-                log::error!("flight controller: {e}");
-                self.failure = Some(e.to_string());
+                let why = with_causes(&e);
+                log::error!("flight controller: {why}");
+                self.failure = Some(why);
                 PWM_OFF
             }
         }

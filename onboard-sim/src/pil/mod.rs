@@ -106,8 +106,6 @@ pub struct QemuFc {
     costs: LoopCosts,
     answer_timeout: Duration,
     tamper: Option<Tamper>,
-    /// Exchanges so far (the tick an error names).
-    ticks: u64,
 }
 
 impl std::fmt::Debug for QemuFc {
@@ -203,7 +201,6 @@ impl QemuFc {
             costs: LoopCosts::default(),
             answer_timeout: o.answer_timeout,
             tamper: o.tamper,
-            ticks: 0,
         };
         // What the firmware reports before its first step, as in this process.
         fc.report.distance_setpoint_m =
@@ -246,9 +243,13 @@ impl QemuFc {
         Ok(fc)
     }
 
-    /// The loop costs measured so far.
-    pub fn costs(&self) -> &LoopCosts {
-        &self.costs
+    /// The loop costs measured so far, with the bytes the channel moved.
+    pub fn costs(&self) -> LoopCosts {
+        LoopCosts {
+            bytes_to_fc: self.pipes.bytes_to_fc,
+            bytes_from_fc: self.pipes.bytes_from_fc,
+            ..self.costs.clone()
+        }
     }
 
     /// One round trip of `payload` through the MCU (the channel's cost, measured).
@@ -281,7 +282,9 @@ impl QemuFc {
     /// This tick's tamper, if a test set one for it (never the boot or the
     /// configuration: only the ticks are counted).
     fn tamper_now(&self) -> Option<TamperKind> {
-        self.tamper.filter(|t| t.tick == self.ticks).map(|t| t.kind)
+        self.tamper
+            .filter(|t| t.tick == self.costs.exchanged)
+            .map(|t| t.kind)
     }
 
     fn send(
@@ -296,7 +299,8 @@ impl QemuFc {
     }
 
     fn receive(&mut self, now: Micros, tamper: Option<TamperKind>) -> Result<Message, PilError> {
-        let tick = self.ticks;
+        // The ticks exchanged so far: the one awaited is the next.
+        let tick = self.costs.exchanged;
         // The channel cannot know the tick: this is where it is named.
         let got = self
             .pipes
@@ -388,7 +392,6 @@ impl QemuFc {
                 host: now,
             });
         }
-        self.ticks += 1;
         let [r, p, y] = out.attitude_deg.map(f64::from);
         self.report = FcReport {
             state: out.state,
@@ -411,8 +414,6 @@ impl QemuFc {
         c.stack_peak = c.stack_peak.max(out.stack_peak);
         c.exchanged += 1;
         c.wall += started.elapsed();
-        c.bytes_to_fc = self.pipes.bytes_to_fc;
-        c.bytes_from_fc = self.pipes.bytes_from_fc;
         tx.extend_from_slice(&out.downlink);
         Ok(out.pwm)
     }

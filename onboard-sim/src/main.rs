@@ -131,7 +131,7 @@ enum Command {
         board: Board,
         /// What carries the ticks after the boot: `semihosting` (a frame per trap,
         /// several times faster than real time) or `uart` (the board's UART, byte by
-        /// byte, as on a real board: about real time on mps2, half of it on f405).
+        /// byte, as on a real board: 0.6–1.3× real time on mps2, about half on f405).
         #[arg(long, value_enum, default_value_t = ChannelArg::Semihosting)]
         pil_channel: ChannelArg,
         /// The image (default: the board's, where `cargo build -p hexa-fc --target

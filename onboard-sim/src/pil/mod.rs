@@ -68,8 +68,8 @@ pub struct PilOptions {
     pub qemu: String,
     pub board: Board,
     /// Where the ticks go after the configuration: semihosting (fast, the default) or
-    /// the board's UART (as on a real board; about real time on the mps2, half on the
-    /// F405: docs/PERFORMANCE.md).
+    /// the board's UART (as on a real board; 0.6–1.3× real time on the mps2, about half
+    /// on the F405: docs/PERFORMANCE.md).
     pub channel: Channel,
     pub estimator: AttitudeEstimator,
     pub link: LinkConfig,

@@ -8,7 +8,6 @@ use std::sync::MutexGuard;
 use std::time::Duration;
 
 use crate::draw_budget::{DrawBudget, FrameMeter};
-use crate::recording::Recording;
 use crate::replay::ReplaySession;
 use crate::settings::{Layout, SavedLink, Settings, Tab};
 use crate::station::Station;
@@ -128,16 +127,25 @@ impl StationApp {
 
     /// Switch to viewing a recording (the live link is closed first).
     pub fn open_replay(&mut self, path: &Path) -> Result<(), String> {
-        let rec = Recording::open(path).map_err(|e| e.to_string())?;
         let shared = self.core.clone();
         let mut core = shared.lock();
-        core.disconnect();
-        let dir = core.station.recording_dir.clone();
-        core.station = Station::new();
-        core.station.recording_dir = dir;
-        let mut session = ReplaySession::new(rec, path.display().to_string());
+        let mut station = Station::new();
+        station.recording_dir = core.station.recording_dir.clone();
+        // Read into a station of its own first: a file that is not a recording leaves
+        // the live link as it was.
+        let started = std::time::Instant::now();
+        let session = ReplaySession::open(path, &mut station).map_err(|e| e.to_string())?;
         let (a, b) = session.span();
-        session.seek(&mut core.station, b);
+        log::info!(
+            "{}: {:.2} h of telemetry read in {:.2} s: {} values, {:.1} MB held",
+            session.name,
+            (b - a) / 3600.0,
+            started.elapsed().as_secs_f64(),
+            station.store.total_samples(),
+            (station.store.bytes() + session.bytes()) as f64 / 1e6
+        );
+        core.disconnect();
+        core.station = station;
         self.plots.view.window_s = (b - a).max(10.0);
         self.plots.view.paused_at = Some(b);
         self.plots.view.cache.clear();

@@ -94,8 +94,22 @@ pub struct FrameMeter {
     since: Option<f64>,
 }
 
+/// When the process started, as near as the station knows: `main` calls this first.
+pub fn process_start() -> std::time::Instant {
+    static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    *START.get_or_init(std::time::Instant::now)
+}
+
 impl FrameMeter {
     pub fn frame(&mut self, now: f64, budget: &DrawBudget) {
+        if self.since.is_none() {
+            // How long the operator waited for a window: a replay of hours is read
+            // before it (PERFORMANCE.md, issue 33).
+            log::info!(
+                "first frame drawn {:.2} s after start",
+                process_start().elapsed().as_secs_f64()
+            );
+        }
         let since = *self.since.get_or_insert(now);
         self.frames += 1;
         if now - since >= 10.0 {

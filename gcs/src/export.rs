@@ -5,7 +5,7 @@ use std::io::Write;
 
 use hexa_protocol::{Decoder, Link, TokenId};
 
-use crate::recording::{Direction, Recording};
+use crate::recording::{Direction, RecordSource};
 
 /// Column headers: station time, then every downlink token as `name` or `name_unit`.
 pub fn header() -> Vec<String> {
@@ -25,18 +25,28 @@ pub fn header() -> Vec<String> {
 /// Write `rec` as CSV. A row is written at each `tm` (the start of a cycle) with the
 /// latest value of every quantity (empty until first seen), printed exactly at its wire
 /// unit's precision from the wire integer (`Entry::decimal`: 300 mg is `0.300`, never
-/// `0.30000000000000004`). Returns rows.
-pub fn write_csv<W: Write>(rec: &Recording, out: W) -> anyhow::Result<u64> {
+/// `0.30000000000000004`). Returns rows. It streams: a record at a time in, a row at a
+/// time out, so an eight-hour file exports in the memory of one cycle.
+pub fn write_csv<S: RecordSource, W: Write>(records: &mut S, out: W) -> anyhow::Result<u64> {
     let ids: Vec<TokenId> = TokenId::on(Link::Downlink).collect();
     let mut latest: Vec<Option<i32>> = vec![None; ids.len()];
-    let index = |id: TokenId| ids.iter().position(|&i| i == id);
+    // Each token's column, looked up by its index in the dictionary.
+    let mut column = vec![None; hexa_protocol::COUNT];
+    for (i, id) in ids.iter().enumerate() {
+        if let Some(c) = column.get_mut(*id as usize) {
+            *c = Some(i);
+        }
+    }
     let mut csv = csv::Writer::from_writer(out);
     csv.write_record(header())?;
     let mut dec = Decoder::downlink();
     let mut rows = 0u64;
     let mut cycle_t: Option<f64> = None;
     let mut toks = Vec::new();
-    for r in rec.records.iter().filter(|r| r.dir == Direction::Rx) {
+    while let Some(r) = records.next_record()? {
+        if r.dir != Direction::Rx {
+            continue;
+        }
         toks.clear();
         dec.feed(&r.bytes, |res| {
             if let Ok(t) = res {
@@ -51,7 +61,7 @@ pub fn write_csv<W: Write>(rec: &Recording, out: W) -> anyhow::Result<u64> {
                 }
                 cycle_t = Some(r.t);
             }
-            if let Some(i) = index(tok.id) {
+            if let Some(&Some(i)) = column.get(tok.id as usize) {
                 latest[i] = Some(tok.value);
             }
         }

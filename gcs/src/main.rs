@@ -7,7 +7,7 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 use hexa_gcs::app::{StationApp, run_window};
 use hexa_gcs::bridge::{Bridge, BridgeConfig, Endpoint};
-use hexa_gcs::recording::{self, Recording};
+use hexa_gcs::recording::{self, RecordReader};
 use hexa_gcs::renderer::RendererChoice;
 use hexa_gcs::station::{LinkTarget, Station};
 
@@ -174,6 +174,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    hexa_gcs::draw_budget::process_start();
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info")).init();
     let cli = Cli::parse();
     match run(cli) {
@@ -196,13 +197,16 @@ fn station(record: bool) -> Station {
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Export { file, out }) => {
-            let rec = Recording::open(&file)?;
+            // Checked before the output is created: a wrong input leaves no empty file.
+            let mut records = RecordReader::open(&file)?;
             let tlog = out
                 .extension()
                 .is_some_and(|e| e.eq_ignore_ascii_case("tlog"));
             let anchor = if tlog {
+                // The anchor needs the span and the tail: one pass that keeps nothing.
+                let scan = recording::scan(&file)?;
                 Some(
-                    hexa_gcs::bridge::tlog::anchor_from_file(&file, &rec)
+                    hexa_gcs::bridge::tlog::anchor_from_file(&file, &scan)
                         .with_context(|| format!("{}: no modification time", file.display()))?,
                 )
             } else {
@@ -210,10 +214,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             };
             let f = std::fs::File::create(&out)
                 .with_context(|| format!("cannot create {}", out.display()))?;
-            let w = std::io::BufWriter::new(f);
+            let w = std::io::BufWriter::with_capacity(256 * 1024, f);
             match anchor {
                 Some(anchor) => {
-                    let s = hexa_gcs::bridge::tlog::write_tlog(&rec, 1, anchor, w)
+                    let s = hexa_gcs::bridge::tlog::write_tlog(&mut records, 1, anchor, w)
                         .with_context(|| format!("cannot write {}", out.display()))?;
                     eprintln!(
                         "hexa-gcs: {} MAVLink messages ({} heartbeats) to {}",
@@ -229,8 +233,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     }
                 }
                 None => {
-                    let rows = hexa_gcs::export::write_csv(&rec, w)?;
+                    let rows = hexa_gcs::export::write_csv(&mut records, w)
+                        .with_context(|| format!("cannot export {}", file.display()))?;
                     eprintln!("hexa-gcs: {rows} rows to {}", out.display());
+                    records.warn_tail(&file);
                 }
             }
             Ok(())
@@ -269,8 +275,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 anyhow::bail!("{path} does not exist (connect a vehicle, or run `hexa-sim pty`)");
             }
             let replay = match &cli.replay {
-                // Opened here too so that a bad file is an error before any window.
-                Some(file) => Some((file.clone(), Recording::open(file)?)),
+                // Its magic checked here so that a bad file is an error before any
+                // window; the window reads it (once: a replay streams its file).
+                Some(file) => Some((file.clone(), RecordReader::open(file)?)),
                 None => None,
             };
             // Bound before the window opens: a port in use is an error on the terminal.

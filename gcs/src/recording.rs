@@ -163,6 +163,9 @@ pub enum Tail {
     Damaged { offset: usize },
 }
 
+/// A recording read into memory: for tests and small files. The station's replay and
+/// `export` stream a file through a [`RecordReader`] instead, so hours of telemetry cost
+/// what their views keep, not the file's size (issue 33).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
     pub records: Vec<Record>,
@@ -170,93 +173,242 @@ pub struct Recording {
 }
 
 impl Recording {
-    /// Parse a whole recording held in memory.
+    /// Parse a whole recording held in memory; `None` without the magic.
     pub fn parse(data: &[u8]) -> Option<Recording> {
-        let body = data.strip_prefix(MAGIC.as_slice())?;
+        let mut reader = RecordReader::new(data).ok()?;
         let mut records = Vec::new();
-        let mut at = 0usize;
-        let tail = loop {
-            let rest = &body[at..];
-            if rest.is_empty() {
-                break Tail::Clean;
-            }
-            if rest.len() < OVERHEAD {
-                break Tail::Truncated { bytes: rest.len() };
-            }
-            let dir = match rest[0] {
-                0 => Direction::Rx,
-                1 => Direction::Tx,
-                _ => {
-                    break Tail::Damaged {
-                        offset: MAGIC.len() + at,
-                    };
-                }
-            };
-            let t = f64::from_le_bytes(rest[1..9].try_into().unwrap_or([0; 8]));
-            let len = u32::from_le_bytes(rest[9..13].try_into().unwrap_or([0; 4]));
-            if len > MAX_RECORD || !t.is_finite() {
-                break Tail::Damaged {
-                    offset: MAGIC.len() + at,
-                };
-            }
-            let total = OVERHEAD + len as usize;
-            if rest.len() < total {
-                break Tail::Truncated { bytes: rest.len() };
-            }
-            let payload = &rest[13..13 + len as usize];
-            let stored =
-                u32::from_le_bytes(rest[13 + len as usize..total].try_into().unwrap_or([0; 4]));
-            let mut crc = crc32fast::Hasher::new();
-            crc.update(&rest[..13]);
-            crc.update(payload);
-            if crc.finalize() != stored {
-                break Tail::Damaged {
-                    offset: MAGIC.len() + at,
-                };
-            }
-            records.push(Record {
-                dir,
-                t,
-                bytes: payload.to_vec(),
-            });
-            at += total;
-        };
+        // Reading from memory cannot fail; an error would end the records like a cut.
+        while let Ok(Some(r)) = reader.next_record() {
+            records.push(r.clone());
+        }
+        let tail = reader.tail().cloned().unwrap_or(Tail::Clean);
         Some(Recording { records, tail })
     }
 
     pub fn open(path: &Path) -> Result<Recording, RecordingError> {
-        let mut data = Vec::new();
-        File::open(path)
-            .and_then(|mut f| f.read_to_end(&mut data))
-            .map_err(|error| RecordingError::Io {
-                path: path.to_owned(),
-                error,
-            })?;
-        let rec = Recording::parse(&data).ok_or_else(|| RecordingError::NotARecording {
-            path: path.to_owned(),
-        })?;
-        match rec.tail {
-            Tail::Clean => {}
-            Tail::Truncated { bytes } => {
-                log::warn!(
-                    "{}: the last {bytes} bytes are an unfinished record; skipped",
-                    path.display()
-                )
-            }
-            Tail::Damaged { offset } => {
-                log::warn!(
-                    "{}: damaged record at byte {offset}; the rest is skipped",
-                    path.display()
-                )
-            }
+        let mut reader = RecordReader::open(path)?;
+        let mut records = Vec::new();
+        while let Some(r) = reader.next_record_at(path)? {
+            records.push(r.clone());
         }
-        Ok(rec)
+        reader.warn_tail(path);
+        Ok(Recording {
+            records,
+            tail: reader.tail().cloned().unwrap_or(Tail::Clean),
+        })
     }
 
     /// Duration from the first to the last record, s.
     pub fn span(&self) -> Option<(f64, f64)> {
         Some((self.records.first()?.t, self.records.last()?.t))
     }
+}
+
+/// Anything records can be read from one after the other: a file being streamed
+/// ([`RecordReader`]) or records in memory (`recording.records.iter()`).
+pub trait RecordSource {
+    /// The next record, or `None` at the end (a reader's [`RecordReader::tail`] then
+    /// says how the file ended).
+    fn next_record(&mut self) -> io::Result<Option<&Record>>;
+}
+
+impl RecordSource for std::slice::Iter<'_, Record> {
+    fn next_record(&mut self) -> io::Result<Option<&Record>> {
+        Ok(self.next())
+    }
+}
+
+/// Reads records one at a time, in constant memory: one record's buffer, reused. The
+/// same checks as [`Recording::parse`]: it ends at the first record cut short or
+/// failing its CRC, and [`RecordReader::tail`] reports which.
+pub struct RecordReader<R> {
+    src: R,
+    record: Record,
+    /// Offset in the file of the next record (the magic counted).
+    offset: u64,
+    tail: Option<Tail>,
+}
+
+impl RecordReader<io::BufReader<File>> {
+    /// Open a recording file and check its magic.
+    pub fn open(path: &Path) -> Result<Self, RecordingError> {
+        let file = File::open(path).map_err(|error| RecordingError::Io {
+            path: path.to_owned(),
+            error,
+        })?;
+        RecordReader::new(io::BufReader::with_capacity(256 * 1024, file)).map_err(|e| match e {
+            None => RecordingError::NotARecording {
+                path: path.to_owned(),
+            },
+            Some(error) => RecordingError::Io {
+                path: path.to_owned(),
+                error,
+            },
+        })
+    }
+
+    /// Read on from `offset` (one [`RecordReader::offset`] gave for this file): what a
+    /// replay does when it goes back to a checkpoint.
+    pub fn seek_to(&mut self, offset: u64) -> io::Result<()> {
+        use std::io::Seek;
+        self.src.seek(io::SeekFrom::Start(offset))?;
+        self.offset = offset;
+        self.tail = None;
+        Ok(())
+    }
+}
+
+impl<R: Read> RecordReader<R> {
+    /// Start reading: the magic is checked here. `Err(None)`: not a recording;
+    /// `Err(Some(e))`: the source failed.
+    pub fn new(mut src: R) -> Result<Self, Option<io::Error>> {
+        let mut magic = [0u8; MAGIC.len()];
+        let n = read_full(&mut src, &mut magic).map_err(Some)?;
+        if n < magic.len() || &magic != MAGIC {
+            return Err(None);
+        }
+        Ok(RecordReader {
+            src,
+            record: Record {
+                dir: Direction::Rx,
+                t: 0.0,
+                bytes: Vec::new(),
+            },
+            offset: MAGIC.len() as u64,
+            tail: None,
+        })
+    }
+
+    /// Offset of the next record in the file.
+    pub fn offset(&self) -> u64 {
+        self.offset
+    }
+
+    /// How the file ended, once [`RecordSource::next_record`] has returned `None`.
+    pub fn tail(&self) -> Option<&Tail> {
+        self.tail.as_ref()
+    }
+
+    /// [`RecordSource::next_record`] with the file's name on an error.
+    pub fn next_record_at(&mut self, path: &Path) -> Result<Option<&Record>, RecordingError> {
+        self.next_record().map_err(|error| RecordingError::Io {
+            path: path.to_owned(),
+            error,
+        })
+    }
+
+    /// Log how the file ended when it did not end cleanly.
+    pub fn warn_tail(&self, path: &Path) {
+        match self.tail {
+            Some(Tail::Truncated { bytes }) => log::warn!(
+                "{}: the last {bytes} bytes are an unfinished record; skipped",
+                path.display()
+            ),
+            Some(Tail::Damaged { offset }) => log::warn!(
+                "{}: damaged record at byte {offset}; the rest is skipped",
+                path.display()
+            ),
+            Some(Tail::Clean) | None => {}
+        }
+    }
+
+    fn end(&mut self, tail: Tail) -> io::Result<Option<&Record>> {
+        self.tail = Some(tail);
+        Ok(None)
+    }
+}
+
+impl<R: Read> RecordSource for RecordReader<R> {
+    fn next_record(&mut self) -> io::Result<Option<&Record>> {
+        if self.tail.is_some() {
+            return Ok(None);
+        }
+        let damaged = Tail::Damaged {
+            offset: usize::try_from(self.offset).unwrap_or(usize::MAX),
+        };
+        let mut head = [0u8; 13];
+        let n = read_full(&mut self.src, &mut head)?;
+        if n == 0 {
+            return self.end(Tail::Clean);
+        }
+        if n < head.len() {
+            return self.end(Tail::Truncated { bytes: n });
+        }
+        let dir = match head[0] {
+            0 => Direction::Rx,
+            1 => Direction::Tx,
+            _ => return self.end(damaged),
+        };
+        let t = f64::from_le_bytes([
+            head[1], head[2], head[3], head[4], head[5], head[6], head[7], head[8],
+        ]);
+        let len = u32::from_le_bytes([head[9], head[10], head[11], head[12]]);
+        if len > MAX_RECORD || !t.is_finite() {
+            return self.end(damaged);
+        }
+        let len = len as usize;
+        let bytes = &mut self.record.bytes;
+        bytes.resize(len + 4, 0);
+        let got = read_full(&mut self.src, bytes)?;
+        if got < len + 4 {
+            return self.end(Tail::Truncated {
+                bytes: head.len() + got,
+            });
+        }
+        let stored =
+            u32::from_le_bytes([bytes[len], bytes[len + 1], bytes[len + 2], bytes[len + 3]]);
+        bytes.truncate(len);
+        let mut crc = crc32fast::Hasher::new();
+        crc.update(&head);
+        crc.update(bytes);
+        if crc.finalize() != stored {
+            return self.end(damaged);
+        }
+        self.record.dir = dir;
+        self.record.t = t;
+        self.offset += (OVERHEAD + len) as u64;
+        Ok(Some(&self.record))
+    }
+}
+
+/// Read until `buf` is full or the source ends; the bytes read.
+fn read_full<R: Read>(src: &mut R, buf: &mut [u8]) -> io::Result<usize> {
+    let mut n = 0;
+    while n < buf.len() {
+        match src.read(&mut buf[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(n)
+}
+
+/// What one pass over a recording file found: its span, its record count and how it
+/// ended (`export` to `.tlog` needs the span and the tail before it writes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scan {
+    pub span: Option<(f64, f64)>,
+    pub records: u64,
+    pub tail: Tail,
+}
+
+/// Read a recording file once, keeping nothing but its [`Scan`].
+pub fn scan(path: &Path) -> Result<Scan, RecordingError> {
+    let mut reader = RecordReader::open(path)?;
+    let mut span: Option<(f64, f64)> = None;
+    let mut records = 0;
+    while let Some(r) = reader.next_record_at(path)? {
+        span = Some(span.map_or((r.t, r.t), |(a, _)| (a, r.t)));
+        records += 1;
+    }
+    reader.warn_tail(path);
+    Ok(Scan {
+        span,
+        records,
+        tail: reader.tail().cloned().unwrap_or(Tail::Clean),
+    })
 }
 
 /// Where recordings go: `$HEXA_GCS_DATA_DIR`, or the platform's data directory

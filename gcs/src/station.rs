@@ -109,6 +109,32 @@ pub struct Station {
     pub wake: crate::wake::Wake,
 }
 
+/// What a replay changes in a station besides its store: kept at each of a replay's
+/// checkpoints, so going back in time restores the panels as they were then.
+#[derive(Debug, Clone)]
+pub struct ReplayState {
+    quality: LinkQuality,
+    console: VecDeque<ConsoleLine>,
+    vehicle_clock: Option<f64>,
+    gestures: GestureHistory,
+}
+
+impl ReplayState {
+    /// Bytes held (the console's lines are most of it).
+    pub fn bytes(&self) -> usize {
+        std::mem::size_of::<ReplayState>()
+            + self.quality.bytes()
+            + self
+                .console
+                .iter()
+                .map(|l| {
+                    std::mem::size_of::<ConsoleLine>() + l.raw.capacity() + l.decoded.capacity()
+                })
+                .sum::<usize>()
+            + self.gestures.events.len() * std::mem::size_of::<crate::gestures::GestureEvent>()
+    }
+}
+
 impl Station {
     pub fn new() -> Station {
         Station::with_clock(StationClock::new())
@@ -324,6 +350,24 @@ impl Station {
                 }
             }
         }
+    }
+
+    /// What a replay has changed here besides the store ([`ReplayState`]).
+    pub fn replay_state(&self) -> ReplayState {
+        ReplayState {
+            quality: self.quality.clone(),
+            console: self.console.clone(),
+            vehicle_clock: self.vehicle_clock,
+            gestures: self.gestures.clone(),
+        }
+    }
+
+    /// Back to a [`Station::replay_state`] taken earlier.
+    pub fn restore_replay_state(&mut self, state: &ReplayState) {
+        self.quality.clone_from(&state.quality);
+        self.console.clone_from(&state.console);
+        self.vehicle_clock = state.vehicle_clock;
+        self.gestures.clone_from(&state.gestures);
     }
 
     /// Apply one link event (also used by replay, with recorded events).

@@ -5,6 +5,12 @@
 //! is dropped when the series reaches its cap), each chunk carrying min/max summaries
 //! over blocks of 16 and 256 samples. A per-pixel min/max query reads whole blocks
 //! wherever a pixel covers them and raw samples only at the pixel's edges.
+//!
+//! A sample costs 8 bytes and a little: its value as an `f32`, and its time as an `f32`
+//! offset from its chunk's first time (an `f64`). An offset is rounded by at most half
+//! its last bit — 2 µs a minute into a chunk, 0.5 ms four hours in (a 1 Hz token's
+//! chunk spans 68 minutes) — and rounding is monotonic, so a chunk's times stay in order.
+//! Eight hours of full telemetry are then some 8 × 21 MB (issue 33).
 
 use std::collections::VecDeque;
 
@@ -20,7 +26,10 @@ pub const DEFAULT_CAP_SAMPLES: usize = 8 * 3600 * 50;
 
 #[derive(Debug, Clone)]
 struct Chunk {
-    t: Vec<f64>,
+    /// Time of the chunk's first sample, s.
+    base: f64,
+    /// Each sample's time after `base`, s.
+    dt: Vec<f32>,
     v: Vec<f32>,
     /// (min, max) per 16 and per 256 samples (the last block may be partial).
     b1: Vec<(f32, f32)>,
@@ -28,9 +37,10 @@ struct Chunk {
 }
 
 impl Chunk {
-    fn new() -> Chunk {
+    fn new(base: f64) -> Chunk {
         Chunk {
-            t: Vec::with_capacity(CHUNK),
+            base,
+            dt: Vec::with_capacity(CHUNK),
             v: Vec::with_capacity(CHUNK),
             b1: Vec::with_capacity(CHUNK / BLOCK1),
             b2: Vec::with_capacity(CHUNK / BLOCK2),
@@ -39,7 +49,7 @@ impl Chunk {
 
     fn push(&mut self, t: f64, v: f32) {
         let i = self.v.len();
-        self.t.push(t);
+        self.dt.push((t - self.base) as f32);
         self.v.push(v);
         merge(&mut self.b1, i / BLOCK1, v);
         merge(&mut self.b2, i / BLOCK2, v);
@@ -49,8 +59,31 @@ impl Chunk {
         self.v.len()
     }
 
+    fn time(&self, i: usize) -> Option<f64> {
+        self.dt.get(i).map(|&d| self.base + f64::from(d))
+    }
+
+    /// Keep the first `n` samples; the summaries of the blocks cut are recomputed.
+    fn truncate(&mut self, n: usize) {
+        self.dt.truncate(n);
+        self.v.truncate(n);
+        for (blocks, size) in [(&mut self.b1, BLOCK1), (&mut self.b2, BLOCK2)] {
+            blocks.truncate(n.div_ceil(size));
+            let whole = n / size;
+            if whole < blocks.len() {
+                let part = &self.v[whole * size..n];
+                blocks[whole] = part
+                    .iter()
+                    .fold((f32::INFINITY, f32::NEG_INFINITY), |acc, &v| {
+                        join(acc, (v, v))
+                    });
+            }
+        }
+    }
+
     fn bytes(&self) -> usize {
-        self.t.capacity() * 8
+        std::mem::size_of::<Chunk>()
+            + self.dt.capacity() * 4
             + self.v.capacity() * 4
             + (self.b1.capacity() + self.b2.capacity()) * 8
     }
@@ -129,7 +162,7 @@ impl Series {
                 self.chunks.pop_front();
                 self.dropped += CHUNK as u64;
             }
-            self.chunks.push_back(Chunk::new());
+            self.chunks.push_back(Chunk::new(t));
         }
         if let Some(c) = self.chunks.back_mut() {
             c.push(t, v);
@@ -151,11 +184,34 @@ impl Series {
 
     pub fn last(&self) -> Option<(f64, f32)> {
         let c = self.chunks.back()?;
-        Some((*c.t.last()?, *c.v.last()?))
+        Some((c.time(c.len().checked_sub(1)?)?, *c.v.last()?))
     }
 
     pub fn first_time(&self) -> Option<f64> {
-        self.chunks.front().and_then(|c| c.t.first().copied())
+        self.chunks.front().and_then(|c| c.time(0))
+    }
+
+    /// Samples ever pushed: those held and those dropped at the old end. A
+    /// [`StoreMark`] keeps this to [`Series::truncate`] back to.
+    pub fn pushed(&self) -> u64 {
+        self.dropped + self.len() as u64
+    }
+
+    /// Forget every sample after the first `pushed` ever pushed (a replay going back in
+    /// time). False, and nothing changes, when some of those to keep were dropped.
+    pub fn truncate(&mut self, pushed: u64) -> bool {
+        let Some(keep) = pushed.checked_sub(self.dropped) else {
+            return false;
+        };
+        let keep = usize::try_from(keep).unwrap_or(usize::MAX);
+        if keep >= self.len() {
+            return true;
+        }
+        self.chunks.truncate(keep.div_ceil(CHUNK));
+        if let Some(c) = self.chunks.back_mut() {
+            c.truncate(keep - (keep.div_ceil(CHUNK) - 1) * CHUNK);
+        }
+        true
     }
 
     /// Bytes held (capacity, not length).
@@ -165,9 +221,11 @@ impl Series {
 
     /// Every sample, oldest first (for tests and export).
     pub fn iter(&self) -> impl Iterator<Item = (f64, f32)> + '_ {
-        self.chunks
-            .iter()
-            .flat_map(|c| c.t.iter().copied().zip(c.v.iter().copied()))
+        self.chunks.iter().flat_map(|c| {
+            c.dt.iter()
+                .map(|&d| c.base + f64::from(d))
+                .zip(c.v.iter().copied())
+        })
     }
 
     /// Time of the sample at position `i` (0 = oldest retained). Chunks are full except
@@ -175,8 +233,7 @@ impl Series {
     fn time_at(&self, i: usize) -> f64 {
         self.chunks
             .get(i / CHUNK)
-            .and_then(|c| c.t.get(i % CHUNK))
-            .copied()
+            .and_then(|c| c.time(i % CHUNK))
             .unwrap_or(f64::INFINITY)
     }
 
@@ -388,6 +445,27 @@ pub struct GestureCommand {
     pub refused: bool,
 }
 
+/// A store's position, from [`TelemetryStore::mark`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoreMark {
+    pushed: Vec<u64>,
+    commands: usize,
+    gesture_commands: usize,
+    latest: Vec<Option<(f64, i32)>>,
+    by_cycle: Vec<[Option<(i32, i32)>; CYCLE_SLOTS]>,
+    cycle: Option<i32>,
+}
+
+impl StoreMark {
+    /// Bytes the mark holds.
+    pub fn bytes(&self) -> usize {
+        std::mem::size_of::<StoreMark>()
+            + self.pushed.capacity() * 8
+            + self.latest.capacity() * std::mem::size_of::<Option<(f64, i32)>>()
+            + self.by_cycle.capacity() * std::mem::size_of::<[Option<(i32, i32)>; CYCLE_SLOTS]>()
+    }
+}
+
 /// Values kept per token with their cycle ([`TelemetryStore::value_as_of_cycle`]).
 pub const CYCLE_SLOTS: usize = 4;
 
@@ -522,6 +600,43 @@ impl TelemetryStore {
 
     pub fn total_samples(&self) -> usize {
         self.series.iter().map(Series::len).sum()
+    }
+
+    /// Where the store is now, to [`TelemetryStore::rewind`] to later: what a replay
+    /// keeps at its checkpoints. Small: a count per series and the latest values.
+    pub fn mark(&self) -> StoreMark {
+        StoreMark {
+            pushed: self.series.iter().map(Series::pushed).collect(),
+            commands: self.commands.len(),
+            gesture_commands: self.gesture_commands.len(),
+            latest: self.latest.clone(),
+            by_cycle: self.by_cycle.clone(),
+            cycle: self.cycle,
+        }
+    }
+
+    /// Back to exactly what the store held at `mark` (taken from this store, earlier):
+    /// later samples and commands are forgotten. False, and the store is cleared, when
+    /// the series have since dropped samples the mark still held (past their cap).
+    pub fn rewind(&mut self, mark: &StoreMark) -> bool {
+        let all = self
+            .series
+            .iter_mut()
+            .zip(&mark.pushed)
+            .all(|(s, &n)| s.pushed() >= n && n >= s.dropped());
+        if !all || mark.pushed.len() != self.series.len() {
+            self.clear();
+            return false;
+        }
+        for (s, &n) in self.series.iter_mut().zip(&mark.pushed) {
+            s.truncate(n);
+        }
+        self.commands.truncate(mark.commands);
+        self.gesture_commands.truncate(mark.gesture_commands);
+        self.latest.clone_from(&mark.latest);
+        self.by_cycle.clone_from(&mark.by_cycle);
+        self.cycle = mark.cycle;
+        true
     }
 
     pub fn clear(&mut self) {

@@ -90,7 +90,7 @@ fn every_downlink_entry_is_exported_exactly_at_its_wire_precision() {
     };
 
     let mut out = Vec::new();
-    let rows = hexa_gcs::export::write_csv(&rec, &mut out).expect("export");
+    let rows = hexa_gcs::export::write_csv(&mut rec.records.iter(), &mut out).expect("export");
     assert_eq!(rows as usize, cycles);
     let text = String::from_utf8(out).expect("utf-8");
     let lines: Vec<&str> = text.lines().collect();
@@ -139,7 +139,7 @@ fn a_quantity_is_empty_until_first_seen() {
         tail: Tail::Clean,
     };
     let mut out = Vec::new();
-    hexa_gcs::export::write_csv(&rec, &mut out).expect("export");
+    hexa_gcs::export::write_csv(&mut rec.records.iter(), &mut out).expect("export");
     let text = String::from_utf8(out).expect("utf-8");
     let header: Vec<&str> = text.lines().next().expect("header").split(',').collect();
     let row: Vec<&str> = text.lines().nth(1).expect("row").split(',').collect();

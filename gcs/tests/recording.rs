@@ -97,7 +97,7 @@ fn export_header_and_rows_follow_the_dictionary() {
     let (path, _) = sample_file(&dir);
     let rec = Recording::open(&path).expect("open");
     let mut out = Vec::new();
-    let rows = hexa_gcs::export::write_csv(&rec, &mut out).expect("export");
+    let rows = hexa_gcs::export::write_csv(&mut rec.records.iter(), &mut out).expect("export");
     let text = String::from_utf8(out).expect("utf-8");
     let header: Vec<&str> = text.lines().next().expect("header").split(',').collect();
     let expected: Vec<String> = std::iter::once("t_s".to_owned())

@@ -89,7 +89,10 @@ fn memory_per_point_and_an_hour_of_full_telemetry() {
         "{points} points, {:.1} MB, {per_point:.2} bytes/point",
         bytes as f64 / 1e6
     );
-    assert!(per_point < 14.0, "{per_point} bytes per point");
+    // An f32 value and an f32 time offset (8 bytes), the min/max summaries (8 bytes per
+    // 16 and per 256 samples: 0.53) and the chunks' own headers (issue 33: it was
+    // about 100 bytes in the window, with f64 times).
+    assert!(per_point < 9.0, "{per_point} bytes per point");
     assert!(bytes < 200_000_000, "{bytes} bytes for an hour");
 }
 
@@ -147,4 +150,93 @@ proptest! {
             }
         }
     }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// A store rewound to a mark holds exactly what a store fed only up to the mark
+    /// holds, wherever the mark falls in its chunks and blocks (a replay going back).
+    #[test]
+    fn a_rewound_store_equals_one_fed_up_to_the_mark(
+        n in 1usize..12_000,
+        cut in 0.0f64..1.0,
+        seed in any::<u64>(),
+    ) {
+        let ids = [TokenId::GyroX, TokenId::Clock, TokenId::EstRoll];
+        let at = ((n as f64) * cut) as usize;
+        let mut full = TelemetryStore::default();
+        let mut prefix = TelemetryStore::default();
+        let mut mark = None;
+        let mut x = seed | 1;
+        for k in 0..n {
+            if k == at {
+                mark = Some(full.mark());
+            }
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let id = ids[(x % 3) as usize];
+            let t = k as f64 * 0.004 + 1000.0;
+            let v = (x >> 40) as i32 % 2000 - 1000;
+            full.record(t, id, v);
+            if k % 97 == 0 {
+                full.record_command(t, TokenId::TakeOff, 1);
+            }
+            if k < at {
+                prefix.record(t, id, v);
+                if k % 97 == 0 {
+                    prefix.record_command(t, TokenId::TakeOff, 1);
+                }
+            }
+        }
+        let mark = mark.unwrap_or_else(|| full.mark());
+        if at >= n {
+            prefix = full.clone();
+        }
+        prop_assert!(full.rewind(&mark));
+        for id in ids {
+            let a: Vec<(f64, f32)> = full.series(id).iter().collect();
+            let b: Vec<(f64, f32)> = prefix.series(id).iter().collect();
+            prop_assert_eq!(a, b);
+            prop_assert_eq!(full.latest(id), prefix.latest(id));
+            prop_assert_eq!(full.cycle_of_latest(id), prefix.cycle_of_latest(id));
+            // The summaries were cut too: every zoom's min/max is the prefix's.
+            for columns in [1, 7, 300] {
+                prop_assert_eq!(
+                    full.series(id).decimate(1000.0, 1000.0 + n as f64 * 0.004, columns),
+                    prefix.series(id).decimate(1000.0, 1000.0 + n as f64 * 0.004, columns)
+                );
+            }
+        }
+        prop_assert_eq!(full.commands(), prefix.commands());
+        // Pushing on after the rewind is pushing on the prefix.
+        full.record(2000.0, TokenId::GyroX, 7);
+        prefix.record(2000.0, TokenId::GyroX, 7);
+        let a: Vec<(f64, f32)> = full.series(TokenId::GyroX).iter().collect();
+        let b: Vec<(f64, f32)> = prefix.series(TokenId::GyroX).iter().collect();
+        prop_assert_eq!(a, b);
+    }
+}
+
+/// A mark from before the store dropped samples at its cap cannot be rewound to: the
+/// store says so and empties itself (the replay then reads its file from the start).
+#[test]
+fn a_mark_older_than_what_the_cap_kept_is_refused() {
+    let mut store = TelemetryStore::with_cap(8192);
+    store.record(0.0, TokenId::GyroX, 1);
+    let early = store.mark();
+    for k in 1..20_000 {
+        store.record(f64::from(k) * 0.01, TokenId::GyroX, k);
+    }
+    assert!(store.series(TokenId::GyroX).dropped() > 0);
+    let recent = store.mark();
+    let held = store.series(TokenId::GyroX).len();
+    store.record(500.0, TokenId::GyroX, 3);
+    assert!(store.rewind(&recent));
+    assert_eq!(store.series(TokenId::GyroX).len(), held);
+    let (t, _) = store.series(TokenId::GyroX).last().expect("samples");
+    assert!((t - 199.99).abs() < 1e-4, "{t}");
+    assert!(!store.rewind(&early));
+    assert_eq!(store.total_samples(), 0);
 }

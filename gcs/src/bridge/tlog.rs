@@ -15,9 +15,10 @@ use mavlink::dialects::common::MavMessage;
 
 use super::{COMPONENT_ID, Telemetry, frame};
 use crate::link::StationClock;
-use crate::recording::Recording;
-use crate::replay::Player;
+use crate::recording::{Record, RecordSource, Scan, Tail};
+use crate::replay::Feeder;
 use crate::station::Station;
+use crate::store::TelemetryStore;
 
 /// Where station time meets the wall clock: station time `station_s` was `unix_us`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,9 +41,9 @@ impl WallAnchor {
 /// same amount, never their order or spacing. A recording damaged midway lost its end,
 /// so its last record read is not the file's last: then the start time the station
 /// put in the file's name (local time, to the millisecond) anchors its first record.
-pub fn anchor_from_file(path: &std::path::Path, rec: &Recording) -> io::Result<WallAnchor> {
-    if matches!(rec.tail, crate::recording::Tail::Damaged { .. }) {
-        if let (Some(unix_us), Some((start, _))) = (start_in_name(path), rec.span()) {
+pub fn anchor_from_file(path: &std::path::Path, scan: &Scan) -> io::Result<WallAnchor> {
+    if matches!(scan.tail, Tail::Damaged { .. }) {
+        if let (Some(unix_us), Some((start, _))) = (start_in_name(path), scan.span) {
             log::warn!(
                 "{}: damaged midway; times from the start in its name",
                 path.display()
@@ -62,7 +63,7 @@ pub fn anchor_from_file(path: &std::path::Path, rec: &Recording) -> io::Result<W
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| u64::try_from(d.as_micros()).unwrap_or(u64::MAX));
     Ok(WallAnchor {
-        station_s: rec.span().map_or(0.0, |(_, end)| end),
+        station_s: scan.span.map_or(0.0, |(_, end)| end),
         unix_us,
     })
 }
@@ -84,15 +85,22 @@ pub struct TlogSummary {
     pub heartbeats: u64,
 }
 
-/// Write `rec` as a `.tlog` to `out`, system id `sysid`, times from `anchor`.
-pub fn write_tlog<W: Write>(
-    rec: &Recording,
+/// Samples the export's station keeps per quantity: the bridge's messages read the
+/// latest values, never the history, so the export runs in the same memory for a
+/// minute and for eight hours.
+const EXPORT_CAP_SAMPLES: usize = 8192;
+
+/// Write `records` as a `.tlog` to `out`, system id `sysid`, times from `anchor`. It
+/// streams: a record in, its messages out.
+pub fn write_tlog<S: RecordSource, W: Write>(
+    records: &mut S,
     sysid: u8,
     anchor: WallAnchor,
     mut out: W,
 ) -> io::Result<TlogSummary> {
     let mut station = Station::with_clock(StationClock::manual());
-    let mut player = Player::new(rec);
+    station.store = TelemetryStore::with_cap(EXPORT_CAP_SAMPLES);
+    let mut feeder = Feeder::default();
     let mut telemetry = Telemetry::default();
     let mut sequence = 0u8;
     let mut summary = TlogSummary::default();
@@ -115,16 +123,38 @@ pub fn write_tlog<W: Write>(
         }
         Ok(())
     };
-    for r in &rec.records {
+    // A record's messages see every record up to its time: those after it at the same
+    // time (or earlier: a clock that stepped back) are applied first, as the replay's
+    // player does. `next` is the first record later than the group being applied.
+    let mut next: Option<Record> = records.next_record()?.cloned();
+    let mut group: Vec<f64> = Vec::new();
+    while let Some(r) = next.take() {
         // The rounds due before this record: the bridge's 1 Hz runs on between records.
         while telemetry.next_round() < r.t {
             let t = telemetry.next_round();
             telemetry.step(t, &station, &mut msgs);
             emit(t, &mut msgs, &mut out)?;
         }
-        player.advance_to(&mut station, r.t);
-        telemetry.step(r.t, &station, &mut msgs);
-        emit(r.t, &mut msgs, &mut out)?;
+        group.clear();
+        group.push(r.t);
+        feeder.apply(&mut station, &r);
+        while let Some(n) = records.next_record()? {
+            if n.t > r.t {
+                next = Some(n.clone());
+                break;
+            }
+            group.push(n.t);
+            feeder.apply(&mut station, n);
+        }
+        for &t in &group {
+            while telemetry.next_round() < t {
+                let round = telemetry.next_round();
+                telemetry.step(round, &station, &mut msgs);
+                emit(round, &mut msgs, &mut out)?;
+            }
+            telemetry.step(t, &station, &mut msgs);
+            emit(t, &mut msgs, &mut out)?;
+        }
     }
     out.flush()?;
     Ok(summary)

@@ -34,11 +34,13 @@ impl LinkQuality {
         self.last_heard = Some(t);
         self.bytes_received += bytes as u64;
         self.rx.push_back((t, bytes));
+        trim(&mut self.rx, t, |x| x.0);
     }
 
     pub fn on_sent(&mut self, t: f64, bytes: usize) {
         self.bytes_sent += bytes as u64;
         self.tx.push_back((t, bytes));
+        trim(&mut self.tx, t, |x| x.0);
     }
 
     pub fn on_decoded(&mut self, t: f64, result: &Result<hexa_protocol::Token, DecodeError>) {
@@ -46,6 +48,7 @@ impl LinkQuality {
             Ok(_) => {
                 self.counters.ok += 1;
                 self.tokens.push_back(t);
+                trim(&mut self.tokens, t, |x| *x);
             }
             Err(DecodeError::Syntax) => self.counters.syntax += 1,
             Err(DecodeError::Overflow) => self.counters.overflow += 1,
@@ -55,6 +58,14 @@ impl LinkQuality {
             Err(DecodeError::Unknown { .. }) => self.counters.unknown += 1,
             Err(DecodeError::Range { .. }) => self.counters.range += 1,
         }
+    }
+
+    /// Bytes the sliding windows hold. Each event trims its window as it arrives, so
+    /// this stays a second's worth however long nobody calls [`LinkQuality::expire`]
+    /// (a replay applying hours of events at once).
+    pub fn bytes(&self) -> usize {
+        (self.rx.capacity() + self.tx.capacity()) * std::mem::size_of::<(f64, usize)>()
+            + self.tokens.capacity() * std::mem::size_of::<f64>()
     }
 
     /// Forget the sliding windows (e.g. on reconnect); totals stay.

@@ -1,0 +1,138 @@
+//! Hours of telemetry (issue 33): a flight tiled into recordings of 1, 4 and 8 hours,
+//! then opened as the window's replay opens them, and exported to CSV — each beside the
+//! way the station did it before (the whole file read into memory first), in the same
+//! run. Memory is the allocator's count (bytes live, and the peak); time is wall clock.
+//!
+//! `cargo bench -p hexa-gcs --bench long_recording [-- HOURS…]` (default 1 4 8)
+
+#[path = "../tests/support/long_recording.rs"]
+mod long_recording;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use hexa_gcs::recording::{RecordReader, Recording};
+use hexa_gcs::replay::{ReplaySession, replay_all};
+use hexa_gcs::station::Station;
+
+struct Counting;
+
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+fn grew(n: usize) {
+    let now = LIVE.fetch_add(n, Ordering::Relaxed) + n;
+    PEAK.fetch_max(now, Ordering::Relaxed);
+}
+
+// SAFETY: every call goes to `System` unchanged; only the counters are added.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            grew(layout.size());
+        }
+        p
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) };
+        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let p = unsafe { System.realloc(ptr, layout, new_size) };
+        if !p.is_null() {
+            LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+            grew(new_size);
+        }
+        p
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+/// Run `f`; its wall time, s, the bytes it left allocated and its peak above the start.
+fn measure<T>(f: impl FnOnce() -> T) -> (T, f64, f64, f64) {
+    let before = LIVE.load(Ordering::Relaxed);
+    PEAK.store(before, Ordering::Relaxed);
+    let start = Instant::now();
+    let out = f();
+    let secs = start.elapsed().as_secs_f64();
+    let held = LIVE.load(Ordering::Relaxed).saturating_sub(before) as f64 / 1e6;
+    let peak = PEAK.load(Ordering::Relaxed).saturating_sub(before) as f64 / 1e6;
+    (out, secs, held, peak)
+}
+
+fn main() -> anyhow::Result<()> {
+    let hours: Vec<f64> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let hours = if hours.is_empty() {
+        vec![1.0, 4.0, 8.0]
+    } else {
+        hours
+    };
+    let dir = std::env::temp_dir().join(format!("hexa-long-recording-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let flight = long_recording::flight(600);
+    println!(
+        "| recording | file | open: streamed (held, peak) | open: read whole first (held, peak) | seek back 1 h | export CSV: streamed (peak) | export: read whole first (peak) |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    for h in hours {
+        let path = dir.join(format!("{h}h.hexarec"));
+        let _ = std::fs::remove_file(&path);
+        let tiled = long_recording::write_tiled(&path, &flight, 600.0, h * 3600.0);
+
+        let ((session, station), open_s, open_held, open_peak) = measure(|| {
+            let mut station = Station::new();
+            let session = ReplaySession::open(&path, &mut station);
+            (session, station)
+        });
+        let mut session = session?;
+        let mut station = station;
+        let (_, seek_s, _, _) = measure(|| {
+            let (_, end) = session.span();
+            session.seek(&mut station, end - 3600.0);
+        });
+        drop((session, station));
+
+        // Before: the file read into memory, then replayed (the station's store as now).
+        let (whole, whole_s, whole_held, whole_peak) = measure(|| {
+            let rec = Recording::open(&path);
+            let mut station = Station::new();
+            if let Ok(rec) = &rec {
+                replay_all(&mut station, rec);
+            }
+            (rec, station)
+        });
+        drop(whole);
+
+        let csv = dir.join(format!("{h}h.csv"));
+        let (rows, export_s, _, export_peak) = measure(|| -> anyhow::Result<u64> {
+            let mut records = RecordReader::open(&path)?;
+            let out = std::io::BufWriter::with_capacity(256 * 1024, std::fs::File::create(&csv)?);
+            hexa_gcs::export::write_csv(&mut records, out)
+        });
+        let rows = rows?;
+        let (rows_whole, export_whole_s, _, export_whole_peak) =
+            measure(|| -> anyhow::Result<u64> {
+                let rec = Recording::open(&path)?;
+                let out =
+                    std::io::BufWriter::with_capacity(256 * 1024, std::fs::File::create(&csv)?);
+                hexa_gcs::export::write_csv(&mut rec.records.iter(), out)
+            });
+        anyhow::ensure!(rows_whole? == rows, "the two exports differ");
+        println!(
+            "| {h} h | {:.0} MB | {open_s:.2} s ({open_held:.0} MB, {open_peak:.0} MB) | {whole_s:.2} s ({whole_held:.0} MB, {whole_peak:.0} MB) | {seek_s:.3} s | {export_s:.2} s ({export_peak:.1} MB) | {export_whole_s:.2} s ({export_whole_peak:.0} MB) |",
+            tiled.bytes as f64 / 1e6
+        );
+        let _ = std::fs::remove_file(&path);
+        let _ = std::fs::remove_file(&csv);
+    }
+    Ok(())
+}

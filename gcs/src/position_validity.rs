@@ -40,7 +40,12 @@ impl PositionValidity {
 pub fn unknown_spans(store: &TelemetryStore, t0: f64, t1: f64) -> Vec<(f64, f64)> {
     let mut spans = Vec::new();
     let mut start: Option<f64> = None;
-    for (t, v) in store.series(TokenId::PosValid).iter() {
+    // From the last report at or before t0 (the state the window starts in) to the
+    // first after t1: a long replay's hours before the window are not walked.
+    for (t, v) in store.series(TokenId::PosValid).iter_from(t0) {
+        if t > t1 {
+            break;
+        }
         match (start, v == 0.0) {
             (None, true) => start = Some(t),
             (Some(s), false) => {

@@ -228,6 +228,23 @@ impl Series {
         })
     }
 
+    /// Samples from the one a view starting at `t` starts with — the first exactly at
+    /// `t`, else the last before it, else the first of all — onward, oldest first,
+    /// without walking the hours before it.
+    pub fn iter_from(&self, t: f64) -> impl Iterator<Item = (f64, f32)> + '_ {
+        let len = self.len();
+        let i = self.lower_bound(0, len, t);
+        let start = if i < len && self.time_at(i) == t {
+            i
+        } else {
+            i.saturating_sub(1)
+        };
+        (start..len).filter_map(move |k| {
+            let c = self.chunks.get(k / CHUNK)?;
+            Some((c.time(k % CHUNK)?, *c.v.get(k % CHUNK)?))
+        })
+    }
+
     /// Time of the sample at position `i` (0 = oldest retained). Chunks are full except
     /// the last, so this is two divisions, no search.
     fn time_at(&self, i: usize) -> f64 {

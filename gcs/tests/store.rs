@@ -240,3 +240,33 @@ fn a_mark_older_than_what_the_cap_kept_is_refused() {
     assert!(!store.rewind(&early));
     assert_eq!(store.total_samples(), 0);
 }
+
+proptest! {
+    /// `iter_from(t)` is the full history from the sample a view at `t` starts with: the
+    /// first exactly at `t`, else the last before it — across chunks and repeated times.
+    #[test]
+    fn iter_from_starts_with_the_state_at_t(
+        steps in proptest::collection::vec(0u8..4, 1..9000),
+        at in -1.0f64..40.0,
+        exact in any::<bool>(),
+        pick in any::<proptest::sample::Index>(),
+    ) {
+        let mut s = Series::new(1 << 20);
+        let mut t = 0.0;
+        for (k, d) in steps.iter().enumerate() {
+            t += f64::from(*d) * 0.002;
+            s.push(t, k as f32);
+        }
+        let all: Vec<(f64, f32)> = s.iter().collect();
+        // Half the cases start exactly at a stored time (repeated ones among them).
+        let at = if exact { all[pick.index(all.len())].0 } else { at };
+        // The first sample exactly at `at`, else the last one before it, else the first.
+        let start = all
+            .iter()
+            .position(|(ts, _)| *ts == at)
+            .or_else(|| all.iter().rposition(|(ts, _)| *ts < at))
+            .unwrap_or(0);
+        let got: Vec<(f64, f32)> = s.iter_from(at).collect();
+        prop_assert_eq!(&got[..], &all[start..]);
+    }
+}

@@ -3,7 +3,9 @@
 //! way the station did it before (the whole file read into memory first), in the same
 //! run. Memory is the allocator's count (bytes live, and the peak); time is wall clock.
 //!
-//! `cargo bench -p hexa-gcs --bench long_recording [-- HOURS…]` (default 1 4 8)
+//! `cargo bench -p hexa-gcs --bench long_recording [-- HOURS…]` (default 1 4 8).
+//! With `HEXA_LONG_RECORDING_DIR=DIR` the recordings are written there and kept (to
+//! open them in the window: `hexa-gcs --replay DIR/8h.hexarec`).
 
 #[path = "../tests/support/long_recording.rs"]
 mod long_recording;
@@ -76,7 +78,10 @@ fn main() -> anyhow::Result<()> {
     } else {
         hours
     };
-    let dir = std::env::temp_dir().join(format!("hexa-long-recording-{}", std::process::id()));
+    let kept = std::env::var_os("HEXA_LONG_RECORDING_DIR").map(std::path::PathBuf::from);
+    let dir = kept.clone().unwrap_or_else(|| {
+        std::env::temp_dir().join(format!("hexa-long-recording-{}", std::process::id()))
+    });
     std::fs::create_dir_all(&dir)?;
     let flight = long_recording::flight(600);
     println!(
@@ -95,9 +100,11 @@ fn main() -> anyhow::Result<()> {
         });
         let mut session = session?;
         let mut station = station;
+        // Back an hour and a second from the end: just short of a checkpoint (they fall
+        // on whole five minutes here), so the seek reads the most it can, 299 s.
         let (_, seek_s, _, _) = measure(|| {
             let (_, end) = session.span();
-            session.seek(&mut station, end - 3600.0);
+            session.seek(&mut station, end - 3601.0);
         });
         drop((session, station));
 
@@ -112,26 +119,39 @@ fn main() -> anyhow::Result<()> {
         });
         drop(whole);
 
+        // Each export twice, in the order A B B A (the second write of a file costs
+        // differently from the first); the faster of each pair is reported.
         let csv = dir.join(format!("{h}h.csv"));
-        let (rows, export_s, _, export_peak) = measure(|| -> anyhow::Result<u64> {
-            let mut records = RecordReader::open(&path)?;
-            let out = std::io::BufWriter::with_capacity(256 * 1024, std::fs::File::create(&csv)?);
-            hexa_gcs::export::write_csv(&mut records, out)
-        });
-        let rows = rows?;
-        let (rows_whole, export_whole_s, _, export_whole_peak) =
+        let streamed = || {
+            measure(|| -> anyhow::Result<u64> {
+                let mut records = RecordReader::open(&path)?;
+                let out =
+                    std::io::BufWriter::with_capacity(256 * 1024, std::fs::File::create(&csv)?);
+                hexa_gcs::export::write_csv(&mut records, out)
+            })
+        };
+        let whole = || {
             measure(|| -> anyhow::Result<u64> {
                 let rec = Recording::open(&path)?;
                 let out =
                     std::io::BufWriter::with_capacity(256 * 1024, std::fs::File::create(&csv)?);
                 hexa_gcs::export::write_csv(&mut rec.records.iter(), out)
-            });
+            })
+        };
+        let (rows, a1, _, export_peak) = streamed();
+        let (rows_whole, b1, _, export_whole_peak) = whole();
+        let (_, b2, _, _) = whole();
+        let (_, a2, _, _) = streamed();
+        let (export_s, export_whole_s) = (a1.min(a2), b1.min(b2));
+        let rows = rows?;
         anyhow::ensure!(rows_whole? == rows, "the two exports differ");
         println!(
             "| {h} h | {:.0} MB | {open_s:.2} s ({open_held:.0} MB, {open_peak:.0} MB) | {whole_s:.2} s ({whole_held:.0} MB, {whole_peak:.0} MB) | {seek_s:.3} s | {export_s:.2} s ({export_peak:.1} MB) | {export_whole_s:.2} s ({export_whole_peak:.0} MB) |",
             tiled.bytes as f64 / 1e6
         );
-        let _ = std::fs::remove_file(&path);
+        if kept.is_none() {
+            let _ = std::fs::remove_file(&path);
+        }
         let _ = std::fs::remove_file(&csv);
     }
     Ok(())

@@ -2,7 +2,7 @@
 //! the refused ones, and every combination of the reported facts.
 
 use hexa_protocol::fsm::{Effect, Input, Preconditions, transition};
-use hexa_protocol::{FlightMode, Readiness, RejectReason, TokenId};
+use hexa_protocol::{Failsafe, FlightMode, Readiness, RejectReason, TokenId};
 
 const MET: Preconditions = Preconditions::MET;
 
@@ -131,4 +131,23 @@ fn readiness_bits_fit_the_fp_range() {
     assert_eq!(e.letters(), *b"fp");
     let named: u8 = Readiness::NAMED.iter().map(|(f, _)| f.0).sum();
     assert_eq!(named, Readiness::all().0);
+}
+
+/// A seventh failsafe flag (64) outside `ff`'s range would be clamped to 63 on the way
+/// out and read as every failsafe set: adding a flag fails here until the token's range
+/// (and its description) is widened with it.
+#[test]
+fn failsafe_flags_fit_the_ff_range() {
+    let e = TokenId::FailsafeFlags.entry();
+    assert_eq!(e.letters(), *b"ff");
+    assert_eq!((e.min, e.max), (0, i32::from(Failsafe::all().0)));
+    let named: u8 = Failsafe::NAMED.iter().map(|(f, _)| f.0).sum();
+    assert_eq!(named, Failsafe::all().0, "one bit per flag, none shared");
+    for (flag, name) in Failsafe::NAMED {
+        let listed = format!("{} {name}", flag.0);
+        assert!(
+            e.quantity.contains(&listed),
+            "`ff` does not describe {listed}"
+        );
+    }
 }

@@ -255,7 +255,8 @@ fn set_gain(fw: &mut Firmware, id: TokenId, wire: i32) {
     }
 }
 
-fn gain_wire(fw: &mut Firmware, id: TokenId) -> i32 {
+/// The wire value of a gain token: the gain in use now (the `P I D` echo and telemetry).
+pub(crate) fn gain_wire(fw: &mut Firmware, id: TokenId) -> i32 {
     let Some((term, axis)) = gain_of(id) else {
         return 0;
     };
@@ -266,81 +267,4 @@ fn gain_wire(fw: &mut Firmware, id: TokenId) -> i32 {
         GainTerm::D => g.d,
     };
     id.entry().from_physical_clamped(wide(v))
-}
-
-/// The wire value of a downlink token, from the firmware's state.
-pub(crate) fn wire_value(fw: &mut Firmware, id: TokenId) -> i32 {
-    let e = id.entry();
-    let s = fw.status();
-    let phys = |v: Real| e.from_physical_clamped(wide(v));
-    match id {
-        TokenId::Clock => (fw.now.as_millis() % (i32::MAX as u64)) as i32,
-        TokenId::GyroX => phys(s.gyro_dps[0]),
-        TokenId::GyroY => phys(s.gyro_dps[1]),
-        TokenId::GyroZ => phys(s.gyro_dps[2]),
-        TokenId::AccelX => phys(s.accel_g[0]),
-        TokenId::AccelY => phys(s.accel_g[1]),
-        TokenId::AccelZ => phys(s.accel_g[2]),
-        TokenId::FieldX => phys(s.field_ut[0]),
-        TokenId::FieldY => phys(s.field_ut[1]),
-        TokenId::FieldZ => phys(s.field_ut[2]),
-        TokenId::EstRoll => phys(s.attitude_deg[0]),
-        TokenId::EstPitch => phys(s.attitude_deg[1]),
-        TokenId::EstYaw => phys(s.attitude_deg[2]),
-        TokenId::RefRoll => phys(s.reference_deg[0]),
-        TokenId::RefPitch => phys(s.reference_deg[1]),
-        TokenId::RefYaw => phys(s.reference_deg[2]),
-        TokenId::PosX => phys(s.relative_m[0]),
-        TokenId::PosY => phys(s.relative_m[1]),
-        TokenId::PosZ => phys(s.relative_m[2]),
-        TokenId::SetX => phys(if fw.fsm().state().is_airborne() {
-            s.setpoint_m[0]
-        } else {
-            -fw.distance_setpoint_m()
-        }),
-        TokenId::SetY => phys(s.setpoint_m[1]),
-        TokenId::SetZ => phys(s.setpoint_m[2]),
-        TokenId::VisionDetected => i32::from(s.vision_detected),
-        TokenId::PosValid => i32::from(s.vision_valid),
-        TokenId::VisionArea => i32::try_from(s.vision_area_px).unwrap_or(i32::MAX),
-        TokenId::VisionDepth => s.vision_depth_m.map_or(0, phys),
-        TokenId::GestureHuman
-        | TokenId::GestureClass
-        | TokenId::GestureConfidence
-        | TokenId::GestureInput
-        | TokenId::GestureCount => fw.gesture_wire(id),
-        TokenId::Ultrasonic => s.ultrasonic_m.map_or(0, phys),
-        TokenId::Collective => phys(s.collective_us.max(1000.0)),
-        TokenId::Motor1
-        | TokenId::Motor2
-        | TokenId::Motor3
-        | TokenId::Motor4
-        | TokenId::Motor5
-        | TokenId::Motor6 => {
-            let i = id as usize - TokenId::Motor1 as usize;
-            i32::from(s.pwm.get(i).copied().unwrap_or(1000))
-        }
-        TokenId::PackVoltage => phys(s.cells_v.iter().sum()),
-        TokenId::Cell1
-        | TokenId::Cell2
-        | TokenId::Cell3
-        | TokenId::Cell4
-        | TokenId::Cell5
-        | TokenId::Cell6 => {
-            let i = id as usize - TokenId::Cell1 as usize;
-            phys(s.cells_v.get(i).copied().unwrap_or(0.0))
-        }
-        TokenId::FlightMode => fw.fsm().state() as i32,
-        TokenId::MotorsArmed => fw.motor_state() as i32,
-        TokenId::FailsafeFlags => i32::from(fw.failsafe().0),
-        TokenId::Readiness => i32::from(fw.readiness().0),
-        TokenId::Accepted => fw.commands.accepted.min(i32::MAX as u32) as i32,
-        TokenId::Rejected => fw.commands.rejected.min(i32::MAX as u32) as i32,
-        TokenId::RejectCode => i32::from(fw.commands.last_reason),
-        TokenId::HeartbeatEcho => fw.commands.last_heartbeat_seq.min(i32::MAX as u32) as i32,
-        TokenId::TelemetryLoad => e.from_physical_clamped(fw.load_pct().min(100.0)),
-        TokenId::StepRunning => fw.controller().step().map_or(0, |(axis, _)| axis.code()),
-        id if e.group == Group::Gains => gain_wire(fw, id),
-        _ => 0,
-    }
 }

@@ -9,8 +9,8 @@
 //! - [`commands`]: uplink commands → state machine, counters, acknowledgements;
 //! - [`failsafe`]: what the vehicle decides on its own; [`battery`]: the battery as a
 //!   take-off precondition;
-//! - [`telemetry`]: the downlink schedule; [`downlink`]: its queues and load; [`uart`]:
-//!   the serial port's transmitter at the link's baud rate;
+//! - [`telemetry`]: the downlink schedule; [`downlink`]: its queues and load, and each
+//!   token's value; [`uart`]: the serial port's transmitter at the link's baud rate;
 //! - [`step_test`], [`touchdown`]: the step test's timing, the landing's range history;
 //! - [`pil`]: the processor-in-the-loop exchange (samples in, outputs back), shared by
 //!   `hexa-fc` and the host;
@@ -57,7 +57,7 @@ pub mod vision;
 pub use controller::{AttitudeCommand, ControlMode, Controller, HoldSetpoint, Status};
 
 use hexa_protocol::fsm::Preconditions;
-use hexa_protocol::gesture::{GestureClass, GestureInput};
+use hexa_protocol::gesture::GestureInput;
 use hexa_protocol::{
     ChecksumPolicy, Decoder, Failsafe, FlightMode, MotorState, Readiness, TokenId,
 };
@@ -278,26 +278,6 @@ impl Firmware {
         &self.gestures
     }
 
-    /// The wire value of a gesture token (0 for all of them while gestures are off).
-    pub(crate) fn gesture_wire(&self, id: TokenId) -> i32 {
-        let g = &self.gestures;
-        if !g.on {
-            return 0;
-        }
-        let v = g.verdict.as_ref();
-        match id {
-            TokenId::GestureHuman => i32::from(v.is_some_and(|v| v.human)),
-            TokenId::GestureClass => v.and_then(|v| v.class).map_or(0, GestureClass::code),
-            TokenId::GestureConfidence => v.map_or(0, |v| {
-                id.entry()
-                    .from_physical_clamped(crate::real::wide(v.confidence) * 100.0)
-            }),
-            TokenId::GestureInput => g.last_input.map_or(0, GestureInput::to_wire),
-            TokenId::GestureCount => g.inputs.min(i32::MAX as u32) as i32,
-            _ => 0,
-        }
-    }
-
     /// A report from the gesture recogniser: a recognised gesture goes to the state
     /// machine like an uplink flight command (same table, same preconditions),
     /// unacknowledged.
@@ -317,14 +297,10 @@ impl Firmware {
         g.last_input = GestureInput::new(input, result.is_err());
         // The operator's command is answered at once, as the station's are: the
         // input and the new count, ahead of the schedule (SPEC §9; telemetry.rs).
-        self.ack(
-            TokenId::GestureInput,
-            self.gesture_wire(TokenId::GestureInput),
-        );
-        self.ack(
-            TokenId::GestureCount,
-            self.gesture_wire(TokenId::GestureCount),
-        );
+        for id in [TokenId::GestureInput, TokenId::GestureCount] {
+            let value = downlink::wire_value(self, id);
+            self.ack(id, value);
+        }
         log::debug!("gesture {} → {input:?}: {result:?}", class.label());
     }
 
@@ -540,7 +516,7 @@ impl Firmware {
             }
             for id in telemetry::tokens(tier) {
                 // One at a time: `tl` counts the frames queued before it in this cycle.
-                let v = commands::wire_value(self, id);
+                let v = downlink::wire_value(self, id);
                 self.downlink.push_telemetry(id, v, now);
             }
         }
@@ -550,7 +526,7 @@ impl Firmware {
             .is_some_and(|e| cycle.is_multiple_of(u64::from(e)))
         {
             for id in telemetry::optional() {
-                let v = commands::wire_value(self, id);
+                let v = downlink::wire_value(self, id);
                 self.downlink.push_telemetry(id, v, now);
             }
         }

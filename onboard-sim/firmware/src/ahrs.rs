@@ -2,10 +2,10 @@
 //! choose: [`InertialFilter`] (the default; VQF's structure) or the thesis's DCM filter
 //! ([`DcmFilter`], kept for comparison). `hexa-sim imu-eval` runs exactly this.
 
-use crate::real::{self as math, Real};
+use crate::real::Real;
 use nalgebra::{Matrix3, Vector3};
 
-use super::dcm::Dcm;
+use super::dcm::{Dcm, euler_zyx};
 use super::dcm_filter::DcmFilter;
 use super::inertial_filter::{InertialFilter, SensorRange};
 use crate::clock::Micros;
@@ -107,12 +107,4 @@ impl AttitudeFilter {
         let r = self.rotation();
         (r * r.transpose() - Matrix3::identity()).norm()
     }
-}
-
-/// Roll, pitch, yaw (ZYX) of a body → NED rotation, radians.
-pub fn euler_zyx(r: &Matrix3<Real>) -> (Real, Real, Real) {
-    let pitch = math::asin((-r[(2, 0)]).clamp(-1.0, 1.0));
-    let roll = math::atan2(r[(2, 1)], r[(2, 2)]);
-    let yaw = math::atan2(r[(1, 0)], r[(0, 0)]);
-    (roll, pitch, yaw)
 }

@@ -160,7 +160,7 @@ impl Dcm {
 
     /// Roll, pitch, yaw (ZYX), radians.
     pub fn euler(&self) -> (Real, Real, Real) {
-        super::ahrs::euler_zyx(&self.r)
+        euler_zyx(&self.r)
     }
 
     /// The integrator's estimate of the gyro bias, rad/s (it cancels the bias).
@@ -172,6 +172,16 @@ impl Dcm {
     pub fn orthonormality_error(&self) -> Real {
         (self.r * self.r.transpose() - Matrix3::identity()).norm()
     }
+}
+
+/// Roll, pitch, yaw (ZYX) of a body → NED rotation, radians: the inverse of
+/// [`rotation_zyx`]. Here, not in `ahrs`, so both filters' modules reach it without a
+/// circle (`ahrs` uses `dcm` and `dcm_filter`, which use `dcm`).
+pub fn euler_zyx(r: &Matrix3<Real>) -> (Real, Real, Real) {
+    let pitch = math::asin((-r[(2, 0)]).clamp(-1.0, 1.0));
+    let roll = math::atan2(r[(2, 1)], r[(2, 2)]);
+    let yaw = math::atan2(r[(1, 0)], r[(0, 0)]);
+    (roll, pitch, yaw)
 }
 
 /// R = Rz(yaw) Ry(pitch) Rx(roll) (eq 3.7).

@@ -34,7 +34,6 @@ fn mission_over_a_pty_and_its_recording_replays_the_same() {
     let vehicle_pty = Pty::open();
     let _sim = Proc(
         Command::new(bin("hexa-sim"))
-            .args(SIM_CAMERA)
             .args([
                 "serve",
                 "--port",
@@ -44,6 +43,7 @@ fn mission_over_a_pty_and_its_recording_replays_the_same() {
                 "--speed",
                 "2",
             ])
+            .args(SIM_CAMERA)
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()

@@ -1,7 +1,41 @@
-//! Value parsers the subcommands share: a number inside a range, with an error that
-//! names the value, the range and the unit (`--speed 80` → "80 is outside 0.1 … 50").
+//! What the subcommands share: the flags more than one takes, defined once and
+//! flattened into each subcommand that takes them (so each lists only its own), and a
+//! value parser for a number inside a range, with an error that names the value, the
+//! range and the unit (`--speed 80` → "80 is outside 0.1 … 50").
 
 use std::ops::{Bound, RangeBounds};
+
+use hexa_sim::faults::Fault;
+use hexa_sim::params::EstimatorArg;
+
+/// `--seed`: the subcommands that draw noise (the vehicles, `vision render`, `gestures
+/// synth` and `train`).
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct Noise {
+    /// Seed of every noise source: the same seed gives the same bytes out.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+/// `--fault`: the subcommands that fly a vehicle, and `vision render` (its flight).
+#[derive(Debug, Clone, clap::Args)]
+pub struct Faults {
+    /// Inject a fault at start, NAME=VALUE; repeatable. Names: link-drop (s), byte-error
+    /// (probability), gyro-bias (°/s), accel-noise (×), motor-loss (1–6), battery (V),
+    /// vision-drop (s); camera scene: lighting (gain), distractor (1/0), camera-noise (×),
+    /// target-occluded (s); skeleton-noise (s: the body tracker sees clutter).
+    #[arg(long = "fault", value_name = "NAME=VALUE")]
+    pub list: Vec<Fault>,
+}
+
+/// `--estimator`: the vehicles and `imu-eval`.
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct Estimator {
+    /// The firmware's attitude filter: `inertial` (the flight default) or the thesis's
+    /// `dcm` (docs/IMU.md compares them).
+    #[arg(long, value_enum, default_value = "inertial")]
+    pub estimator: EstimatorArg,
+}
 
 /// A clap value parser for a finite `f64` inside `range`, `unit` after the numbers in
 /// its error, spacing included (" s", "°", "×").

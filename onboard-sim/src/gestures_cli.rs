@@ -1,6 +1,6 @@
 //! `hexa-sim gestures …` (SPEC §9): synthetic operators to a CSV, training the model,
 //! classifying windows, and a whole recording through the vehicle's recogniser.
-//! `--seed` is the global one.
+//! `synth` and `train` take `--seed`; the others draw nothing.
 
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -24,6 +24,8 @@ pub enum GesturesCommand {
         /// motions (family A), and 25 noise windows go with each person.
         #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=10_000))]
         persons: u32,
+        #[command(flatten)]
+        noise: crate::cli_args::Noise,
     },
     /// Train the human/noise classifier and the gesture network into one model file.
     Train {
@@ -33,6 +35,8 @@ pub enum GesturesCommand {
         data: Vec<PathBuf>,
         #[arg(long, value_name = "MODEL.json")]
         out: PathBuf,
+        #[command(flatten)]
+        noise: crate::cli_args::Noise,
     },
     /// One row per window: window,predicted,confidence,human.
     Classify {
@@ -72,10 +76,14 @@ pub enum GesturesCommand {
 /// Noise windows `train` makes when the data hold none.
 pub const OWN_NOISE_WINDOWS: usize = 400;
 
-pub fn run(command: GesturesCommand, seed: u64) -> anyhow::Result<()> {
+pub fn run(command: GesturesCommand) -> anyhow::Result<()> {
     match command {
-        GesturesCommand::Synth { out, persons } => synth(&out, persons, seed),
-        GesturesCommand::Train { data, out } => train(&data, &out, seed),
+        GesturesCommand::Synth {
+            out,
+            persons,
+            noise,
+        } => synth(&out, persons, noise.seed),
+        GesturesCommand::Train { data, out, noise } => train(&data, &out, noise.seed),
         GesturesCommand::Classify { model, data, out } => classify(&model, &data, &out),
         GesturesCommand::Stream {
             data,

@@ -15,7 +15,6 @@ mod vision_render_cli;
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use hexa_sim::LinkConfig;
-use hexa_sim::faults::Fault;
 use hexa_sim::fc::FlightController;
 use hexa_sim::onboard::gestures::GestureModel;
 use hexa_sim::pil::{Board, Channel, PilOptions, QemuFc};
@@ -35,59 +34,57 @@ use hexa_sim::{Vehicle, VehicleConfig, script};
     after_help = "Examples:\n  hexa-sim pty                                  # then: hexa-gcs --port <printed path>\n  hexa-sim serve --port /dev/ttyUSB0 --baud 57600\n  hexa-sim run --script assets/scenarios/mission.txt --out mission.csv --seed 1\n  hexa-sim pil --script assets/scenarios/hover.txt --out hover.csv   # firmware in QEMU"
 )]
 struct Cli {
-    #[command(flatten)]
-    common: Common,
     #[command(subcommand)]
     command: Command,
 }
 
+/// The flags of the subcommands that fly a vehicle (`serve`, `pty`, `run`, `pil`): each
+/// subcommand lists only the options it takes.
 #[derive(Debug, Args)]
-struct Common {
-    /// Seed of every noise source: the same seed gives the same bytes out.
-    #[arg(long, global = true, default_value_t = 0)]
-    seed: u64,
+struct VehicleArgs {
+    #[command(flatten)]
+    noise: cli_args::Noise,
     /// Reject uplink commands that carry no checksum (reason 6).
-    #[arg(long, global = true)]
+    #[arg(long)]
     strict: bool,
     /// Send downlink tokens without checksums (the thesis's bare `[gx30]`).
-    #[arg(long, global = true)]
+    #[arg(long)]
     no_checksum: bool,
-    /// Inject a fault at start, NAME=VALUE; repeatable. Names: link-drop (s), byte-error
-    /// (probability), gyro-bias (°/s), accel-noise (×), motor-loss (1–6), battery (V),
-    /// vision-drop (s); camera scene: lighting (gain), distractor (1/0), camera-noise (×),
-    /// target-occluded (s); skeleton-noise (s: the body tracker sees clutter).
-    #[arg(long = "fault", global = true, value_name = "NAME=VALUE")]
-    faults: Vec<Fault>,
-    /// `serve`/`pty`: run simulated time this many times faster than the wall clock
-    /// (for tests that do not measure timing).
-    #[arg(long, global = true, default_value_t = 1.0, value_parser = cli_args::number_in(0.1..=50.0, "×"))]
-    speed: f64,
-    /// The firmware's attitude filter: `inertial` (the flight default) or the thesis's
-    /// `dcm` (docs/IMU.md compares them).
-    #[arg(long, global = true, value_enum, default_value = "inertial")]
-    estimator: hexa_sim::params::EstimatorArg,
+    #[command(flatten)]
+    faults: cli_args::Faults,
+    #[command(flatten)]
+    estimator: cli_args::Estimator,
     /// What the camera gives the onboard computer: `rendered` 640×480 RGB-D frames that
     /// the vision pipeline reads (the default), or the detection `model`'s pixel centre
     /// and distance (no pixels; for long headless runs, thousands × real time).
-    #[arg(long, global = true, value_enum, default_value = "rendered")]
+    #[arg(long, value_enum, default_value = "rendered")]
     camera: hexa_sim::params::CameraMode,
     /// The room's floor plan for the rendered camera, XMIN,YMIN,XMAX,YMAX in metres NED
     /// (default −3,−3,5,3; the take-off point is the origin). A scripted target must stay
     /// inside it: `run` refuses a path that leaves it.
-    #[arg(long, global = true, value_name = "XMIN,YMIN,XMAX,YMAX", allow_hyphen_values = true, value_parser = parse_room)]
+    #[arg(long, value_name = "XMIN,YMIN,XMAX,YMAX", allow_hyphen_values = true, value_parser = parse_room)]
     room: Option<[f64; 4]>,
-    /// The operator's gestures on from the start (`serve`, `pty`, `run`): a synthetic
-    /// operator in front of the Kinect and the recogniser in the firmware, with the
-    /// shipped model unless `--gesture-model` names another. A script's first
-    /// `gesture` line turns them on too.
-    #[arg(long, global = true)]
+    /// The operator's gestures on from the start: a synthetic operator in front of the
+    /// Kinect and the recogniser in the firmware, with the shipped model unless
+    /// `--gesture-model` names another. A script's first `gesture` line turns them on
+    /// too.
+    #[arg(long)]
     gestures: bool,
     /// Gesture model file (`hexa-sim gestures train`); implies `--gestures`.
-    #[arg(long, global = true, value_name = "MODEL.json")]
+    #[arg(long, value_name = "MODEL.json")]
     gesture_model: Option<PathBuf>,
     /// Link baud rate (8N1); the telemetry schedule is sized to it.
-    #[arg(long, global = true, default_value_t = hexa_protocol::serial::DEFAULT_BAUD, value_parser = hexa_protocol::serial::parse_baud)]
+    #[arg(long, default_value_t = hexa_protocol::serial::DEFAULT_BAUD, value_parser = hexa_protocol::serial::parse_baud)]
     baud: u32,
+}
+
+/// The vehicle against the wall clock (`serve`, `pty`, `pil --pty`).
+#[derive(Debug, Args)]
+struct Pace {
+    /// Run simulated time this many times faster than the wall clock (for tests that do
+    /// not measure timing).
+    #[arg(long, default_value_t = 1.0, value_parser = cli_args::number_in(0.1..=50.0, "×"))]
+    speed: f64,
 }
 
 #[derive(Debug, Subcommand)]
@@ -97,9 +94,18 @@ enum Command {
         /// Serial device, e.g. /dev/ttyUSB0.
         #[arg(long, value_name = "PATH")]
         port: String,
+        #[command(flatten)]
+        vehicle: VehicleArgs,
+        #[command(flatten)]
+        pace: Pace,
     },
     /// Open a pty pair and serve the vehicle on it; prints `PTY <path>` first.
-    Pty,
+    Pty {
+        #[command(flatten)]
+        vehicle: VehicleArgs,
+        #[command(flatten)]
+        pace: Pace,
+    },
     /// Headless: play a script as fast as the CPU allows and write a CSV row per 10 ms.
     Run {
         /// Script: `<t_s> send <uplink>`, `<t_s> target x y z [vx vy vz]`,
@@ -109,6 +115,8 @@ enum Command {
         /// CSV output.
         #[arg(long, value_name = "FILE.csv")]
         out: PathBuf,
+        #[command(flatten)]
+        vehicle: VehicleArgs,
     },
     /// Processor in the loop: the plant here, the firmware in the `hexa-fc` image on
     /// QEMU's mps2-an386 (Cortex-M4), in lockstep over its UART. With --script and
@@ -141,6 +149,11 @@ enum Command {
         /// The emulator.
         #[arg(long, value_name = "PROGRAM", default_value = "qemu-system-arm")]
         qemu: String,
+        #[command(flatten)]
+        vehicle: VehicleArgs,
+        // With `--pty`: the station's pace.
+        #[command(flatten)]
+        pace: Pace,
     },
     /// The Kinect colour-target pipeline on frames from disk, and the plant's camera.
     Vision {
@@ -177,6 +190,8 @@ enum Command {
         /// BROAD trial CSVs.
         #[arg(required = true, value_name = "CSV")]
         files: Vec<PathBuf>,
+        #[command(flatten)]
+        estimator: cli_args::Estimator,
     },
 }
 
@@ -192,38 +207,41 @@ fn main() -> ExitCode {
     }
 }
 
-fn vehicle(common: &Common) -> anyhow::Result<Vehicle> {
-    let config = config(common);
+fn vehicle(args: &VehicleArgs) -> anyhow::Result<Vehicle> {
+    let config = config(args);
     let v = Vehicle::new(&config).context("vehicle parameters")?;
-    prepare(v, common)
+    prepare(v, args)
 }
 
-fn config(common: &Common) -> VehicleConfig {
+fn config(args: &VehicleArgs) -> VehicleConfig {
     let mut config = VehicleConfig {
-        seed: common.seed,
+        seed: args.noise.seed,
         link: LinkConfig {
-            baud: common.baud,
-            strict: common.strict,
-            checksum: !common.no_checksum,
+            baud: args.baud,
+            strict: args.strict,
+            checksum: !args.no_checksum,
         },
         ..VehicleConfig::default()
     };
-    config.firmware.attitude_estimator = common.estimator.into();
-    config.sensors.camera = common.camera;
-    config.sensors.camera_scene = camera_scene(common);
+    config.firmware.attitude_estimator = args.estimator.estimator.into();
+    config.sensors.camera = args.camera;
+    config.sensors.camera_scene = camera_scene(args);
     config
 }
 
-/// Gestures and faults as the common flags ask.
-fn prepare<F: FlightController>(mut v: Vehicle<F>, common: &Common) -> anyhow::Result<Vehicle<F>> {
-    if let Some(path) = &common.gesture_model {
+/// Gestures and faults as the flags ask.
+fn prepare<F: FlightController>(
+    mut v: Vehicle<F>,
+    args: &VehicleArgs,
+) -> anyhow::Result<Vehicle<F>> {
+    if let Some(path) = &args.gesture_model {
         let model = GestureModel::load(path)
             .with_context(|| format!("gesture model {}", path.display()))?;
         v.enable_gestures(model);
-    } else if common.gestures {
+    } else if args.gestures {
         v.enable_gestures(GestureModel::shipped().context("the shipped gesture model")?);
     }
-    for f in &common.faults {
+    for f in &args.faults.list {
         log::info!("fault {f}");
         v.apply_fault(*f);
     }
@@ -237,12 +255,12 @@ fn check_target_path<F: FlightController>(
     path: &std::path::Path,
     lines: &[script::Line],
     v: &Vehicle<F>,
-    common: &Common,
+    args: &VehicleArgs,
 ) -> anyhow::Result<()> {
-    if common.camera != hexa_sim::params::CameraMode::Rendered {
+    if args.camera != hexa_sim::params::CameraMode::Rendered {
         return Ok(());
     }
-    let scene = camera_scene(common);
+    let scene = camera_scene(args);
     let (lo, hi) = (scene.room_min, scene.room_max);
     let Some((t, p)) = script::target_leaves_room(
         lines,
@@ -272,9 +290,9 @@ fn check_target_path<F: FlightController>(
 }
 
 /// The camera's scene: the default one, with `--room`'s floor plan if given.
-fn camera_scene(common: &Common) -> hexa_sim::plant::camera::CameraSceneParams {
+fn camera_scene(args: &VehicleArgs) -> hexa_sim::plant::camera::CameraSceneParams {
     let mut scene = hexa_sim::plant::camera::CameraSceneParams::default();
-    if let Some([x0, y0, x1, y1]) = common.room {
+    if let Some([x0, y0, x1, y1]) = args.room {
         (scene.room_min[0], scene.room_min[1]) = (x0, y0);
         (scene.room_max[0], scene.room_max[1]) = (x1, y1);
     }
@@ -324,10 +342,10 @@ fn fly_script<F: FlightController>(
     script: &std::path::Path,
     lines: &[script::Line],
     out: &std::path::Path,
-    common: &Common,
+    args: &VehicleArgs,
     where_: &str,
 ) -> anyhow::Result<()> {
-    check_target_path(script, lines, v, common)?;
+    check_target_path(script, lines, v, args)?;
     let file =
         std::fs::File::create(out).with_context(|| format!("cannot create {}", out.display()))?;
     // 256 KiB a write: the 9 MB of a 600 s run in 35 system calls, not 1100.
@@ -389,28 +407,34 @@ fn serve<F: FlightController>(
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
-    let common = cli.common;
     match cli.command {
-        Command::Serve { port } => {
+        Command::Serve {
+            port,
+            vehicle: args,
+            pace,
+        } => {
             let stop = stop_flag()?;
-            let v = vehicle(&common)?;
-            let mut dev = SerialDevice::open(&port, common.baud)
+            let v = vehicle(&args)?;
+            let mut dev = SerialDevice::open(&port, args.baud)
                 .with_context(|| format!("cannot open {port}"))?;
-            log::info!("serving on {port} at {} baud", common.baud);
-            serve(v, &mut dev, common.speed, &stop)
+            log::info!("serving on {port} at {} baud", args.baud);
+            serve(v, &mut dev, pace.speed, &stop)
         }
-        Command::Pty => {
+        Command::Pty {
+            vehicle: args,
+            pace,
+        } => {
             let stop = stop_flag()?;
-            let v = vehicle(&common)?;
+            let v = vehicle(&args)?;
             let mut host = PtyHost::open().context("cannot open a pty pair")?;
             // The first stdout line is the contract: scripts and tests read it.
             println!("PTY {}", host.path.display());
             use std::io::Write;
             std::io::stdout().flush().context("stdout")?;
-            serve(v, &mut host, common.speed, &stop)
+            serve(v, &mut host, pace.speed, &stop)
         }
-        Command::Vision { command } => vision_cli::run(command, common.seed, &common.faults),
-        Command::Gestures { command } => gestures_cli::run(command, common.seed),
+        Command::Vision { command } => vision_cli::run(command),
+        Command::Gestures { command } => gestures_cli::run(command),
         Command::ImuEval {
             fault_table,
             leave_one_out,
@@ -419,12 +443,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             no_mag,
             quat_out,
             files,
+            estimator,
         } => imu_eval_cli::run(&imu_eval_cli::Options {
             files: &files,
             json,
             use_mag: !no_mag,
             quat_out: quat_out.as_deref(),
-            estimator: common.estimator.into(),
+            estimator: estimator.estimator.into(),
             faults: fault_table,
             leave_one_out,
             ablation,
@@ -437,9 +462,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             pil_channel,
             image,
             qemu,
+            vehicle: args,
+            pace,
         } => {
-            let config = config(&common);
-            let mut options = PilOptions::new(board, common.estimator.into(), config.link);
+            let config = config(&args);
+            let mut options = PilOptions::new(board, args.estimator.estimator.into(), config.link);
             options.qemu = qemu;
             options.channel = pil_channel.into();
             if let Some(image) = image {
@@ -453,7 +480,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             config.validate().context("vehicle parameters")?;
             let fc = QemuFc::start(&options).context("the flight controller in QEMU")?;
             let v = Vehicle::with_fc(&config, fc).context("vehicle parameters")?;
-            let mut v = prepare(v, &common)?;
+            let mut v = prepare(v, &args)?;
             if pty {
                 let stop = stop_flag()?;
                 let mut host = PtyHost::open().context("cannot open a pty pair")?;
@@ -461,7 +488,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 use std::io::Write;
                 std::io::stdout().flush().context("stdout")?;
                 let (wall, sim) = (std::time::Instant::now(), v.now());
-                let result = transport::run_scaled(&mut v, &mut host, &stop, common.speed);
+                let result = transport::run_scaled(&mut v, &mut host, &stop, pace.speed);
                 let (wall, sim) = (
                     wall.elapsed().as_secs_f64(),
                     v.now().as_secs_f64() - sim.as_secs_f64(),
@@ -477,14 +504,18 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let (Some(script), Some(out), Some(lines)) = (script, out, lines) else {
                 anyhow::bail!("pil needs --script and --out, or --pty");
             };
-            fly_script(&mut v, &script, &lines, &out, &common, " on the MCU")?;
+            fly_script(&mut v, &script, &lines, &out, &args, " on the MCU")?;
             print_costs(v.fc());
             Ok(())
         }
-        Command::Run { script, out } => {
+        Command::Run {
+            script,
+            out,
+            vehicle: args,
+        } => {
             let lines = script::parse_file(&script)?;
-            let mut v = vehicle(&common)?;
-            fly_script(&mut v, &script, &lines, &out, &common, "")
+            let mut v = vehicle(&args)?;
+            fly_script(&mut v, &script, &lines, &out, &args, "")
         }
     }
 }

@@ -9,14 +9,9 @@ pub enum VisionCommand {
     Render(crate::vision_render_cli::RenderArgs),
 }
 
-/// `seed` and `faults` are the global `--seed` and `--fault` (the renderer's flight).
-pub fn run(
-    command: VisionCommand,
-    seed: u64,
-    faults: &[hexa_sim::faults::Fault],
-) -> anyhow::Result<()> {
+pub fn run(command: VisionCommand) -> anyhow::Result<()> {
     match command {
         VisionCommand::Detect(args) => crate::vision_detect_cli::run(&args),
-        VisionCommand::Render(args) => crate::vision_render_cli::run(&args, seed, faults),
+        VisionCommand::Render(args) => crate::vision_render_cli::run(&args),
     }
 }

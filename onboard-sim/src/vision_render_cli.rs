@@ -11,7 +11,6 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use hexa_sim::clock::Micros;
-use hexa_sim::faults::Fault;
 use hexa_sim::frames_io;
 use hexa_sim::hal::RgbdFrame;
 use hexa_sim::params::CameraMode;
@@ -27,6 +26,13 @@ pub struct RenderArgs {
     /// Seconds of flight to render (30 frames a second), up to 600.
     #[arg(long, default_value_t = 2.0, value_parser = crate::cli_args::number_in((std::ops::Bound::Excluded(0.0), std::ops::Bound::Included(600.0)), " s"))]
     pub seconds: f64,
+    // The flight's noise and the renderer's.
+    #[command(flatten)]
+    pub noise: crate::cli_args::Noise,
+    // Faults of the flight (the scene's: lighting, distractor, camera-noise,
+    // target-occluded, and any other).
+    #[command(flatten)]
+    pub faults: crate::cli_args::Faults,
 }
 
 /// Frames a second.
@@ -50,7 +56,8 @@ fn target_at(tau: f64) -> (Vector3<f64>, Vector3<f64>) {
     (p, v)
 }
 
-pub fn run(args: &RenderArgs, seed: u64, faults: &[Fault]) -> anyhow::Result<()> {
+pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    let seed = args.noise.seed;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let mut config = VehicleConfig {
@@ -64,7 +71,7 @@ pub fn run(args: &RenderArgs, seed: u64, faults: &[Fault]) -> anyhow::Result<()>
     let mut camera = CameraRenderer::new(&CameraSceneParams::default(), seed)
         .context("camera scene parameters")?;
     v.run_for(BOOT_S);
-    for f in faults {
+    for f in &args.faults.list {
         log::info!("fault {f}");
         v.apply_fault(*f);
     }

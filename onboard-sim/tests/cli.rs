@@ -259,6 +259,50 @@ fn wrong_input_gives_a_clear_error_and_exit_code_2() {
     }
 }
 
+/// Each subcommand lists only the options it takes: the link's, the faults' and the
+/// pace's flags belong to the subcommands that fly a vehicle, not to `gestures stream`
+/// (which reads a recording), and a flag given to a subcommand that does not take it
+/// is clap's usage error, exit 2, not silently ignored.
+#[test]
+fn each_subcommand_offers_only_the_options_it_takes() {
+    let help = |args: &[&str]| {
+        let o = Command::new(BIN)
+            .args(args)
+            .arg("--help")
+            .output()
+            .expect("help");
+        assert!(o.status.success(), "{args:?}");
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let flying = ["--strict", "--no-checksum", "--fault", "--seed", "--baud"];
+    let stream = help(&["gestures", "stream"]);
+    for flag in flying.iter().chain(&["--speed", "--camera", "--gestures"]) {
+        assert!(
+            !stream.contains(flag),
+            "`gestures stream` offers {flag}:\n{stream}"
+        );
+    }
+    assert!(stream.contains("--sensor-pitch-deg"), "{stream}");
+    for sub in ["serve", "pty", "run", "pil"] {
+        let text = help(&[sub]);
+        for flag in flying {
+            assert!(text.contains(flag), "`{sub}` lacks {flag}:\n{text}");
+        }
+        // `run` plays its script as fast as the CPU allows: no pace to set.
+        assert_eq!(text.contains("--speed"), sub != "run", "`{sub}`:\n{text}");
+    }
+    let imu_eval = help(&["imu-eval"]);
+    assert!(imu_eval.contains("--estimator") && !imu_eval.contains("--seed"));
+
+    let o = Command::new(BIN)
+        .args(["gestures", "stream", "--speed", "2"])
+        .output()
+        .expect("run");
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("unexpected argument '--speed'"), "{stderr}");
+}
+
 /// `pil` as a new user meets it: neither a script nor a pty, half a script, no image,
 /// no emulator, a bad script — each a message that says what to do, and exit 2.
 #[test]

@@ -48,25 +48,25 @@ fn the_shipped_model_is_rebuilt_byte_for_byte_by_its_command() {
     let data = d.join("train.csv");
     let model = d.join("model.json");
     ok(hexa(&[
-        "--seed",
-        "1",
         "gestures",
         "synth",
         "--persons",
         "40",
         "--out",
         s(&data),
+        "--seed",
+        "1",
     ]));
     let started = std::time::Instant::now();
     let o = ok(hexa(&[
-        "--seed",
-        "1",
         "gestures",
         "train",
         "--data",
         s(&data),
         "--out",
         s(&model),
+        "--seed",
+        "1",
     ]));
     let took = started.elapsed().as_secs_f64();
     let out = String::from_utf8_lossy(&o.stdout);
@@ -107,14 +107,14 @@ fn same_seed_same_bytes_and_any_label_set() {
     let d = tempdir("labels");
     let data = d.join("two.csv");
     ok(hexa(&[
-        "--seed",
-        "5",
         "gestures",
         "synth",
         "--persons",
         "2",
         "--out",
         s(&data),
+        "--seed",
+        "5",
     ]));
     // Relabel: the flight classes become other names, noise windows go away.
     let text = std::fs::read_to_string(&data).expect("csv");
@@ -142,14 +142,14 @@ fn same_seed_same_bytes_and_any_label_set() {
     std::fs::write(&custom, relabelled).expect("write");
     let train = |seed: &str, out: &Path| {
         ok(hexa(&[
-            "--seed",
-            seed,
             "gestures",
             "train",
             "--data",
             s(&custom),
             "--out",
             s(out),
+            "--seed",
+            seed,
         ]))
     };
     let (a, b, c) = (d.join("a.json"), d.join("b.json"), d.join("c.json"));
@@ -227,14 +227,14 @@ fn bad_files_exit_2_with_a_message() {
     let d = tempdir("bad");
     let data = d.join("one.csv");
     ok(hexa(&[
-        "--seed",
-        "3",
         "gestures",
         "synth",
         "--persons",
         "1",
         "--out",
         s(&data),
+        "--seed",
+        "3",
     ]));
     let text = std::fs::read_to_string(&data).expect("csv");
     let out = d.join("out");
@@ -353,13 +353,13 @@ fn bad_files_exit_2_with_a_message() {
     std::fs::write(&script, "1 end\n").expect("w");
     fails_with(
         hexa(&[
-            "--gesture-model",
-            s(&d.join("shape.json")),
             "run",
             "--script",
             s(&script),
             "--out",
             s(&out),
+            "--gesture-model",
+            s(&d.join("shape.json")),
         ]),
         "gesture model",
     );
@@ -385,25 +385,25 @@ fn run_with_gestures_and_the_noise_fault_stays_on_the_ground() {
     std::fs::write(&script, "1 gesture takeoff_landing\n12 end\n").expect("w");
     let out = d.join("run.csv");
     let o = ok(hexa(&[
+        "run",
+        "--script",
+        s(&script),
+        "--out",
+        s(&out),
         "--seed",
         "4",
         "--fault",
         "skeleton-noise=60",
-        "run",
-        "--script",
-        s(&script),
-        "--out",
-        s(&out),
     ]));
     assert!(stderr(&o).contains("final mode Ground"), "{}", stderr(&o));
     let o = ok(hexa(&[
-        "--seed",
-        "4",
         "run",
         "--script",
         s(&script),
         "--out",
         s(&out),
+        "--seed",
+        "4",
     ]));
     assert!(!stderr(&o).contains("final mode Ground"), "{}", stderr(&o));
     std::fs::remove_dir_all(&d).ok();

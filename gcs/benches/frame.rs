@@ -38,8 +38,8 @@ fn app_with(seconds: f64) -> StationApp {
     }
     let mut app = StationApp::new(station);
     app.fixed_now = Some(seconds);
-    app.plots.view.window_s = seconds.max(10.0);
-    app.plots.view.paused_at = Some(seconds);
+    app.tabs.plots.view.window_s = seconds.max(10.0);
+    app.tabs.plots.view.paused_at = Some(seconds);
     app
 }
 
@@ -67,7 +67,7 @@ fn bench(c: &mut Criterion) {
     // Live: each frame 1/30 s later, with the samples that arrived meanwhile, the
     // window following the clock.
     let mut live = app_with(3600.0);
-    live.plots.view.paused_at = None;
+    live.tabs.plots.view.paused_at = None;
     let ctx_live = egui::Context::default();
     let mut k: u32 = 3600 * 150;
     let mut live_frame = |app: &mut StationApp| {
@@ -81,7 +81,7 @@ fn bench(c: &mut Criterion) {
         app.fixed_now = Some(f64::from(k) / 150.0);
         frame(&ctx_live, app)
     };
-    live.plots.view.window_s = 3600.0;
+    live.tabs.plots.view.window_s = 3600.0;
     for _ in 0..3 {
         live_frame(&mut live);
     }

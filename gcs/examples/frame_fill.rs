@@ -34,7 +34,7 @@ fn app() -> StationApp {
     }
     let mut app = StationApp::new(station);
     app.fixed_now = Some(seconds);
-    app.plots.view.window_s = 30.0;
+    app.tabs.plots.view.window_s = 30.0;
     app
 }
 

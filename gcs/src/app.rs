@@ -14,12 +14,10 @@ use crate::settings::{Layout, SavedLink, Settings, Tab};
 use crate::station::Station;
 use crate::station_core::{CoreThread, GamepadFactory, SharedCore, StationCore};
 use crate::ui;
-use crate::ui::camera::CameraTab;
 use crate::ui::connection_bar::{BarAction, ConnectionForm};
 use crate::ui::console::ConsoleForm;
-use crate::ui::gestures::GesturesTab;
 use crate::ui::replay::OpenDialog;
-use crate::ui::tabs::{JoystickTab, MotorTestTab, PlotsTab, TabContext, TabView, TuningTab};
+use crate::ui::tabs::{TabContext, Tabs};
 
 /// Redraw period while the window is focused and live data arrive, s (30 Hz).
 pub const REDRAW_FOCUSED_S: f64 = 1.0 / 30.0;
@@ -34,12 +32,8 @@ pub struct StationApp {
     pub form: ConnectionForm,
     pub console: ConsoleForm,
     pub layout: Layout,
-    pub plots: PlotsTab,
-    motor_test_tab: MotorTestTab,
-    joystick_tab: JoystickTab,
-    tuning_tab: TuningTab,
-    pub camera_tab: CameraTab,
-    pub gestures_tab: GesturesTab,
+    /// Every tab's view (`ui/tabs.rs` lists them).
+    pub tabs: Tabs,
     pub replay: Option<ReplaySession>,
     pub open_dialog: OpenDialog,
     /// A notice for the operator (e.g. why the station fell back to the simulator).
@@ -78,12 +72,7 @@ impl StationApp {
             form: ConnectionForm::default(),
             console: ConsoleForm::default(),
             layout: Layout::default(),
-            plots: PlotsTab::default(),
-            motor_test_tab: MotorTestTab,
-            joystick_tab: JoystickTab,
-            tuning_tab: TuningTab,
-            camera_tab: CameraTab::default(),
-            gestures_tab: GesturesTab::default(),
+            tabs: Tabs::default(),
             replay: None,
             open_dialog: OpenDialog::default(),
             notice: None,
@@ -103,7 +92,7 @@ impl StationApp {
     pub fn apply_settings(&mut self, s: &Settings) {
         self.core().joystick.mapping = s.mapping.clone();
         self.layout = s.layout.clone();
-        self.plots.view.window_s = s.layout.plot_window_s;
+        self.tabs.plots.view.window_s = s.layout.plot_window_s;
         if let Some(SavedLink::Serial { path, baud }) = &s.last_link {
             self.form.path = path.clone();
             self.form.baud = *baud;
@@ -116,7 +105,7 @@ impl StationApp {
             last_link: core.station.target().map(SavedLink::from_target),
             mapping: core.joystick.mapping.clone(),
             layout: Layout {
-                plot_window_s: self.plots.view.window_s,
+                plot_window_s: self.tabs.plots.view.window_s,
                 ..self.layout.to_save()
             },
         }
@@ -138,9 +127,9 @@ impl StationApp {
         let mut session = ReplaySession::new(rec, path.display().to_string());
         let (a, b) = session.span();
         session.seek(&mut core.station, b);
-        self.plots.view.window_s = (b - a).max(10.0);
-        self.plots.view.paused_at = Some(b);
-        self.plots.view.cache.clear();
+        self.tabs.plots.view.window_s = (b - a).max(10.0);
+        self.tabs.plots.view.paused_at = Some(b);
+        self.tabs.plots.view.cache.clear();
         self.replay = Some(session);
         Ok(())
     }
@@ -160,19 +149,8 @@ impl StationApp {
         if let Some(r) = self.replay.as_mut() {
             r.tick(&mut core.station, dt);
             if r.playing {
-                self.plots.view.paused_at = Some(r.position);
+                self.tabs.plots.view.paused_at = Some(r.position);
             }
-        }
-    }
-
-    fn tab_view(&mut self, tab: Tab) -> &mut dyn TabView {
-        match tab {
-            Tab::Plots => &mut self.plots,
-            Tab::MotorTest => &mut self.motor_test_tab,
-            Tab::Joystick => &mut self.joystick_tab,
-            Tab::Tuning => &mut self.tuning_tab,
-            Tab::Camera => &mut self.camera_tab,
-            Tab::Gestures => &mut self.gestures_tab,
         }
     }
 
@@ -182,7 +160,7 @@ impl StationApp {
             let shared = self.core.clone();
             let mut core = shared.lock();
             let old = self.layout.tab;
-            self.tab_view(old).on_leave(&mut core);
+            self.tabs.view_mut(old).on_leave(&mut core);
         }
         self.layout.tab = tab;
     }
@@ -264,16 +242,9 @@ impl StationApp {
             }
             egui::CentralPanel::default().frame(central).show(ui, |ui| {
                 ui.horizontal(|ui| {
-                    for t in [
-                        Tab::Plots,
-                        Tab::MotorTest,
-                        Tab::Joystick,
-                        Tab::Tuning,
-                        Tab::Camera,
-                        Tab::Gestures,
-                    ] {
+                    for t in Tab::ALL {
                         let replay = self.replay.is_some();
-                        let view = self.tab_view(t);
+                        let view = self.tabs.view_mut(t);
                         if !replay || view.in_replay() {
                             let title = view.title();
                             ui.selectable_value(&mut tab, t, title);
@@ -294,7 +265,7 @@ impl StationApp {
                         focused,
                         replay: replay.as_ref(),
                     };
-                    self.tab_view(tab).ui(ui, &mut cx);
+                    self.tabs.view_mut(tab).ui(ui, &mut cx);
                     self.replay = replay;
                 }
             });
@@ -338,8 +309,8 @@ impl StationApp {
                     let dir = core.station.recording_dir.clone();
                     core.station = Station::new();
                     core.station.recording_dir = dir;
-                    self.plots.view.paused_at = None;
-                    self.plots.view.cache.clear();
+                    self.tabs.plots.view.paused_at = None;
+                    self.tabs.plots.view.cache.clear();
                 }
             } else {
                 ui.separator();
@@ -432,7 +403,7 @@ impl eframe::App for StationApp {
         let tab = self.layout.tab;
         let shared = self.core.clone();
         let mut core = shared.lock();
-        self.tab_view(tab).on_leave(&mut core);
+        self.tabs.view_mut(tab).on_leave(&mut core);
         core.disconnect();
     }
 }

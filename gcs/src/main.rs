@@ -331,7 +331,7 @@ fn synthetic_history(app: &mut StationApp, secs: f64) {
         }
     }
     drop(core);
-    app.plots.view.window_s = secs;
+    app.tabs.plots.view.window_s = secs;
 }
 
 /// `hexa-gcs stepinfo`: the metrics as `name value` lines or one JSON object (the same

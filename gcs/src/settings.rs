@@ -5,22 +5,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::joystick::Mapping;
 use crate::station::LinkTarget;
+/// The tabs are listed once, with their views (`ui/tabs.rs`).
+pub use crate::ui::tabs::Tab;
 
 /// Key in eframe's storage.
 /// v2: the layout became one nested value (v1's settings are not read; the defaults
 /// apply once).
 pub const KEY: &str = "hexa-gcs-settings-v2";
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-pub enum Tab {
-    #[default]
-    Plots,
-    MotorTest,
-    Joystick,
-    Tuning,
-    Camera,
-    Gestures,
-}
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum SavedLink {

@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use common::Fake;
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable as _;
+use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use hexa_gcs::app::StationApp;
 use hexa_gcs::settings::{Layout, Settings, Tab};
 use hexa_protocol::{FlightMode, TokenId};
@@ -182,6 +182,46 @@ fn replay_of_a_recording_equals_the_live_session() {
     };
     assert_eq!(cmds(&station), cmds(&replayed));
     assert!(cmds(&replayed).contains(&(TokenId::TakeOff, 1)));
+}
+
+/// The tab list (`ui/tabs.rs`) is the one place a tab is added: every tab it names has
+/// its own title on the tab bar, in the list's order, is selected by clicking it, and is
+/// remembered by the settings (but the motor test, which reopens on the plots).
+#[test]
+fn every_listed_tab_is_on_the_bar_selectable_and_remembered() {
+    let (_fake, mut app) = connected_app();
+    let titles: Vec<&'static str> = Tab::ALL
+        .iter()
+        .map(|t| app.tabs.view_mut(*t).title())
+        .collect();
+    let mut distinct = titles.clone();
+    distinct.sort_unstable();
+    distinct.dedup();
+    assert_eq!(distinct.len(), Tab::ALL.len(), "{titles:?}");
+    let mut h = harness(app, std::rc::Rc::new(std::cell::Cell::new(true)));
+    h.run();
+    let mut lefts = Vec::new();
+    for (tab, title) in Tab::ALL.into_iter().zip(&titles) {
+        // The tab bar's buttons are the toggles with the title.
+        let button = h
+            .query_all_by_label(title)
+            .find(|n| n.accesskit_node().toggled().is_some())
+            .unwrap_or_else(|| panic!("no tab button {title}"));
+        lefts.push(button.accesskit_node().bounding_box().map_or(0.0, |r| r.x0));
+        button.click();
+        h.run();
+        assert_eq!(h.state().layout.tab, tab, "{title}");
+        let mut storage = MemStorage::default();
+        h.state().settings().save(&mut storage);
+        let remembered = Settings::load(Some(&storage)).layout.tab;
+        let expected = if tab == Tab::MotorTest {
+            Tab::Plots
+        } else {
+            tab
+        };
+        assert_eq!(remembered, expected, "{title}");
+    }
+    assert!(lefts.is_sorted(), "the bar follows the list: {lefts:?}");
 }
 
 /// eframe's storage, in memory.

@@ -13,7 +13,6 @@ use super::palette;
 use super::tabs::{TabContext, TabView};
 use crate::camera::{CameraFeed, CameraSnapshot, SceneFault};
 use crate::position_validity::PositionValidity;
-use crate::settings::Tab;
 use crate::store::TelemetryStore;
 
 const BLOB_COLOR: Color32 = Color32::from_rgb(250, 220, 40);
@@ -31,10 +30,6 @@ pub struct CameraTab {
 }
 
 impl TabView for CameraTab {
-    fn tab(&self) -> Tab {
-        Tab::Camera
-    }
-
     fn title(&self) -> &'static str {
         "Camera"
     }

@@ -14,7 +14,6 @@ use super::tabs::{TabContext, TabView};
 use crate::gestures::{
     BONES, GestureHistory, OperatorFeed, OperatorRequest, OperatorSnapshot, input_name,
 };
-use crate::settings::Tab;
 
 const BONE_COLOR: Color32 = Color32::from_rgb(90, 170, 240);
 const NOISE_COLOR: Color32 = Color32::from_rgb(230, 160, 30);
@@ -29,10 +28,6 @@ pub struct GesturesTab {
 }
 
 impl TabView for GesturesTab {
-    fn tab(&self) -> Tab {
-        Tab::Gestures
-    }
-
     fn title(&self) -> &'static str {
         "Gestures"
     }

@@ -1,12 +1,65 @@
 //! The central panel's tabs, each a small [`TabView`] (as egui_demo_lib's `View`): it
 //! draws itself from the station core, and owns its own "on leave" safety, so the
 //! motor test cannot forget to stop its motors when the operator switches away.
+//!
+//! `tabs!` below is the one list of tabs, as egui's demo app lists its demos: a tab
+//! is added there in one line (and its view written), and the [`Tab`] the settings
+//! remember, the window's order and the app's views all follow from it.
+
+use serde::{Deserialize, Serialize};
 
 use crate::replay::ReplaySession;
-use crate::settings::Tab;
 use crate::station_core::StationCore;
 
+use super::camera::CameraTab;
+use super::gestures::GesturesTab;
 use super::plots::{PlotGroup, PlotView};
+
+/// Each line: the tab (as the settings store it: renaming one forgets it), the field of
+/// [`Tabs`] holding its view, and the view's type.
+macro_rules! tabs {
+    ($( $tab:ident => $field:ident: $view:ty, )*) => {
+        /// A tab of the central panel, as the settings remember it.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        pub enum Tab { $( $tab, )* }
+
+        impl Tab {
+            /// Every tab, in the order the window shows them.
+            pub const ALL: [Tab; [$( Tab::$tab ),*].len()] = [$( Tab::$tab ),*];
+        }
+
+        /// Every tab's view, one field each.
+        #[derive(Default)]
+        pub struct Tabs {
+            $( pub $field: $view, )*
+        }
+
+        impl Tabs {
+            /// The view of `tab`.
+            pub fn view_mut(&mut self, tab: Tab) -> &mut dyn TabView {
+                match tab {
+                    $( Tab::$tab => &mut self.$field, )*
+                }
+            }
+        }
+    };
+}
+
+tabs! {
+    Plots => plots: PlotsTab,
+    MotorTest => motor_test: MotorTestTab,
+    Joystick => joystick: JoystickTab,
+    Tuning => tuning: TuningTab,
+    Camera => camera: CameraTab,
+    Gestures => gestures: GesturesTab,
+}
+
+/// The first tab of the list.
+impl Default for Tab {
+    fn default() -> Tab {
+        Tab::ALL[0]
+    }
+}
 
 /// What a tab may use while it draws.
 pub struct TabContext<'a> {
@@ -20,8 +73,6 @@ pub struct TabContext<'a> {
 }
 
 pub trait TabView {
-    fn tab(&self) -> Tab;
-
     fn title(&self) -> &'static str;
 
     /// Offered when viewing a recording (a recording cannot be commanded).
@@ -50,10 +101,6 @@ impl Default for PlotsTab {
 }
 
 impl TabView for PlotsTab {
-    fn tab(&self) -> Tab {
-        Tab::Plots
-    }
-
     fn title(&self) -> &'static str {
         "Plots"
     }
@@ -74,10 +121,6 @@ impl TabView for PlotsTab {
 pub struct MotorTestTab;
 
 impl TabView for MotorTestTab {
-    fn tab(&self) -> Tab {
-        Tab::MotorTest
-    }
-
     fn title(&self) -> &'static str {
         "Motor test"
     }
@@ -102,10 +145,6 @@ impl TabView for MotorTestTab {
 pub struct JoystickTab;
 
 impl TabView for JoystickTab {
-    fn tab(&self) -> Tab {
-        Tab::Joystick
-    }
-
     fn title(&self) -> &'static str {
         "Joystick"
     }
@@ -120,10 +159,6 @@ impl TabView for JoystickTab {
 pub struct TuningTab;
 
 impl TabView for TuningTab {
-    fn tab(&self) -> Tab {
-        Tab::Tuning
-    }
-
     fn title(&self) -> &'static str {
         "Tuning"
     }

@@ -2,10 +2,13 @@
 //! the simulator's renderer and vision pipeline publish a [`CameraSnapshot`] into the
 //! [`CameraFeed`]'s slot, and the window draws whatever is newest (a slow window skips
 //! frames, it never queues them). Scene-fault requests go the other way as a short
-//! queue the producer drains. A real vehicle keeps its pixels on board: the station
-//! then has no feed and the panel shows only the vision tokens.
+//! queue the producer drains: a [`crate::feed::Feed`], as the operator's skeletons. A
+//! real vehicle keeps its pixels on board: the station then has no feed and the panel
+//! shows only the vision tokens.
 
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::Arc;
+
+use crate::feed::Feed;
 
 /// One camera frame and what the vision pipeline made of it.
 #[derive(Debug, Clone, PartialEq)]
@@ -151,53 +154,14 @@ pub struct FaultRequest {
     pub on: bool,
 }
 
-#[derive(Debug, Default)]
-struct Slot {
-    latest: Option<(u64, Arc<CameraSnapshot>)>,
-    published: u64,
-    requests: Vec<FaultRequest>,
-}
-
-/// The shared slot between the simulator (producer) and the Camera panel (view).
-#[derive(Debug, Clone, Default)]
-pub struct CameraFeed {
-    slot: Arc<Mutex<Slot>>,
-}
+/// The shared slot between the simulator (producer) and the Camera panel (view):
+/// frames one way, scene-fault requests the other.
+pub type CameraFeed = Feed<CameraSnapshot, FaultRequest>;
 
 impl CameraFeed {
-    pub fn new() -> CameraFeed {
-        CameraFeed::default()
-    }
-
-    /// A poisoned lock only means a producer panicked mid-publish; the slot's value is
-    /// still whole (one assignment), so it is used.
-    fn lock(&self) -> MutexGuard<'_, Slot> {
-        self.slot.lock().unwrap_or_else(|e| e.into_inner())
-    }
-
-    /// Producer: replace the newest frame; returns its sequence number (from 1).
-    pub fn publish(&self, snapshot: CameraSnapshot) -> u64 {
-        let mut s = self.lock();
-        s.published += 1;
-        let seq = s.published;
-        s.latest = Some((seq, Arc::new(snapshot)));
-        seq
-    }
-
-    /// View: the newest frame and its sequence number (to upload textures only when
-    /// it changed).
-    pub fn latest(&self) -> Option<(u64, Arc<CameraSnapshot>)> {
-        self.lock().latest.clone()
-    }
-
     /// View: ask the producer to set a scene fault.
     pub fn request_fault(&self, fault: SceneFault, on: bool) {
-        self.lock().requests.push(FaultRequest { fault, on });
-    }
-
-    /// Producer: the fault requests since the last call, oldest first.
-    pub fn take_fault_requests(&self) -> Vec<FaultRequest> {
-        std::mem::take(&mut self.lock().requests)
+        self.request(FaultRequest { fault, on });
     }
 }
 
@@ -233,7 +197,7 @@ mod tests {
         let feed = CameraFeed::new();
         feed.request_fault(SceneFault::Lighting, true);
         feed.request_fault(SceneFault::Lighting, false);
-        let got = feed.take_fault_requests();
+        let got = feed.take_requests();
         assert_eq!(
             got,
             vec![
@@ -247,6 +211,6 @@ mod tests {
                 }
             ]
         );
-        assert!(feed.take_fault_requests().is_empty());
+        assert!(feed.take_requests().is_empty());
     }
 }

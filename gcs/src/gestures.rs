@@ -4,19 +4,20 @@
 //! - [`GestureHistory`]: what the telemetry says — the last window's verdict (`oh`,
 //!   `oc`, `op`) and every gesture input the vehicle's state machine accepted or
 //!   refused (`oi`, counted by `on`). The same on any link, live or replayed.
-//! - [`OperatorFeed`]: the embedded simulator's slot, as the camera's
-//!   ([`crate::camera::CameraFeed`]): the simulator publishes the tracker's newest
+//! - [`OperatorFeed`]: the embedded simulator's slot, a [`crate::feed::Feed`] as the
+//!   camera's ([`crate::camera::CameraFeed`]): the simulator publishes the tracker's newest
 //!   skeleton and the recogniser's class probabilities, the panel draws the newest
 //!   (a slow window skips frames, never queues them), and the panel's buttons go the
 //!   other way as a short queue of requests to the synthetic operator. A real vehicle
 //!   keeps its skeletons on board: the station then has only the tokens.
 
 use std::collections::VecDeque;
-use std::sync::{Arc, Mutex, MutexGuard};
 
 use hexa_protocol::fsm::Input;
 use hexa_protocol::gesture::{GestureClass, GestureInput};
 use hexa_protocol::{Token, TokenId};
+
+use crate::feed::Feed;
 
 /// The skeleton's joints and bones, as the protocol names them (SPEC §9).
 pub use hexa_protocol::gesture::{BONES, JOINTS};
@@ -176,54 +177,9 @@ pub enum OperatorRequest {
     Noise { seconds: f64 },
 }
 
-#[derive(Debug, Default)]
-struct Slot {
-    latest: Option<(u64, Arc<OperatorSnapshot>)>,
-    published: u64,
-    requests: Vec<OperatorRequest>,
-}
-
-/// The shared slot between the simulator (producer) and the Gestures panel (view).
-#[derive(Debug, Clone, Default)]
-pub struct OperatorFeed {
-    slot: Arc<Mutex<Slot>>,
-}
-
-impl OperatorFeed {
-    pub fn new() -> OperatorFeed {
-        OperatorFeed::default()
-    }
-
-    /// A poisoned lock only means a producer panicked mid-publish; the slot's value is
-    /// still whole (one assignment), so it is used.
-    fn lock(&self) -> MutexGuard<'_, Slot> {
-        self.slot.lock().unwrap_or_else(|e| e.into_inner())
-    }
-
-    /// Producer: replace the newest snapshot; returns its sequence number (from 1).
-    pub fn publish(&self, snapshot: OperatorSnapshot) -> u64 {
-        let mut s = self.lock();
-        s.published += 1;
-        let seq = s.published;
-        s.latest = Some((seq, Arc::new(snapshot)));
-        seq
-    }
-
-    /// View: the newest snapshot and its sequence number.
-    pub fn latest(&self) -> Option<(u64, Arc<OperatorSnapshot>)> {
-        self.lock().latest.clone()
-    }
-
-    /// View: ask the producer for something.
-    pub fn request(&self, r: OperatorRequest) {
-        self.lock().requests.push(r);
-    }
-
-    /// Producer: the requests since the last call, oldest first.
-    pub fn take_requests(&self) -> Vec<OperatorRequest> {
-        std::mem::take(&mut self.lock().requests)
-    }
-}
+/// The shared slot between the simulator (producer) and the Gestures panel (view):
+/// skeletons one way, the operator's requests the other.
+pub type OperatorFeed = Feed<OperatorSnapshot, OperatorRequest>;
 
 #[cfg(test)]
 mod tests {

@@ -9,6 +9,7 @@ pub mod capture;
 pub mod commands;
 pub mod draw_budget;
 pub mod export;
+pub mod feed;
 pub mod gestures;
 pub mod joystick;
 pub mod kill;

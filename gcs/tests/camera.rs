@@ -93,7 +93,7 @@ fn the_fault_toggles_ask_the_simulator_on_then_off() {
     h.get_by_label(SceneFault::Distractor.label()).click();
     h.run();
     let asked: Vec<(SceneFault, bool)> = producer
-        .take_fault_requests()
+        .take_requests()
         .iter()
         .map(|r| (r.fault, r.on))
         .collect();

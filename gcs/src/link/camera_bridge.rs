@@ -23,7 +23,7 @@ impl CameraBridge {
 
     /// Apply the panel's fault requests, then publish the newest frame if it is new.
     pub fn exchange(&mut self, vehicle: &mut Vehicle) {
-        for r in self.feed.take_fault_requests() {
+        for r in self.feed.take_requests() {
             let f = vehicle_fault(r);
             log::info!("camera panel: fault {f}");
             vehicle.apply_fault(f);

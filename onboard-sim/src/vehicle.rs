@@ -262,19 +262,21 @@ impl<F: FlightController> Vehicle<F> {
             self.readings.push(r);
         }
         // The onboard computer's results reach the flight controller in the order
-        // the readings came, as over their serial link.
-        for r in self.readings.drain(..) {
+        // the readings came, as over their serial link. Read in place, then cleared:
+        // a reading is as large as a skeleton frame, and most are a small `Sample`.
+        for r in &self.readings {
             let sample = match r {
-                Reading::Fc(s) => Some(s),
+                Reading::Fc(s) => Some(*s),
                 Reading::Frame { t, exposed, frame } => {
-                    Some(self.onboard.on_frame(t, exposed, &frame))
+                    Some(self.onboard.on_frame(*t, *exposed, frame))
                 }
                 Reading::Skeleton { t, frame } => {
-                    self.onboard.on_skeleton(t, &frame, &self.report.attitude)
+                    self.onboard.on_skeleton(*t, frame, &self.report.attitude)
                 }
             };
             self.samples.extend(sample);
         }
+        self.readings.clear();
         let start = self.tx.len();
         self.pwm = self.fc.step(
             now,

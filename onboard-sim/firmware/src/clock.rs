@@ -66,17 +66,29 @@ impl Rate {
 
     /// True once for each period that has begun by `now` (several periods missed
     /// count as one event: a late tick runs the loop once, not in a burst).
+    ///
+    /// Inline, so that a tick on which nothing is due costs one comparison at the
+    /// caller: the simulator's eight sensor rates ask at every 1 kHz step from across
+    /// the crate line, and a call saving six registers each time was 5 % of `hexa-sim
+    /// run` (docs/PERFORMANCE.md, issue 33).
+    #[inline]
     pub fn due(&mut self, now: Micros) -> bool {
         if now < self.next {
             return false;
         }
+        self.advance(now);
+        true
+    }
+
+    /// Count the periods begun by `now` and schedule the next one.
+    #[inline(never)]
+    fn advance(&mut self, now: Micros) {
         while self.next <= now {
             self.count += 1;
             // f64 on the MCU too: count × 1e6 outgrows f32's mantissa within seconds.
             let offset = libm::round(self.count as f64 * 1e6 / self.hz) as u64;
             self.next = Micros(self.origin.0 + offset);
         }
-        true
     }
 }
 

@@ -213,7 +213,10 @@ impl Firmware {
 
     /// Let `dt` seconds of the ground link's line time pass: the UART sends what it
     /// can of the queued frames, acknowledgements first, handing the bytes to `wire`.
-    pub fn transmit(&mut self, dt: Real, wire: &mut dyn FnMut(&[u8])) {
+    /// Generic, not `dyn`, so each caller's `wire` is compiled into the UART's loop: the
+    /// simulator's appends a few bytes to a `Vec` at every step, a copy rather than an
+    /// indirect call (docs/PERFORMANCE.md, issue 33).
+    pub fn transmit(&mut self, dt: Real, wire: &mut impl FnMut(&[u8])) {
         let d = &mut self.downlink;
         self.uart.step(dt, &mut d.urgent, &mut d.telemetry, wire);
     }

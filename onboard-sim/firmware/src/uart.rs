@@ -55,7 +55,7 @@ impl Uart {
         dt: Real,
         urgent: &mut UrgentQueue,
         telemetry: &mut TelemetryQueue,
-        wire: &mut dyn FnMut(&[u8]),
+        wire: &mut impl FnMut(&[u8]),
     ) {
         while telemetry.len() > self.max_frames {
             telemetry.pop_front();

@@ -47,30 +47,39 @@ impl Judged {
     }
 }
 
-/// Every frame levelled with the sensor's attitude (roll, pitch; heading left out), then
-/// the recogniser, as the onboard computer runs it (`OnboardComputer::on_skeleton`);
-/// every verdict is added to `judged` when one is given (the plain run makes none), and
-/// the fired flight inputs are returned.
+/// The frames as a level sensor would have seen them: each turned by the sensor's roll
+/// and pitch while recording, degrees (heading left out), as the onboard computer levels
+/// with its attitude estimate. What the recogniser of [`events`] and [`explain`] reads.
+pub fn levelled(
+    frames: &[(f64, SkeletonFrame)],
+    roll_pitch_deg: [f64; 2],
+) -> impl Iterator<Item = (f64, SkeletonFrame)> + '_ {
+    let [roll, pitch] = roll_pitch_deg.map(f64::to_radians);
+    let attitude = *nalgebra::Rotation3::from_euler_angles(roll, pitch, 0.0).matrix();
+    frames.iter().map(move |(t, f)| (*t, level(f, &attitude)))
+}
+
+/// Every frame [`levelled`], then the recogniser, as the onboard computer runs it
+/// (`OnboardComputer::on_skeleton`); every verdict is added to `judged` when one is given
+/// (the plain run makes none), and the fired flight inputs are returned.
 fn run(
     model: GestureModel,
     frames: &[(f64, SkeletonFrame)],
     roll_pitch_deg: [f64; 2],
     mut judged: Option<&mut Vec<Judged>>,
 ) -> Vec<StreamEvent> {
-    let [roll, pitch] = roll_pitch_deg.map(f64::to_radians);
-    let attitude = *nalgebra::Rotation3::from_euler_angles(roll, pitch, 0.0).matrix();
     let mut r = Recogniser::new(model);
     let mut events = Vec::new();
-    for (t, frame) in frames {
+    for (t, frame) in levelled(frames, roll_pitch_deg) {
         let windows = r.counters.windows;
-        let fired = r.on_frame(*t, level(frame, &attitude)).map(str::to_owned);
+        let fired = r.on_frame(t, frame).map(str::to_owned);
         let class = fired.as_deref().and_then(GestureClass::from_label);
         // Idle and other fire too (they re-arm the latch); they are no input.
         let input = class.filter(|c| c.commands()).map(GestureClass::label);
         let confidence = r.last.as_ref().map_or(0.0, |v| v.confidence);
         if let Some(input) = input {
             events.push(StreamEvent {
-                t_s: *t,
+                t_s: t,
                 input,
                 confidence,
             });
@@ -80,7 +89,7 @@ fn run(
                 (judged.as_deref_mut(), r.last.as_ref(), r.last_decision)
         {
             rows.push(Judged {
-                t_s: *t,
+                t_s: t,
                 human: v.human,
                 human_frames: v.human_frames,
                 class: r.model().label(v.class).to_string(),

@@ -9,7 +9,8 @@
 use std::collections::BTreeMap;
 
 mod support;
-use support::people::record;
+use support::people::{angle_deg, record, torso_axis};
+use support::probe::{Probe, Seen};
 
 use hexa_protocol::gesture::{GestureClass, GestureInput};
 use hexa_protocol::{Decoder, FlightMode, Link, TokenId, push_token};
@@ -353,8 +354,9 @@ struct Condition {
 fn unchanged_person(_: &mut Person) {}
 fn unchanged_tracker(_: &mut Tracker) {}
 
-/// Human rate and accuracy of the flight classes under one condition, held-out people.
-fn measure(m: &GestureModel, c: &Condition, seed: u64) -> (f64, f64) {
+/// Human rate and accuracy of the flight classes under one condition, held-out people,
+/// and what the condition did to the windows.
+fn measure(m: &GestureModel, c: &Condition, seed: u64) -> (f64, f64, Probe) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let reference = CameraPose {
         position: Vector3::zeros(),
@@ -373,11 +375,15 @@ fn measure(m: &GestureModel, c: &Condition, seed: u64) -> (f64, f64) {
         }
     };
     let (mut n, mut human, mut right) = (0, 0, 0);
+    let mut probe = Probe::default();
     for _ in 0..12 {
         let mut person = Person::random(&mut rng);
         (c.person)(&mut person);
         let mut tracker = Tracker::new(&mut rng, person.jitter_scale);
         (c.tracker)(&mut tracker);
+        // What the condition asks of the tracker, for the probe to expect.
+        let mut asked = Tracker::still(person.jitter_scale);
+        (c.tracker)(&mut asked);
         for g in [
             Gesture::Idle,
             Gesture::TakeoffLanding,
@@ -392,6 +398,7 @@ fn measure(m: &GestureModel, c: &Condition, seed: u64) -> (f64, f64) {
                     &camera,
                     &mut tracker,
                 );
+                probe.add(&w, &person, &asked, g == Gesture::Idle);
                 let v = m.classify(&w).expect("30 frames");
                 n += 1;
                 human += usize::from(v.human);
@@ -399,14 +406,103 @@ fn measure(m: &GestureModel, c: &Condition, seed: u64) -> (f64, f64) {
             }
         }
     }
-    (human as f64 / n as f64, right as f64 / n as f64)
+    (human as f64 / n as f64, right as f64 / n as f64, probe)
+}
+
+/// Whether what `c` sets reached its windows (`seen`, against "as generated"'s
+/// `baseline`); the reasons it did not. Each bound says where it comes from.
+fn setting_reached(c: &Condition, probe: &Probe, baseline: &Seen) -> Vec<String> {
+    let seen = probe.seen();
+    let mut wrong = Vec::new();
+    let mut check = |ok: bool, what: String| {
+        if !ok {
+            wrong.push(format!("{}: {what}", c.name));
+        }
+    };
+    // The settings, read off a person and a tracker the condition changes.
+    let before = Person::random(&mut ChaCha8Rng::seed_from_u64(0));
+    let mut person = before.clone();
+    (c.person)(&mut person);
+    let mut tracker = Tracker::still(1.0);
+    (c.tracker)(&mut tracker);
+    // Lost joints: the share drawn, within 5 binomial standard deviations.
+    let p = tracker.drop_probability;
+    let sd = (p * (1.0 - p) / probe.joints() as f64).sqrt();
+    check(
+        (seen.lost - p).abs() <= 5.0 * sd,
+        format!("{:.4} of joints lost, set {p}", seen.lost),
+    );
+    // Tilt: the torso as seen turns with the camera, against as generated's (other
+    // people, their own lean taken out): within 2°, the mean of the bends and turns left.
+    let want = c.tilt_deg.map(|d| -d);
+    let got = [
+        seen.roll_deg - baseline.roll_deg,
+        seen.pitch_deg - baseline.pitch_deg,
+    ];
+    check(
+        (got[0] - want[0]).abs() < 2.0 && (got[1] - want[1]).abs() < 2.0,
+        format!("torso roll, pitch moved {got:.1?}°, want {want:?}"),
+    );
+    // Facing: the shoulder line's yaw is the setting, within the slow turn (≤ 6°).
+    if person.facing_rad != before.facing_rad {
+        let want = person.facing_rad.to_degrees();
+        check(
+            (seen.yaw_deg.abs() - want).abs() < 6.0,
+            format!("shoulder yaw {:.1}°, set {want:.0}°", seen.yaw_deg),
+        );
+    }
+    // Distance: the hip centre stands there, but for the lean about the feet (a few
+    // degrees at a metre's height: under 0.15 m).
+    if person.stand_z_m != before.stand_z_m {
+        check(
+            (seen.hip_z_m - person.stand_z_m).abs() < 0.15,
+            format!(
+                "hip centre at {:.2} m, set {}",
+                seen.hip_z_m, person.stand_z_m
+            ),
+        );
+    }
+    // Sensor height: the floor under the lowest foot, within the feet's own lean (5 cm).
+    if person.sensor_height_m != before.sensor_height_m {
+        check(
+            (seen.floor_y_m + person.sensor_height_m).abs() < 0.05,
+            format!(
+                "floor at {:.2} m, sensor at {}",
+                seen.floor_y_m, person.sensor_height_m
+            ),
+        );
+    }
+    // Jitter and extra noise: what the tracker's settings give, within a quarter (its
+    // slow drift and motion error add a little; a setting that did not reach is off by
+    // 2× or more).
+    check(
+        (0.8..1.25).contains(&seen.jitter_ratio),
+        format!("hip jitter {:.2}× the settings'", seen.jitter_ratio),
+    );
+    // Hand jumps: at least twice as often (a rate that did not reach measures 1×; who
+    // holds their hands near the body differs between people, and at 30× a hand is
+    // mostly mid-jump, so the count cannot follow the setting all the way).
+    if tracker.hand_jumps > 1.0 {
+        let ratio = seen.hand_jumps / baseline.hand_jumps;
+        check(
+            ratio >= 2.0,
+            format!(
+                "hand jumps {ratio:.1}× as often, set {}×",
+                tracker.hand_jumps
+            ),
+        );
+    }
+    wrong
 }
 
 /// The robustness table of docs/GESTURES.md: sensor tilt (frames not levelled), body
 /// turn, distance, sensor height, jitter, occluded hands — human rate and accuracy on
 /// held-out people for each. Each row must keep ≥ 95 % human and ≥ 90 % right, except
 /// the rows marked as beyond what the operator or the sensor is asked to do, which show
-/// where it gives way.
+/// where it gives way. Every row, beyond or not, must show its setting in its windows
+/// (`setting_reached`: the share of lost joints, the torso's tilt, the shoulders' yaw,
+/// the distance, the floor, the jitter, the hand jumps), or it would only repeat the
+/// "as generated" row.
 #[test]
 fn robustness_table() {
     let m = model();
@@ -522,8 +618,12 @@ fn robustness_table() {
     ];
     let mut table = String::from("| condition | human | right |\n|---|---:|---:|\n");
     let mut failures = Vec::new();
+    let mut seen_rows = String::from(
+        "| condition | lost | torso roll, pitch ° | yaw ° | hip z m | floor y m | jitter × | hand jumps |\n",
+    );
+    let mut baseline = None;
     for (k, c) in conditions.iter().enumerate() {
-        let (human, right) = measure(&m, c, 2200 + k as u64);
+        let (human, right, probe) = measure(&m, c, 2200 + k as u64);
         table += &format!(
             "| {} | {:.1} % | {:.1} % |\n",
             c.name,
@@ -531,11 +631,26 @@ fn robustness_table() {
             100.0 * right
         );
         if !c.name.contains("beyond") && (human < 0.95 || right < 0.9) {
-            failures.push(c.name);
+            failures.push(c.name.to_string());
         }
+        let seen = probe.seen();
+        seen_rows += &format!(
+            "| {} | {:.4} | {:.1}, {:.1} | {:.1} | {:.2} | {:.2} | {:.2} | {:.4} |\n",
+            c.name,
+            seen.lost,
+            seen.roll_deg,
+            seen.pitch_deg,
+            seen.yaw_deg,
+            seen.hip_z_m,
+            seen.floor_y_m,
+            seen.jitter_ratio,
+            seen.hand_jumps
+        );
+        let base = *baseline.get_or_insert(seen);
+        failures.extend(setting_reached(c, &probe, &base));
     }
-    println!("{table}");
-    assert!(failures.is_empty(), "{failures:?}\n{table}");
+    println!("{table}\n{seen_rows}");
+    assert!(failures.is_empty(), "{failures:?}\n{table}\n{seen_rows}");
 }
 
 // ---- in the vehicle -------------------------------------------------------------------
@@ -860,7 +975,11 @@ fn at_9600_baud_a_gesture_input_still_reaches_the_station() {
 /// levels the frame with its attitude estimate (`features::level`, which it still does:
 /// the skeleton it hands on is what a level Kinect would report). Held-out people seen
 /// from a camera at −12° pitch, 6° roll and any heading: as many pass the human check as
-/// seen as levelled, and the gestures are recognised either way.
+/// seen as levelled, and the gestures are recognised either way. Since the classifiers
+/// cannot tell, the levelling itself is checked on the skeleton: each window's torso axis
+/// once levelled is within 1° of the one the level camera saw, and as seen it is not
+/// (the lean is 13.4° from vertical, acos(cos 6° · cos 12°)); a levelling turned the
+/// wrong way would double the lean.
 #[test]
 fn a_leaning_camera_still_sees_the_operator_once_the_skeleton_is_levelled() {
     use hexa_sim::hal::{SkeletonFrame, body_to_kinect, kinect_to_body};
@@ -884,12 +1003,17 @@ fn a_leaning_camera_still_sees_the_operator_once_the_skeleton_is_levelled() {
         out
     };
     let (mut windows, mut human_raw, mut human_levelled, mut correct) = (0, 0, 0, 0);
+    // Worst levelled and least raw angle of a window's torso axis from the level camera's.
+    let (mut worst_levelled, mut least_raw) = (0f64, f64::INFINITY);
     for w in operator::synth_windows(10, HELD_OUT_SEEDS[0]) {
         let Some(label) = w.label.as_deref().filter(|l| *l != NOISE_LABEL) else {
             continue;
         };
         let tilted: Vec<SkeletonFrame> = w.frames.iter().map(leaning).collect();
         let levelled: Vec<SkeletonFrame> = tilted.iter().map(|f| level(f, &body_to_ned)).collect();
+        let seen_level = torso_axis(&w.frames);
+        worst_levelled = worst_levelled.max(angle_deg(&torso_axis(&levelled), &seen_level));
+        least_raw = least_raw.min(angle_deg(&torso_axis(&tilted), &seen_level));
         let raw = m.classify(&tilted).expect("30 frames");
         let fixed = m.classify(&levelled).expect("30 frames");
         windows += 1;
@@ -904,6 +1028,18 @@ fn a_leaning_camera_still_sees_the_operator_once_the_skeleton_is_levelled() {
         pct(human_raw),
         pct(human_levelled),
         pct(correct)
+    );
+    println!(
+        "torso axis against the level camera's: levelled at most {worst_levelled:.3}°, \
+         as seen at least {least_raw:.2}°"
+    );
+    assert!(
+        worst_levelled < 1.0,
+        "levelled torso {worst_levelled:.2}° off"
+    );
+    assert!(
+        least_raw > 10.0,
+        "the lean reached the frames: {least_raw:.2}°"
     );
     assert!(pct(human_raw) >= 99.0);
     assert!(pct(human_levelled) >= 99.0);

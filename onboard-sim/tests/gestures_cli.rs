@@ -100,23 +100,20 @@ fn the_shipped_model_is_rebuilt_byte_for_byte_by_its_command() {
     std::fs::remove_dir_all(&d).ok();
 }
 
-/// Same data and seed: the same model bytes; another seed: another model. Labels are
-/// anything, and without noise windows `train` makes its own.
-#[test]
-fn same_seed_same_bytes_and_any_label_set() {
-    let d = tempdir("labels");
-    let data = d.join("two.csv");
+/// `persons` synthetic people of `seed` (`gestures synth`), the flight classes renamed
+/// and the noise windows left out, to `out`.
+fn relabelled_people(dir: &Path, seed: &str, persons: &str, out: &Path) {
+    let data = dir.join(format!("synth-{seed}.csv"));
     ok(hexa(&[
         "--seed",
-        "5",
+        seed,
         "gestures",
         "synth",
         "--persons",
-        "2",
+        persons,
         "--out",
         s(&data),
     ]));
-    // Relabel: the flight classes become other names, noise windows go away.
     let text = std::fs::read_to_string(&data).expect("csv");
     let mut relabelled = String::new();
     for (i, line) in text.lines().enumerate() {
@@ -138,20 +135,31 @@ fn same_seed_same_bytes_and_any_label_set() {
         relabelled += &f.join(",");
         relabelled.push('\n');
     }
+    std::fs::write(out, relabelled).expect("write");
+}
+
+/// Same data and seed: the same model bytes; another seed: another model. Labels are
+/// anything, and without noise windows `train` makes its own. Trained under those labels
+/// on as many people as the shipped model (40, docs/GESTURES.md), the model recognises
+/// people of another seed, whom it never saw, as the shipped one must (≥ 97 %).
+#[test]
+fn same_seed_same_bytes_and_any_label_set() {
+    let d = tempdir("labels");
     let custom = d.join("custom.csv");
-    std::fs::write(&custom, relabelled).expect("write");
-    let train = |seed: &str, out: &Path| {
+    relabelled_people(&d, "5", "2", &custom);
+    let train_on = |data: &Path, seed: &str, out: &Path| {
         ok(hexa(&[
             "--seed",
             seed,
             "gestures",
             "train",
             "--data",
-            s(&custom),
+            s(data),
             "--out",
             s(out),
         ]))
     };
+    let train = |seed: &str, out: &Path| train_on(&custom, seed, out);
     let (a, b, c) = (d.join("a.json"), d.join("b.json"), d.join("c.json"));
     let o = train("9", &a);
     assert!(
@@ -169,15 +177,22 @@ fn same_seed_same_bytes_and_any_label_set() {
         model.contains(r#""classes":["come","else","go","rest","wave"]"#),
         "classes"
     );
-    // Classify the same windows: one row per window, the header of SPEC §9.
+    // Trained on 40 people under those labels, it classifies windows of two other
+    // people (another seed): one row per window, the header of SPEC §9.
+    let forty = d.join("forty.csv");
+    relabelled_people(&d, "5", "40", &forty);
+    let model = d.join("forty.json");
+    train_on(&forty, "9", &model);
+    let unseen = d.join("unseen.csv");
+    relabelled_people(&d, "6", "2", &unseen);
     let pred = d.join("pred.csv");
     ok(hexa(&[
         "gestures",
         "classify",
         "--model",
-        s(&a),
+        s(&model),
         "--data",
-        s(&custom),
+        s(&unseen),
         "--out",
         s(&pred),
     ]));
@@ -188,9 +203,10 @@ fn same_seed_same_bytes_and_any_label_set() {
     assert_eq!(body.len(), 2 * (25 * 4 + 50));
     let right = body
         .iter()
-        .zip(custom_labels(&custom))
+        .zip(custom_labels(&unseen))
         .filter(|(row, label)| row.split(',').nth(1) == Some(label.as_str()))
         .count();
+    println!("{right} of {} windows of unseen people right", body.len());
     assert!(
         right as f64 >= 0.97 * body.len() as f64,
         "{right} of {}",
@@ -492,11 +508,12 @@ fn stream_fires_what_was_performed_at_the_right_time() {
     let o = ok(hexa(&["gestures", "stream", "--data", s(&rec)]));
     assert_eq!(String::from_utf8_lossy(&o.stdout), text);
     // The same session recorded from a sensor pitched 10° nose down, and stream told
-    // so: it levels the frames and fires the same inputs. (The classifiers
-    // read the body's own axes, so the tilt would not fool them either way; the
-    // levelling's sign is tested in `features::tests`.)
+    // so: it levels the frames and fires the same inputs. The classifiers read the
+    // body's own axes, so the tilt would not fool them either way: the frames the
+    // stream levels are checked themselves below.
     let tilted = d.join("tilted.csv");
     recording(&tilted, -10.0);
+    assert_levelled_like_the_level_recording(&rec, &tilted, [0.0, -10.0]);
     let o = ok(hexa(&[
         "gestures",
         "stream",
@@ -512,6 +529,55 @@ fn stream_fires_what_was_performed_at_the_right_time() {
         .collect();
     assert_eq!(again, ["takeoff_landing", "proceed", "retreat"]);
     std::fs::remove_dir_all(&d).ok();
+}
+
+/// The frames of `tilted` as `gestures stream` levels them, told the sensor's roll and
+/// pitch: in every window the torso axis is within 1° of the one the level sensor saw of
+/// the same session (`level`), as recorded at least 9° from it. A rotation of 10° about
+/// the sensor's x axis turns a direction square to it by 10°; the torso leans sideways by
+/// a few degrees at most, which takes off well under 0.1°, and a sign error doubles it.
+fn assert_levelled_like_the_level_recording(level: &Path, tilted: &Path, roll_pitch_deg: [f64; 2]) {
+    use hexa_sim::hal::{SkeletonFrame, joint};
+    use hexa_sim::onboard::gestures::features::WINDOW;
+    let read = |p: &Path| {
+        hexa_sim::skeleton_recording::read(std::fs::File::open(p).expect("recording"))
+            .expect("a recording")
+    };
+    let (level, tilted) = (read(level), read(tilted));
+    assert_eq!(level.len(), tilted.len());
+    let levelled: Vec<(f64, SkeletonFrame)> =
+        hexa_sim::gesture_stream::levelled(&tilted, roll_pitch_deg).collect();
+    let axis = |frames: &[(f64, SkeletonFrame)]| {
+        frames
+            .iter()
+            .map(|(_, f)| {
+                let at = |k: usize| nalgebra::Vector3::from(f.joints[k].map(f64::from));
+                at(joint::SHOULDER_CENTER) - at(joint::HIP_CENTER)
+            })
+            .sum::<nalgebra::Vector3<f64>>()
+    };
+    let (mut worst_levelled, mut least_raw) = (0f64, f64::INFINITY);
+    for ((l, t), v) in level
+        .chunks(WINDOW)
+        .zip(tilted.chunks(WINDOW))
+        .zip(levelled.chunks(WINDOW))
+    {
+        let seen_level = axis(l);
+        worst_levelled = worst_levelled.max(axis(v).angle(&seen_level).to_degrees());
+        least_raw = least_raw.min(axis(t).angle(&seen_level).to_degrees());
+    }
+    println!(
+        "torso axis against the level recording's, per window: levelled at most \
+         {worst_levelled:.3}°, as recorded at least {least_raw:.2}°"
+    );
+    assert!(
+        worst_levelled < 1.0,
+        "levelled torso {worst_levelled:.2}° off"
+    );
+    assert!(
+        least_raw > 9.0,
+        "the tilt reached the frames: {least_raw:.2}°"
+    );
 }
 
 /// `gestures stream --explain`: one row per judged window, every 10 frames from the
@@ -555,12 +621,14 @@ fn stream_explain_says_why_each_window_did_or_did_not_fire() {
         ]
     );
     let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.expect("row")).collect();
-    // A verdict every STRIDE frames once 30 are in.
+    // A verdict every STRIDE frames once a window is in.
+    use hexa_sim::hal::SKELETON_RATE_HZ;
+    use hexa_sim::onboard::gestures::features::WINDOW;
     let frames = std::fs::read_to_string(&rec).expect("rec").lines().count() - 1;
-    assert_eq!(rows.len(), (frames - 30) / STRIDE + 1, "{text}");
+    assert_eq!(rows.len(), (frames - WINDOW) / STRIDE + 1, "{text}");
     let t = |r: &csv::StringRecord| r[0].parse::<f64>().expect("t");
     for w in rows.windows(2) {
-        assert!((t(&w[1]) - t(&w[0]) - STRIDE as f64 / 30.0).abs() < 0.01);
+        assert!((t(&w[1]) - t(&w[0]) - STRIDE as f64 / SKELETON_RATE_HZ).abs() < 0.01);
     }
     let fired: Vec<String> = rows
         .iter()

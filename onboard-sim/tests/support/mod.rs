@@ -2,5 +2,6 @@
 
 pub mod fc_image;
 pub mod people;
+pub mod probe;
 pub mod pty;
 pub mod scene;

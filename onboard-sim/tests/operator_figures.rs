@@ -125,6 +125,38 @@ fn generate() -> Generated {
     g
 }
 
+/// People in the real figures (MSRC-12 persons 1–20) and generated here.
+const REAL_PEOPLE: f64 = 20.0;
+const GENERATED_PEOPLE: f64 = 30.0;
+
+/// How far a spread between people measured on the generated people may sit from the
+/// real one and still be the same spread: three standard errors of the log ratio of two
+/// sample SDs, each 1/√(2(n − 1)) of its own, from 20 and 30 people: e^0.63 = 1.87 either
+/// way. The figures are given to the millimetre: half of one more either way.
+fn same_spread(ours: f64, real: f64) -> bool {
+    let se = (1.0 / (2.0 * (REAL_PEOPLE - 1.0)) + 1.0 / (2.0 * (GENERATED_PEOPLE - 1.0))).sqrt();
+    let factor = (3.0 * se).exp();
+    let rounding = 0.0005;
+    (real / factor - rounding..=real * factor + rounding).contains(&ours)
+}
+
+/// How far the tracker's jitter on one joint may sit from the real one: the jitter
+/// grows with the square of the distance, and the real people stood from 1.99 to 3.25 m
+/// (`hip_center_sensor_frame_m`), so one person's jitter spans (3.25 / 1.99)² = 2.7×
+/// between the nearest and the farthest of them. A joint whose mean jitter is off by more
+/// than that span is not jittering as real ones do. The figures are given to 0.1 mm:
+/// half of one more either way.
+fn same_jitter(ours: f64, real: f64, span: f64) -> bool {
+    let rounding = 0.00005;
+    (real / span - rounding..=real * span + rounding).contains(&ours)
+}
+
+/// Joint axes whose jitter is known not to match (docs/GESTURES.md, "Synthetic against
+/// real": the tracker's hand jumps near the body make the hands' x jitter 3–4× the real
+/// one standing still). Measured and printed, not bounded: each is an open difference of
+/// the generator, listed here so that no other joint can drift the same way unnoticed.
+const KNOWN_JITTER_DIFFERENCES: [(&str, usize); 2] = [("hand_left", 0), ("hand_right", 0)];
+
 fn row(name: &str, real: f64, ours: f64) -> String {
     format!("| {name} | {real:.3} | {ours:.3} |\n")
 }
@@ -162,12 +194,14 @@ fn generated_people_measure_like_real_ones() {
         if (ours - real_median).abs() > 0.12 * real_median {
             failures.push(format!("bone {name}: median {ours:.3} vs {real_median:.3}"));
         }
-        if ours_across > 2.5 * real_across + 0.005 || ours_across < 0.4 * real_across {
+        if !same_spread(ours_across, real_across) {
             failures.push(format!(
                 "bone {name}: across {ours_across:.3} vs {real_across:.3}"
             ));
         }
-        if ours_within > 2.5 * real_within + 0.003 || ours_within < 0.25 * real_within {
+        // The median over people of each one's own spread: the same sampling (20
+        // people, 30), so the same band.
+        if !same_spread(ours_within, real_within) {
             failures.push(format!(
                 "bone {name}: within {ours_within:.3} vs {real_within:.3}"
             ));
@@ -226,6 +260,10 @@ fn generated_people_measure_like_real_ones() {
         .as_object()
         .expect("jitter");
     let mut ratios = Vec::new();
+    let stood = &real["hip_center_sensor_frame_m"];
+    let span = (stood["max"][2].as_f64().expect("farthest")
+        / stood["min"][2].as_f64().expect("nearest"))
+    .powi(2);
     for (name, fig) in jitter {
         let k = index(name);
         let mut d2: [Vec<f64>; 3] = Default::default();
@@ -252,16 +290,23 @@ fn generated_people_measure_like_real_ones() {
         );
         for i in 0..3 {
             ratios.push(ours[i] / real_sd[i]);
+            if !same_jitter(ours[i], real_sd[i], span)
+                && !KNOWN_JITTER_DIFFERENCES.contains(&(name.as_str(), i))
+            {
+                failures.push(format!(
+                    "jitter {name}[{i}]: {:.1} mm vs {:.1} mm",
+                    1e3 * ours[i],
+                    1e3 * real_sd[i]
+                ));
+            }
         }
     }
     let ratio = median(&mut ratios);
     table += &row("jitter: median ratio generated / real", 1.0, ratio);
-    if !(0.6..1.7).contains(&ratio) {
-        failures.push(format!("jitter ratio {ratio:.2}"));
-    }
 
-    // Stance, lean and turn: widened on purpose (Person::random says why); the real
-    // medians must lie well inside the generated spread.
+    // Stance, lean and turn: widened on purpose (Person::random says why: twice the real
+    // spread); the real medians must lie well inside the generated spread, and that
+    // spread be twice the real one within the sampling band of `same_spread`.
     let mut pitch = Vec::new();
     let mut yaw = Vec::new();
     let mut hip_z = Vec::new();
@@ -296,9 +341,15 @@ fn generated_people_measure_like_real_ones() {
         table += &format!(
             "| {name}: median [p5, p95] | {rm:.1} [{r5:.1}, {r95:.1}] | {m:.1} [{p5:.1}, {p95:.1}] |\n"
         );
-        if !(p5 < r5 && r95 < p95 && (m - rm).abs() < (r95 - r5) / 2.0) {
+        let widened = (p95 - p5) / (r95 - r5);
+        if !(p5 < r5
+            && r95 < p95
+            && (m - rm).abs() < (r95 - r5) / 2.0
+            && same_spread(widened / 2.0, 1.0))
+        {
             failures.push(format!(
-                "{name}: {m:.1} [{p5:.1}, {p95:.1}] vs {rm:.1} [{r5:.1}, {r95:.1}]"
+                "{name}: {m:.1} [{p5:.1}, {p95:.1}] vs {rm:.1} [{r5:.1}, {r95:.1}], \
+                 {widened:.2}× as wide"
             ));
         }
     }
@@ -309,8 +360,12 @@ fn generated_people_measure_like_real_ones() {
     table += &format!(
         "| hip centre distance from the sensor, m: mean / generated [p5, p95] | {real_z:.2} | [{z5:.2}, {z95:.2}] |\n"
     );
-    if !(z5 < real_z && real_z < z95) {
-        failures.push(format!("distance {real_z} outside [{z5}, {z95}]"));
+    // Where this vehicle's operator stands: 1.5 to 4 m (Person::random), give or take
+    // the lean about the feet (a few degrees at the hips' metre of height: 0.1 m).
+    if !(z5 < real_z && real_z < z95 && z5 > 1.4 && z95 < 4.1) {
+        failures.push(format!(
+            "distance {real_z} outside [{z5}, {z95}], or that outside [1.4, 4.1]"
+        ));
     }
     println!("{table}");
     let torso: Vec<f64> = g.persons.iter().map(|p| p.torso_m).collect();

@@ -349,12 +349,47 @@ fn takeoff_frame() -> Vec<u8> {
     frame
 }
 
+/// How long the bridge's reader thread may take to count a datagram.
+const COUNTED_WITHIN: Duration = Duration::from_secs(2);
+
+/// Send `datagram` and wait for the bridge to have counted it as garbage (stepping the
+/// station meanwhile); whether it was, and the messages it parsed from it.
+fn send_and_count(r: &mut common::mavlink_rig::Rig, datagram: &[u8]) -> (bool, u64) {
+    let before = r.bridge.totals();
+    r.client.send_to(datagram, r.to).expect("send");
+    let start = std::time::Instant::now();
+    loop {
+        r.run(0.005);
+        let now = r.bridge.totals();
+        let counted = now.garbage_in > before.garbage_in;
+        if counted || start.elapsed() > COUNTED_WITHIN {
+            return (counted, now.messages_in - before.messages_in);
+        }
+    }
+}
+
+/// The control for the property below: the take-off frame as it is, sent the same way
+/// to the same rig, is a message and commands the vehicle — so a corrupted one that does
+/// not is stopped by its corruption, not by a rig that would never take off.
+#[test]
+fn the_unmodified_take_off_frame_commands_the_rig() {
+    let mut r = rig(true);
+    r.run(0.05);
+    r.client.send_to(&takeoff_frame(), r.to).expect("send");
+    r.run(0.3);
+    let sent = r.commands_sent();
+    assert_eq!(sent.len(), 1, "{sent:?}");
+    assert!(sent[0].starts_with("Ct1"), "{sent:?}");
+    assert_eq!(r.bridge.totals().garbage_in, 0);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
 
-    /// Commands on and a vehicle that would take off: bytes that are not a valid
-    /// message — random, or a real take-off with one byte changed — never panic the
-    /// station and never send the vehicle a command; each is counted.
+    /// Commands on and a vehicle that would take off (the control above): bytes that
+    /// are not a valid message — random, or a real take-off with one byte changed —
+    /// never panic the station and never send the vehicle a command; each datagram, one
+    /// at a time, is counted as garbage and parses to no message.
     #[test]
     fn bytes_from_the_network_never_command_the_vehicle(
         datagrams in prop::collection::vec(
@@ -372,16 +407,13 @@ proptest! {
     ) {
         let mut r = rig(true);
         r.run(0.05);
-        let garbage_before = r.bridge.totals().garbage_in;
-        for d in &datagrams {
-            r.client.send_to(d, r.to).expect("send");
+        for (k, d) in datagrams.iter().enumerate() {
+            let (counted, messages) = send_and_count(&mut r, d);
+            prop_assert!(counted, "datagram {} of {} not counted: {:02x?}", k + 1, datagrams.len(), d);
+            prop_assert_eq!(messages, 0, "datagram {} parsed to a message: {:02x?}", k + 1, d);
         }
         r.run(0.05);
         let sent = r.commands_sent();
         prop_assert!(sent.is_empty(), "{:?}", sent);
-        prop_assert!(
-            r.bridge.totals().garbage_in >= garbage_before + datagrams.len() as u64,
-            "every datagram counted"
-        );
     }
 }

@@ -126,11 +126,17 @@ fn every_group_fits_the_tab_at_the_default_window_size() {
 }
 
 fn store_with_a_minute_of_flight() -> (TelemetryStore, f64) {
+    store_with_a_minute_of(|k| ((f64::from(k) * 0.3).sin() * 300.0) as i32)
+}
+
+/// A minute of flight whose attitude, rates, accelerations and position follow
+/// `wobble(k)` (wire units of est_roll) at sample `k` of 1200.
+fn store_with_a_minute_of(wobble: impl Fn(i32) -> i32) -> (TelemetryStore, f64) {
     let mut store = TelemetryStore::default();
     let now = 100.0;
     for k in 0..1200 {
         let t = now - 60.0 + f64::from(k) * 0.05;
-        let wobble = ((f64::from(k) * 0.3).sin() * 300.0) as i32;
+        let wobble = wobble(k);
         store.record(t, TokenId::EstRoll, wobble);
         store.record(t, TokenId::RefRoll, 0);
         store.record(t, TokenId::GyroX, wobble * 2);
@@ -264,16 +270,19 @@ fn a_long_replay_keeps_the_position_axis_on_the_flight() {
 }
 
 /// Where a colour is drawn inside `rect` (points; the harness draws one pixel a point):
-/// how many pixels are within a small distance of it, and their mean row.
+/// how many pixels are within a small distance of it, their mean row, and per column
+/// of the rect the mean row of its pixels of that colour (`None`: none there).
 fn colour_in(
     h: &mut Harness<'_, (TelemetryStore, PlotView)>,
     rect: egui::Rect,
     colour: [u8; 3],
-) -> (usize, f64) {
+) -> (usize, f64, Vec<Option<f64>>) {
     let image = h.render().expect("a wgpu adapter (software is enough)");
     let (mut n, mut rows) = (0usize, 0.0);
+    let columns = rect.min.x.ceil() as u32..(rect.max.x as u32).min(image.width());
+    let mut by_column = vec![(0usize, 0.0); columns.len()];
     for y in rect.min.y.ceil() as u32..(rect.max.y as u32).min(image.height()) {
-        for x in rect.min.x.ceil() as u32..(rect.max.x as u32).min(image.width()) {
+        for (x, column) in columns.clone().zip(by_column.iter_mut()) {
             let p = image.get_pixel(x, y).0;
             let d: i32 = (0..3)
                 .map(|c| (i32::from(p[c]) - i32::from(colour[c])).abs())
@@ -281,16 +290,39 @@ fn colour_in(
             if d < 60 {
                 n += 1;
                 rows += f64::from(y);
+                column.0 += 1;
+                column.1 += f64::from(y);
             }
         }
     }
-    (n, if n > 0 { rows / n as f64 } else { f64::NAN })
+    let by_column = by_column
+        .into_iter()
+        .map(|(k, sum)| (k > 0).then(|| sum / k as f64))
+        .collect();
+    (n, if n > 0 { rows / n as f64 } else { f64::NAN }, by_column)
+}
+
+/// Column by column, how far the painted trace's row is from the line's, rows: the
+/// median over the columns both have, and how many columns that is. The trace's mean
+/// row alone would pass one drawn upside down when the trace is symmetric about its
+/// mean; column by column a flipped or mirrored trace is off by the trace's height.
+fn column_distance(line: &[Option<f64>], painted: &[Option<f64>]) -> (f64, usize) {
+    let mut d: Vec<f64> = line
+        .iter()
+        .zip(painted)
+        .filter_map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).abs()))
+        .collect();
+    d.sort_by(f64::total_cmp);
+    (
+        d.get(d.len() / 2).copied().unwrap_or(f64::INFINITY),
+        d.len(),
+    )
 }
 
 #[test]
 fn on_a_cpu_rasterizer_the_series_are_painted_where_the_lines_were() {
-    let build = |on_cpu: bool| {
-        let (store, now) = store_with_a_minute_of_flight();
+    let build = |on_cpu: bool, wobble: fn(i32) -> i32| {
+        let (store, now) = store_with_a_minute_of(wobble);
         let gs = groups();
         let mut h = Harness::builder()
             .with_size(egui::vec2(1080.0, 560.0))
@@ -306,8 +338,9 @@ fn on_a_cpu_rasterizer_the_series_are_painted_where_the_lines_were() {
         h.run();
         h
     };
-    let mut lines = build(false);
-    let mut painted = build(true);
+    let fast = |k: i32| ((f64::from(k) * 0.3).sin() * 300.0) as i32;
+    let mut lines = build(false, fast);
+    let mut painted = build(true, fast);
     // The est_roll / gyro_x / pos_x red, the accel_z blue, each in its own plot.
     for (plot, colour) in [
         ("Attitude vs reference (°) plot", [235, 90, 80]),
@@ -321,8 +354,8 @@ fn on_a_cpu_rasterizer_the_series_are_painted_where_the_lines_were() {
             painted.get_by_label(plot).rect(),
             "{plot}: same layout"
         );
-        let (n_line, y_line) = colour_in(&mut lines, rect, colour);
-        let (n_paint, y_paint) = colour_in(&mut painted, rect, colour);
+        let (n_line, y_line, _) = colour_in(&mut lines, rect, colour);
+        let (n_paint, y_paint, _) = colour_in(&mut painted, rect, colour);
         assert!(n_line > 50, "{plot}: the line is drawn ({n_line} px)");
         assert!(
             (0.5..=2.0).contains(&(n_paint as f64 / n_line as f64)),
@@ -334,4 +367,38 @@ fn on_a_cpu_rasterizer_the_series_are_painted_where_the_lines_were() {
         );
     }
     painted.snapshot("plots_tab_on_cpu");
+    // The fast wobble is a band symmetric about its mean: drawn upside down it would
+    // pass the rows above. A climb from −3° to +3° with a slow swing on it is not:
+    // column by column the painted trace is where the line is, over at least half the
+    // line's columns, in the median column within a tenth of what a trace turned upside
+    // down or back to front would be off by (half the line's height on average).
+    let climb = |k: i32| {
+        let u = f64::from(k) / 1200.0;
+        (600.0 * u - 300.0 + 80.0 * (std::f64::consts::TAU * 3.0 * u).sin()) as i32
+    };
+    let mut lines = build(false, climb);
+    let mut painted = build(true, climb);
+    for (plot, colour) in [
+        ("Attitude vs reference (°) plot", [235, 90, 80]),
+        ("Angular rates (°/s) plot", [235, 90, 80]),
+        ("Position vs setpoint (m) plot", [235, 90, 80]),
+    ] {
+        let rect = lines.get_by_label(plot).rect();
+        let (_, _, line_columns) = colour_in(&mut lines, rect, colour);
+        let (_, _, painted_columns) = colour_in(&mut painted, rect, colour);
+        let (median, columns) = column_distance(&line_columns, &painted_columns);
+        let drawn = line_columns.iter().flatten().count();
+        let rows: Vec<f64> = line_columns.iter().flatten().copied().collect();
+        let height = rows.iter().copied().fold(f64::MIN, f64::max)
+            - rows.iter().copied().fold(f64::MAX, f64::min);
+        let bound = 0.1 * height / 2.0;
+        println!(
+            "{plot}: {columns} of {drawn} columns compared, median {median:.2} rows apart \
+             (bound {bound:.1}: the line {height:.0} rows high)"
+        );
+        assert!(
+            median < bound && 2 * columns >= drawn,
+            "{plot}: {columns} of {drawn} columns, median {median:.1} rows apart"
+        );
+    }
 }

@@ -358,12 +358,21 @@ fn every_control_of_every_tab_is_named() {
 }
 
 /// Triangles and area of one whole-window frame, 1400×900, after two to settle the
-/// layout.
-fn frame_cost(ctx: &egui::Context, app: &mut StationApp) -> (usize, f64) {
+/// layout; and the area painted from images (textures other than the font's).
+fn frame_cost(ctx: &egui::Context, app: &mut StationApp) -> (usize, f64, f64) {
     for _ in 0..2 {
         app.headless_frame(ctx, egui::vec2(1400.0, 900.0));
     }
-    hexa_gcs::renderer::raster_load(&app.headless_frame(ctx, egui::vec2(1400.0, 900.0)))
+    let frame = app.headless_frame(ctx, egui::vec2(1400.0, 900.0));
+    let (triangles, area) = hexa_gcs::renderer::raster_load(&frame);
+    let images: Vec<egui::ClippedPrimitive> = frame
+        .into_iter()
+        .filter(|p| {
+            matches!(&p.primitive, egui::epaint::Primitive::Mesh(m)
+                if m.texture_id != egui::TextureId::default())
+        })
+        .collect();
+    (triangles, area, hexa_gcs::renderer::raster_load(&images).1)
 }
 
 /// What a CPU rasterizer pays for (docs/PERFORMANCE.md): on one, the window covers
@@ -388,11 +397,15 @@ fn on_a_cpu_rasterizer_a_frame_is_cheap_to_rasterize() {
         app
     };
     let gpu = egui::Context::default();
-    let (gpu_triangles, gpu_area) = frame_cost(&gpu, &mut flying());
+    let (gpu_triangles, gpu_area, gpu_images) = frame_cost(&gpu, &mut flying());
     let cpu = egui::Context::default();
     hexa_gcs::renderer::draw_on_cpu(&cpu);
-    let (cpu_triangles, cpu_area) = frame_cost(&cpu, &mut flying());
+    let (cpu_triangles, cpu_area, cpu_images) = frame_cost(&cpu, &mut flying());
     let window = 1400.0 * 900.0;
+    println!(
+        "GPU frame: {gpu_triangles} triangles, {gpu_area:.0} px, {gpu_images:.0} px of images; \
+         CPU frame: {cpu_triangles} triangles, {cpu_area:.0} px, {cpu_images:.0} px of images"
+    );
     assert!(
         gpu_area > window,
         "egui's frame paints the window and more: {gpu_area}"
@@ -404,5 +417,17 @@ fn on_a_cpu_rasterizer_a_frame_is_cheap_to_rasterize() {
     assert!(
         cpu_triangles * 10 < gpu_triangles,
         "{cpu_triangles} triangles against egui's {gpu_triangles}"
+    );
+    // And it is not empty: the plots are there as images (measured 28 % of the window;
+    // at least a tenth), on a GPU as triangles, and the tab's text and controls beside
+    // them (a glyph is two triangles: some 5 000 measured, at least 1 000).
+    assert_eq!(gpu_images, 0.0, "on a GPU the lines are triangles");
+    assert!(
+        cpu_images >= 0.1 * window,
+        "the plots painted as images: {cpu_images} px"
+    );
+    assert!(
+        cpu_area > cpu_images && cpu_triangles >= 1000,
+        "text and controls beside the plots: {cpu_triangles} triangles, {cpu_area} px"
     );
 }

@@ -3,8 +3,9 @@
 //! (the STM32F405) — beside the same firmware built for the host (`f64`).
 //!
 //! The images are built here if missing or stale (`cargo build -p hexa-fc --target
-//! thumbv7em-none-eabihf --profile fc`). Without the target or `qemu-system-arm` these
-//! tests say SKIPPED and pass, except under `CI=true`, where they fail: CI installs both.
+//! thumbv7em-none-eabihf --profile fc`). Without the target or `qemu-system-arm` each of
+//! these tests says SKIPPED with its name (past the harness's capture, which would show
+//! it as ok) and passes, except under `CI=true`, where they fail: CI installs both.
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::PathBuf;
@@ -28,9 +29,23 @@ use hexa_sim::{Vehicle, VehicleConfig, script};
 /// Both boards.
 const BOARDS: [Board; 2] = [Board::Mps2, Board::F405];
 
-/// `board`'s image, both built once per test binary; `None`: skip (outside CI).
-fn image(board: Board) -> Option<PathBuf> {
-    built().then(|| board.default_image())
+/// Whether the images are built (once per test binary) and `test` runs; if not
+/// (outside CI: under `CI=true` a missing image or emulator fails), the test says it was
+/// SKIPPED, by name, past the harness's capture — the harness itself would list it as ok.
+fn runs(test: &str) -> bool {
+    let built = built();
+    if !built {
+        let _ = writeln!(
+            std::io::stderr(),
+            "SKIPPED {test}: no processor-in-the-loop images (why: above)"
+        );
+    }
+    built
+}
+
+/// `board`'s image for `test`, both built once per test binary; `None`: SKIPPED.
+fn image(board: Board, test: &str) -> Option<PathBuf> {
+    runs(test).then(|| board.default_image())
 }
 
 fn options(config: &VehicleConfig, board: Board) -> PilOptions {
@@ -131,7 +146,7 @@ fn config() -> VehicleConfig {
 /// by on real recordings, docs/IMU.md). Both estimators.
 #[test]
 fn the_mcu_build_computes_what_the_host_build_does() {
-    if !built() {
+    if !runs("the_mcu_build_computes_what_the_host_build_does") {
         return;
     }
     for board in BOARDS {
@@ -291,7 +306,7 @@ fn fly<F: FlightController>(v: &mut Vehicle<F>, text: &str) -> Vec<u8> {
 /// both figures are printed beside the host run's with the same seed.
 #[test]
 fn a_pil_hover_holds_as_the_native_one_does() {
-    if !built() {
+    if !runs("a_pil_hover_holds_as_the_native_one_does") {
         return;
     }
     let text = include_str!("../../assets/scenarios/hover.txt");
@@ -322,7 +337,7 @@ fn a_pil_hover_holds_as_the_native_one_does() {
 /// distance setpoint one step (0.25 m) closer, on the ground at the end.
 #[test]
 fn a_pil_mission_takes_off_proceeds_and_lands() {
-    if !built() {
+    if !runs("a_pil_mission_takes_off_proceeds_and_lands") {
         return;
     }
     let text = "2 send Ct1;\n14 send Cp1;\n20 send Cl1;\n34 end\n";
@@ -330,14 +345,18 @@ fn a_pil_mission_takes_off_proceeds_and_lands() {
     c.firmware.attitude_estimator = AttitudeEstimator::Inertial;
     let modes = |csv: &[u8]| -> (Vec<String>, f64) {
         let text = String::from_utf8_lossy(csv);
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
+        let (mode, distance) = (col("mode"), col("distance_setpoint_m"));
         let mut out: Vec<String> = Vec::new();
         let mut closest: f64 = f64::INFINITY;
-        for line in text.lines().skip(1) {
+        for line in lines {
             let f: Vec<&str> = line.split(',').collect();
-            if out.last().map(String::as_str) != Some(f[1]) {
-                out.push(f[1].to_owned());
+            if out.last().map(String::as_str) != Some(f[mode]) {
+                out.push(f[mode].to_owned());
             }
-            closest = closest.min(f[22].parse().expect("distance"));
+            closest = closest.min(f[distance].parse().expect("distance"));
         }
         (out, closest)
     };
@@ -402,7 +421,7 @@ fn a_missing_image_or_emulator_is_a_clear_error() {
 /// names the image the board wants, within the answer timeout, not a hang.
 #[test]
 fn an_image_on_the_wrong_board_is_a_clear_error() {
-    if !built() {
+    if !runs("an_image_on_the_wrong_board_is_a_clear_error") {
         return;
     }
     let c = config();
@@ -423,7 +442,7 @@ fn an_image_on_the_wrong_board_is_a_clear_error() {
 /// on both boards, over semihosting and over the UART, writes the same CSV.
 #[test]
 fn every_board_and_channel_fly_the_same_bytes() {
-    if !built() {
+    if !runs("every_board_and_channel_fly_the_same_bytes") {
         return;
     }
     let text = "1 send Ct1;\n5 end\n";
@@ -462,7 +481,7 @@ fn every_board_and_channel_fly_the_same_bytes() {
 /// timeout is what catches it.
 #[test]
 fn a_damaged_or_truncated_frame_stops_the_run_with_a_message() {
-    if !built() {
+    if !runs("a_damaged_or_truncated_frame_stops_the_run_with_a_message") {
         return;
     }
     let c = config();
@@ -509,7 +528,7 @@ fn a_damaged_or_truncated_frame_stops_the_run_with_a_message() {
 /// the MCU reports (`fm`) reaches Tracking.
 #[test]
 fn a_station_flies_the_mcu_over_a_pty() {
-    let Some(image) = image(Board::Mps2) else {
+    let Some(image) = image(Board::Mps2, "a_station_flies_the_mcu_over_a_pty") else {
         return;
     };
     let child = Command::new(env!("CARGO_BIN_EXE_hexa-sim"))
@@ -590,7 +609,7 @@ fn a_station_flies_the_mcu_over_a_pty() {
 /// is echoed (`kh`); without sensor drivers it reports its sensors not ready.
 #[test]
 fn on_its_own_timer_the_image_keeps_the_telemetry_schedule() {
-    if !built() {
+    if !runs("on_its_own_timer_the_image_keeps_the_telemetry_schedule") {
         return;
     }
     for board in BOARDS {

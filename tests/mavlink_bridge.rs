@@ -86,6 +86,11 @@ impl Gcs {
     }
 
     fn command(&mut self, command: MavCmd, param1: f32) -> MavResult {
+        self.command_heard(command, param1).0
+    }
+
+    /// [`Gcs::command`], and every message heard until its ACK.
+    fn command_heard(&mut self, command: MavCmd, param1: f32) -> (MavResult, Vec<MavMessage>) {
         self.send(&MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
             command,
             param1,
@@ -98,7 +103,7 @@ impl Gcs {
             |m| matches!(m, MavMessage::COMMAND_ACK(a) if a.command == command),
         );
         match got.last() {
-            Some(MavMessage::COMMAND_ACK(a)) => a.result,
+            Some(MavMessage::COMMAND_ACK(a)) => (a.result, got.clone()),
             _ => panic!("no COMMAND_ACK for {command:?}"),
         }
     }
@@ -137,6 +142,88 @@ fn station(sim_args: &[&str], commands: bool) -> (Proc, CoreThread, Gcs) {
     (sim, core, gcs)
 }
 
+/// The wire value `id` had in the vehicle's telemetry cycle `tm` (ms), read from the
+/// station's store while it still keeps that cycle; `None` once it has moved on.
+fn as_of_cycle(core: &CoreThread, id: TokenId, tm: u32) -> Option<i32> {
+    let c = core.shared().lock();
+    let tm = i32::try_from(tm).ok()?;
+    // The clock's own slots hold the cycle while every token's do.
+    (c.station.store.value_as_of_cycle(TokenId::Clock, tm) == Some(tm))
+        .then(|| c.station.store.value_as_of_cycle(id, tm))
+        .flatten()
+}
+
+fn physical(id: TokenId, wire: i32) -> f64 {
+    id.entry().to_physical(wire)
+}
+
+/// While flying: every ATTITUDE is the vehicle's estimate of its cycle (exactly, as the
+/// bridge converts it), and the vehicle is not level, so a bridge sending zeros fails;
+/// every DISTANCE_SENSOR reads the ultrasonic of its cycle, and Tracking begins low in
+/// the climb (under the sonar's 0.3 m at first: "unknown"), so the readings climb past
+/// the 1 m hold's range (1 m plus the sensor's 0.27 m mount, less the hold test's 0.16 m
+/// worst error).
+fn flying_telemetry_is_the_vehicles(core: &CoreThread, gcs: &mut Gcs) {
+    let (mut compared, mut largest_deg, mut ranges, mut sonar) = (0, 0f64, Vec::new(), 0);
+    gcs.listen(3.0, |m| {
+        match m {
+            MavMessage::ATTITUDE(a) => {
+                let cycle = |id| as_of_cycle(core, id, a.time_boot_ms);
+                if let (Some(r), Some(p), Some(y)) = (
+                    cycle(TokenId::EstRoll),
+                    cycle(TokenId::EstPitch),
+                    cycle(TokenId::EstYaw),
+                ) {
+                    let rad = |id, w| physical(id, w).to_radians() as f32;
+                    assert_eq!(
+                        [a.roll, a.pitch, a.yaw],
+                        [
+                            rad(TokenId::EstRoll, r),
+                            rad(TokenId::EstPitch, p),
+                            rad(TokenId::EstYaw, y)
+                        ],
+                        "ATTITUDE of cycle {} ms",
+                        a.time_boot_ms
+                    );
+                    compared += 1;
+                    largest_deg =
+                        largest_deg.max(f64::from(a.roll.abs().max(a.pitch.abs())).to_degrees());
+                }
+            }
+            MavMessage::DISTANCE_SENSOR(d) => {
+                if let Some(mm) = as_of_cycle(core, TokenId::Ultrasonic, d.time_boot_ms) {
+                    // 0 on the wire is no echo: "unknown" to MAVLink.
+                    let cm = if mm > 0 { mm / 10 } else { i32::from(u16::MAX) };
+                    assert_eq!(i32::from(d.current_distance), cm, "{d:?}");
+                    sonar += 1;
+                }
+                ranges.push(f64::from(d.current_distance) / 100.0);
+            }
+            _ => {}
+        }
+        false
+    });
+    println!(
+        "flying: {compared} ATTITUDEs against their cycle's estimate, largest roll or \
+         pitch {largest_deg:.2}°; ranges {:.2?} m",
+        ranges
+    );
+    assert!(compared >= 5, "{compared} ATTITUDEs compared");
+    assert!(
+        largest_deg > 0.05,
+        "the vehicle flies level to 0.05°: {largest_deg}°"
+    );
+    assert!(
+        sonar >= 10,
+        "{sonar} DISTANCE_SENSORs against their cycle's range"
+    );
+    let last = ranges.last().copied().unwrap_or(0.0);
+    assert!(
+        (1.27 - 0.16..3.0).contains(&last),
+        "climbed to {last} m: {ranges:?}"
+    );
+}
+
 fn wire(core: &CoreThread, id: TokenId) -> Vec<f32> {
     core.shared()
         .lock()
@@ -172,21 +259,11 @@ fn a_mavlink_client_watches_takes_off_tunes_and_terminates_the_flight() {
         !hb.base_mode
             .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)
     );
-    // Telemetry equals the station's store (the bridge decodes nothing itself).
-    let roll_deg = wire(&core, TokenId::EstRoll);
-    let att = got
-        .iter()
-        .find_map(|m| match m {
-            MavMessage::ATTITUDE(a) => Some(a.clone()),
-            _ => None,
-        })
-        .expect("ATTITUDE");
+    // Telemetry equals the station's store (the bridge decodes nothing itself); what
+    // it says at rest: ATTITUDE is checked in flight below, where it is not zero.
     assert!(
-        roll_deg
-            .iter()
-            .any(|r| (f64::from(*r).to_radians() as f32 - att.roll).abs() < 1e-6),
-        "ATTITUDE.roll {} rad is a roll the store holds",
-        att.roll
+        got.iter().any(|m| matches!(m, MavMessage::ATTITUDE(_))),
+        "ATTITUDE"
     );
     let cells = wire(&core, TokenId::Cell1);
     let bat = got
@@ -204,17 +281,56 @@ fn a_mavlink_client_watches_takes_off_tunes_and_terminates_the_flight() {
         bat.voltages[0]
     );
     assert_eq!(bat.voltages[6], u16::MAX, "no seventh cell");
-    for want in [
-        "SYS_STATUS",
-        "SCALED_IMU",
-        "SERVO_OUTPUT_RAW",
-        "DISTANCE_SENSOR",
-    ] {
+    // SYS_STATUS: the pack's voltage, the six cells' sum within the 20 mV a cell's
+    // reading rounds and sags by between two cycles (the fresh 6S pack: 3.3–4.25 V a cell).
+    let pack_mv = got
+        .iter()
+        .find_map(|m| match m {
+            MavMessage::SYS_STATUS(s) => Some(s.voltage_battery),
+            _ => None,
+        })
+        .expect("SYS_STATUS");
+    let cells_mv: u32 = bat.voltages[..6].iter().map(|&v| u32::from(v)).sum();
+    assert!(
+        (19_800..=25_500).contains(&pack_mv)
+            && (i64::from(pack_mv) - i64::from(cells_mv)).abs() <= 6 * 20,
+        "SYS_STATUS pack {pack_mv} mV, the cells {cells_mv} mV"
+    );
+    // SCALED_IMU at rest, level on the floor: 1 g up (−1000 mg on body z), nothing
+    // across, within 50 mg (the accelerometer's bias and noise are a few mg).
+    let imu: Vec<_> = got
+        .iter()
+        .filter_map(|m| match m {
+            MavMessage::SCALED_IMU(i) => Some(i.clone()),
+            _ => None,
+        })
+        .collect();
+    assert!(!imu.is_empty(), "SCALED_IMU");
+    for i in &imu {
         assert!(
-            got.iter().any(|m| format!("{m:?}").starts_with(want)),
-            "{want} arrives"
+            (i32::from(i.zacc) + 1000).abs() <= 50 && i.xacc.abs() <= 50 && i.yacc.abs() <= 50,
+            "SCALED_IMU at rest: {i:?}"
         );
     }
+    // DISTANCE_SENSOR at rest: the ultrasonic sits 0.27 m above the floor, under its
+    // 0.30 m minimum, so no echo: "unknown".
+    let distances: Vec<u16> = got
+        .iter()
+        .filter_map(|m| match m {
+            MavMessage::DISTANCE_SENSOR(d) => Some(d.current_distance),
+            _ => None,
+        })
+        .collect();
+    assert!(!distances.is_empty(), "DISTANCE_SENSOR");
+    assert!(
+        distances.iter().all(|&d| d == u16::MAX || d <= 35),
+        "on the floor: {distances:?}"
+    );
+    assert!(
+        got.iter()
+            .any(|m| matches!(m, MavMessage::SERVO_OUTPUT_RAW(_))),
+        "SERVO_OUTPUT_RAW arrives"
+    );
     // Take-off: accepted, and the custom mode follows with the motors armed.
     assert_eq!(
         gcs.command(MavCmd::MAV_CMD_NAV_TAKEOFF, 0.0),
@@ -228,6 +344,7 @@ fn a_mavlink_client_watches_takes_off_tunes_and_terminates_the_flight() {
             && h.system_status == MavState::MAV_STATE_ACTIVE),
         "Tracking, armed, active"
     );
+    flying_telemetry_is_the_vehicles(&core, &mut gcs);
     // Parameters: the list, then a set that the vehicle confirms.
     gcs.send(&MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
         target_system: 1,
@@ -343,33 +460,21 @@ fn a_flat_battery_refuses_take_off_with_the_reason_and_strangers_are_ignored() {
     gcs.sock
         .send_to(&[0xFD, 9, 0, 0, 0, 255, 190, 76, 0, 0], to)
         .expect("send");
-    assert_eq!(
-        gcs.command(MavCmd::MAV_CMD_NAV_TAKEOFF, 0.0),
-        MavResult::MAV_RESULT_DENIED
-    );
-    let got = gcs.listen(1.0, |_| false);
+    let (result, mut got) = gcs.command_heard(MavCmd::MAV_CMD_NAV_TAKEOFF, 0.0);
+    assert_eq!(result, MavResult::MAV_RESULT_DENIED);
+    // The reason may come before the ACK or after it: the client hears it either way.
+    got.extend(gcs.listen(1.0, |_| false));
     let text: String = got
         .iter()
         .filter_map(|m| match m {
-            MavMessage::STATUSTEXT(s) => Some(s.text.to_str().unwrap_or("").to_owned() + " "),
+            MavMessage::STATUSTEXT(s) => Some(s.text.to_str().unwrap_or("").to_owned()),
             _ => None,
         })
         .collect();
-    // The STATUSTEXT may have come before the ACK's listen ended; the console has it too.
-    let console: Vec<String> = core
-        .shared()
-        .lock()
-        .station
-        .console
-        .iter()
-        .map(|l| l.decoded.clone())
-        .collect();
+    // A long text comes in chunks; joined, they say it.
     assert!(
-        text.contains("battery")
-            || console
-                .iter()
-                .any(|l| l.contains("refused, battery not measured or low")),
-        "the reason: {text:?} / {console:?}"
+        text.contains("refused: battery not measured or low"),
+        "the client heard the reason: {text:?}"
     );
     let c = core.shared().lock();
     let totals = c.bridge.as_ref().expect("bridge").totals();

@@ -28,6 +28,22 @@ def wait_mode(m, modes, timeout):
     return None
 
 
+def wait_landed(m, timeout):
+    """EXTENDED_SYS_STATE saying ON_GROUND and a heartbeat of Ground, disarmed: landed.
+    LANDING is still the descent."""
+    end = time.time() + timeout
+    on_ground = disarmed = False
+    while time.time() < end and not (on_ground and disarmed):
+        msg = m.recv_match(type=["EXTENDED_SYS_STATE", "HEARTBEAT"], blocking=True, timeout=1)
+        if msg is None:
+            continue
+        if msg.get_type() == "EXTENDED_SYS_STATE":
+            on_ground = msg.landed_state == mavutil.mavlink.MAV_LANDED_STATE_ON_GROUND
+        elif msg.custom_mode == GROUND:
+            disarmed = not msg.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED
+    return on_ground and disarmed
+
+
 def command(m, cmd, p1=0.0):
     m.mav.command_long_send(1, 1, cmd, 0, p1, 0, 0, 0, 0, 0, 0)
     ack = m.recv_match(type="COMMAND_ACK", blocking=True, timeout=5)
@@ -61,8 +77,22 @@ if wait_mode(m, [TRACKING], 10) is None:
 pos = m.recv_match(type="LOCAL_POSITION_NED", blocking=True, timeout=3)
 if pos is None:
     fail("no LOCAL_POSITION_NED while tracking")
+# The height: Tracking begins low in the climb; within 6 s the ultrasonic reads the 1 m
+# hold's range (1 m plus its 0.27 m mount, less the hover hold test's 0.16 m worst error).
+height = None
+end = time.time() + 6
+while time.time() < end:
+    d = m.recv_match(type="DISTANCE_SENSOR", blocking=True, timeout=1)
+    if d is not None and d.current_distance != 65535:
+        height = d.current_distance / 100.0
+        if 1.11 <= height < 3.0:
+            break
+if height is None or not 1.11 <= height < 3.0:
+    fail("the ultrasonic never read the 1 m hold: last %s m" % height)
 if command(m, mavutil.mavlink.MAV_CMD_NAV_LAND) != mavutil.mavlink.MAV_RESULT_ACCEPTED:
     fail("land not accepted")
 if wait_mode(m, [LANDING, GROUND], 5) is None:
-    fail("never landed")
-print("ok: heartbeat, attitude, take-off accepted, Tracking, position z %.2f m, landing" % pos.z)
+    fail("never started landing")
+if not wait_landed(m, 20):
+    fail("never landed: no ON_GROUND and disarmed Ground")
+print("ok: heartbeat, attitude, take-off accepted, Tracking, position z %.2f m, range %.2f m, landed" % (pos.z, height))

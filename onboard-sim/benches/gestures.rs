@@ -26,13 +26,13 @@ use hexa_sim::onboard::gestures::kernel_scorer::KernelScorer;
 use hexa_sim::onboard::gestures::lift_shape::{shows_a_beckon, shows_a_lift, shows_a_push};
 use hexa_sim::onboard::gestures::{GestureModel, Recogniser};
 use hexa_sim::plant::operator::{self, CameraMotion, CameraView, Gesture, Motion, Person, Tracker};
-use hexa_sim::skeleton_csv::training_sets;
+use hexa_sim::skeleton_csv::{self, training_sets};
 use rand::SeedableRng;
 
 fn bench(c: &mut Criterion) {
     let model = GestureModel::shipped().expect("the shipped model loads");
-    let train = operator::synth_windows(40, 1);
-    let test = operator::synth_windows(2, 901);
+    let train = skeleton_csv::synth_windows(40, 1);
+    let test = skeleton_csv::synth_windows(2, 901);
     let mut k = 0;
     c.bench_function("classify_window_shipped_model", |b| {
         b.iter(|| {

@@ -95,7 +95,7 @@ pub fn run(command: GesturesCommand, seed: u64) -> anyhow::Result<()> {
 }
 
 fn synth(out: &Path, persons: u32, seed: u64) -> anyhow::Result<()> {
-    let windows = operator::synth_windows(persons, seed);
+    let windows = skeleton_csv::synth_windows(persons, seed);
     let file =
         std::fs::File::create(out).with_context(|| format!("cannot create {}", out.display()))?;
     skeleton_csv::write_windows(BufWriter::new(file), &windows)

@@ -70,7 +70,7 @@ struct Common {
     /// the vision pipeline reads (the default), or the detection `model`'s pixel centre
     /// and distance (no pixels; for long headless runs, thousands × real time).
     #[arg(long, global = true, value_enum, default_value = "rendered")]
-    camera: hexa_sim::params::CameraMode,
+    camera: hexa_sim::params::CameraArg,
     /// The room's floor plan for the rendered camera, XMIN,YMIN,XMAX,YMAX in metres NED
     /// (default −3,−3,5,3; the take-off point is the origin). A scripted target must stay
     /// inside it: `run` refuses a path that leaves it.
@@ -209,7 +209,7 @@ fn config(common: &Common) -> VehicleConfig {
         ..VehicleConfig::default()
     };
     config.firmware.attitude_estimator = common.estimator.into();
-    config.sensors.camera = common.camera;
+    config.sensors.camera = common.camera.into();
     config.sensors.camera_scene = camera_scene(common);
     config
 }
@@ -239,7 +239,7 @@ fn check_target_path<F: FlightController>(
     v: &Vehicle<F>,
     common: &Common,
 ) -> anyhow::Result<()> {
-    if common.camera != hexa_sim::params::CameraMode::Rendered {
+    if common.camera != hexa_sim::params::CameraArg::Rendered {
         return Ok(());
     }
     let scene = camera_scene(common);

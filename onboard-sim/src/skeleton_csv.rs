@@ -6,7 +6,8 @@ use std::io::{Read, Write};
 
 use thiserror::Error;
 
-use crate::hal::{JOINT_NAMES, JOINTS, SkeletonFrame};
+use hexa_plant::hal::{JOINT_NAMES, JOINTS, SKELETON_RATE_HZ, SkeletonFrame};
+use hexa_plant::operator::{self, SynthWindow, WindowLabel};
 
 /// Rows in a window.
 pub const WINDOW_ROWS: usize = hexa_protocol::gesture::WINDOW_FRAMES;
@@ -23,6 +24,35 @@ pub struct SkeletonWindow {
     /// Frame times, s, and frames; [`WINDOW_ROWS`] of them.
     pub times_s: Vec<f64>,
     pub frames: Vec<SkeletonFrame>,
+}
+
+impl SkeletonWindow {
+    /// The plant's synthetic window as window `id` of a file: labelled with its class
+    /// or [`NOISE_LABEL`], its frames `id` seconds apart so that no two windows share a
+    /// time.
+    pub fn from_synth(id: u64, w: SynthWindow) -> SkeletonWindow {
+        SkeletonWindow {
+            window: id,
+            person: w.person,
+            label: Some(match w.label {
+                WindowLabel::Gesture(g) => g.label().to_string(),
+                WindowLabel::Noise => NOISE_LABEL.to_string(),
+            }),
+            times_s: (0..WINDOW_ROWS)
+                .map(|k| id as f64 + k as f64 / SKELETON_RATE_HZ)
+                .collect(),
+            frames: w.frames,
+        }
+    }
+}
+
+/// The plant's synthetic windows ([`operator::synth_windows`]) as a file holds them,
+/// numbered from 0.
+pub fn synth_windows(persons: u32, seed: u64) -> Vec<SkeletonWindow> {
+    (0u64..)
+        .zip(operator::synth_windows(persons, seed))
+        .map(|(id, w)| SkeletonWindow::from_synth(id, w))
+        .collect()
 }
 
 /// What [`hexa_onboard::gestures::GestureModel::train`] takes from a set of windows:
@@ -304,6 +334,41 @@ mod tests {
         let mut buf = Vec::new();
         write_windows(&mut buf, ws).unwrap();
         String::from_utf8(buf).unwrap()
+    }
+
+    /// The plant's windows become the file's: numbered in order, labelled with the
+    /// class the model learns or `noise`, each window's times its own second, and they
+    /// write and read back unchanged.
+    #[test]
+    fn synthetic_windows_take_the_file_s_labels_and_times() {
+        use hexa_plant::operator::Gesture;
+        let ws = synth_windows(1, 3);
+        let plant = operator::synth_windows(1, 3);
+        assert_eq!(ws.len(), plant.len());
+        let (mut noise, mut classes) = (0, std::collections::BTreeSet::new());
+        for (k, (w, p)) in ws.iter().zip(&plant).enumerate() {
+            assert_eq!(w.window, k as u64);
+            assert_eq!(w.frames, p.frames);
+            let label = w.label.as_deref();
+            match p.label {
+                WindowLabel::Noise => {
+                    assert_eq!(label, Some(NOISE_LABEL));
+                    noise += 1;
+                }
+                WindowLabel::Gesture(g) => {
+                    assert_eq!(label, Some(g.label()));
+                    classes.insert(g.label());
+                }
+            }
+            assert_eq!(w.times_s.len(), WINDOW_ROWS);
+            assert_eq!(w.times_s[0], k as f64);
+            assert!(w.times_s.windows(2).all(|t| t[1] > t[0] && t[1] < k as f64 + 1.0));
+        }
+        assert!(noise > 0);
+        assert_eq!(classes.len(), Gesture::ALL.len());
+        let mut buf = Vec::new();
+        write_windows(&mut buf, &ws).unwrap();
+        assert_eq!(read_windows(buf.as_slice()).unwrap(), ws);
     }
 
     #[test]

@@ -12,17 +12,18 @@ use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use hexa_plant::camera::{SceneFault, SceneFaults};
+use hexa_plant::hal::{PWM_OFF, Pwm, Reading, Sample, SkeletonFrame};
+use hexa_plant::operator::{CameraPose, CameraView, Gesture, Operator};
+use hexa_plant::sensors::SensorSuite;
+use hexa_plant::{G, Plant};
+
 use crate::clock::{Micros, SimClock};
 use crate::faults::Fault;
 use crate::fc::{FcReport, FlightController};
 use crate::firmware::{ControlMode, Firmware, HoldSetpoint};
-use crate::hal::{PWM_OFF, Pwm, Reading, Sample, SkeletonFrame};
 use crate::onboard::OnboardComputer;
 use crate::params::{ParamErrors, VehicleConfig};
-use crate::plant::camera::SceneFaults;
-use crate::plant::operator::{CameraPose, CameraView, Gesture, Operator};
-use crate::plant::sensors::SensorSuite;
-use crate::plant::{G, Plant};
 
 /// Link faults between the vehicle's UART and the station.
 #[derive(Debug, Clone)]
@@ -334,25 +335,29 @@ impl<F: FlightController> Vehicle<F> {
                 self.sensors.faults.vision_blind_until = now.saturating_add_secs(s)
             }
             Fault::SkeletonNoise(s) => self.skeleton_noise_until = now.saturating_add_secs(s),
-            Fault::Lighting(_)
-            | Fault::Distractor(_)
-            | Fault::CameraNoise(_)
-            | Fault::TargetOccluded(_) => {
-                let now_s = now.as_secs_f64();
-                self.scene_faults.apply(fault, now_s);
-                match self.sensors.scene_faults_mut() {
-                    Some(drawn) => {
-                        drawn.apply(fault, now_s);
-                    }
-                    // The detection model has no pixels: an occluded target is simply
-                    // not seen; light, noise and distractor cannot reach it.
-                    None => {
-                        if let Fault::TargetOccluded(s) = fault {
-                            self.sensors.faults.vision_blind_until = now.saturating_add_secs(s);
-                        } else {
-                            log::debug!("{fault:?} has no effect with the model camera");
-                        }
-                    }
+            // The scene faults, in the plant's terms.
+            Fault::Lighting(g) => self.change_scene(SceneFault::Lighting(g)),
+            Fault::Distractor(on) => self.change_scene(SceneFault::Distractor(on)),
+            Fault::CameraNoise(k) => self.change_scene(SceneFault::CameraNoise(k)),
+            Fault::TargetOccluded(s) => self.change_scene(SceneFault::TargetOccluded(s)),
+        }
+    }
+
+    /// A scene fault now: in the scene the vehicle reports, and in the one the camera
+    /// draws if it draws.
+    fn change_scene(&mut self, fault: SceneFault) {
+        let now = self.clock.now();
+        let now_s = now.as_secs_f64();
+        self.scene_faults.apply(fault, now_s);
+        match self.sensors.scene_faults_mut() {
+            Some(drawn) => drawn.apply(fault, now_s),
+            // The detection model has no pixels: an occluded target is simply not seen;
+            // light, noise and distractor cannot reach it.
+            None => {
+                if let SceneFault::TargetOccluded(s) = fault {
+                    self.sensors.faults.vision_blind_until = now.saturating_add_secs(s);
+                } else {
+                    log::debug!("{fault:?} has no effect with the model camera");
                 }
             }
         }

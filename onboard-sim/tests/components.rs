@@ -317,6 +317,92 @@ fn the_firmware_depends_on_nothing_that_knows_the_plant() {
     );
 }
 
+/// The workspace's own crates a crate reaches through its `[dependencies]`, itself
+/// excluded, found by reading the members' manifests (`name` → folder under
+/// `onboard-sim/`, or the protocol).
+fn workspace_closure(root: &str) -> Vec<String> {
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let manifest = |name: &str| match name {
+        "hexa-sim" => Some(format!("{dir}/Cargo.toml")),
+        "hexa-protocol" => Some(format!("{dir}/../protocol/Cargo.toml")),
+        "hexa-firmware" => Some(format!("{dir}/firmware/Cargo.toml")),
+        "hexa-kinect" => Some(format!("{dir}/kinect/Cargo.toml")),
+        "hexa-onboard" => Some(format!("{dir}/onboard/Cargo.toml")),
+        "hexa-plant" => Some(format!("{dir}/plant/Cargo.toml")),
+        "hexa-fc" => Some(format!("{dir}/fc/Cargo.toml")),
+        "hexa-gcs" => Some(format!("{dir}/../gcs/Cargo.toml")),
+        _ => None,
+    };
+    let mut seen: Vec<String> = Vec::new();
+    let mut todo = vec![root.to_owned()];
+    while let Some(name) = todo.pop() {
+        let Some(path) = manifest(&name) else {
+            assert!(
+                !name.starts_with("hexa-"),
+                "{name}: a workspace crate this test does not know; add its manifest"
+            );
+            continue;
+        };
+        for dep in dependencies(&path) {
+            if dep.starts_with("hexa-") && !seen.contains(&dep) {
+                seen.push(dep.clone());
+                todo.push(dep);
+            }
+        }
+    }
+    seen.retain(|n| n != root);
+    seen.sort();
+    seen
+}
+
+/// The plant is a HAL backend: it knows the flight controller through the firmware's HAL
+/// types and the onboard computer through the Kinect's frames, never the onboard
+/// computer's code, the simulator above it (its CLI, formats, configuration) or the
+/// station; and the onboard computer does not know the plant. An edge added either way
+/// fails here.
+#[test]
+fn the_plant_knows_the_computers_only_through_their_interfaces() {
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let plant = dependencies(&format!("{dir}/plant/Cargo.toml"));
+    assert_eq!(
+        plant,
+        [
+            "hexa-firmware",
+            "hexa-kinect",
+            "hexa-protocol",
+            "nalgebra",
+            "rand",
+            "rand_chacha",
+            "rand_distr",
+            "multiversion",
+            "thiserror"
+        ],
+        "hexa-plant's dependencies changed: it may know the HAL types, not the computers or the simulator"
+    );
+    let kinect = dependencies(&format!("{dir}/kinect/Cargo.toml"));
+    assert_eq!(
+        kinect,
+        ["hexa-firmware", "hexa-protocol", "nalgebra"],
+        "hexa-kinect is the sensor's types only"
+    );
+    assert_eq!(
+        workspace_closure("hexa-plant"),
+        ["hexa-firmware", "hexa-kinect", "hexa-protocol"],
+        "the plant reaches no onboard computer, simulator or station"
+    );
+    let onboard = workspace_closure("hexa-onboard");
+    assert_eq!(
+        onboard,
+        ["hexa-firmware", "hexa-kinect", "hexa-protocol"],
+        "the onboard computer reaches neither the plant nor the simulator"
+    );
+    // And the simulator is where they meet.
+    let sim = workspace_closure("hexa-sim");
+    for needed in ["hexa-plant", "hexa-onboard", "hexa-firmware"] {
+        assert!(sim.iter().any(|n| n == needed), "hexa-sim: {sim:?}");
+    }
+}
+
 #[test]
 fn the_vehicle_rests_on_the_floor() {
     let mut v = Vehicle::new(&VehicleConfig::default()).expect("valid");

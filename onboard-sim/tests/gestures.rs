@@ -19,7 +19,7 @@ use hexa_sim::plant::operator::{
     self, CameraMotion, CameraPose, CameraView, Everyday, Gesture, Motion, NoiseKind, Person,
     Tracker, motion_window,
 };
-use hexa_sim::skeleton_csv::NOISE_LABEL;
+use hexa_sim::skeleton_csv::{self, NOISE_LABEL};
 use hexa_sim::{LinkConfig, Vehicle, VehicleConfig, gesture_stream, script};
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
@@ -79,7 +79,7 @@ fn held_out_people_are_recognised_per_class_with_the_confusion_matrix() {
     let mut rejected_humans = 0;
     let mut humans = 0;
     for seed in HELD_OUT_SEEDS {
-        for w in operator::synth_windows(HELD_OUT_PERSONS, seed) {
+        for w in skeleton_csv::synth_windows(HELD_OUT_PERSONS, seed) {
             let label = w.label.as_deref().unwrap_or("");
             if label == NOISE_LABEL {
                 continue;
@@ -123,7 +123,7 @@ fn the_confidence_threshold_follows_its_rule() {
     let m = model();
     let mut right = Vec::new();
     for seed in HELD_OUT_SEEDS {
-        for w in operator::synth_windows(HELD_OUT_PERSONS, seed) {
+        for w in skeleton_csv::synth_windows(HELD_OUT_PERSONS, seed) {
             let label = w.label.as_deref().unwrap_or("");
             if !GestureClass::from_label(label).is_some_and(GestureClass::commands) {
                 continue;
@@ -884,7 +884,7 @@ fn a_leaning_camera_still_sees_the_operator_once_the_skeleton_is_levelled() {
         out
     };
     let (mut windows, mut human_raw, mut human_levelled, mut correct) = (0, 0, 0, 0);
-    for w in operator::synth_windows(10, HELD_OUT_SEEDS[0]) {
+    for w in skeleton_csv::synth_windows(10, HELD_OUT_SEEDS[0]) {
         let Some(label) = w.label.as_deref().filter(|l| *l != NOISE_LABEL) else {
             continue;
         };

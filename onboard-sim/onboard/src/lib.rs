@@ -7,9 +7,12 @@
 //! it as the vehicle wires it.
 
 pub mod gestures;
-pub mod kinect;
 pub mod vision;
 pub mod vision_pipeline;
+
+/// The Kinect's frames and skeletons: their own crate, shared with the plant that
+/// produces them in the simulator (the plant does not depend on this crate).
+pub use hexa_kinect as kinect;
 
 use hexa_firmware::clock::Micros;
 use hexa_firmware::hal::{GestureReport, GestureVerdict, Sample};

@@ -1,24 +1,26 @@
-//! The vehicle's hardware interfaces, as the simulator wires them: the flight
-//! controller's ([`hexa_firmware::hal`]: samples in, PWM and downlink frames out) and the
-//! onboard computer's Kinect ([`hexa_onboard::kinect`]). The plant's sensors produce
-//! [`Reading`]s; the vehicle hands each to whichever computer it is wired to.
+//! The vehicle's hardware interfaces, the whole of what the plant knows of the two
+//! computers: the flight controller's ([`hexa_firmware::hal`]: samples in, PWM and
+//! downlink frames out) and the onboard computer's Kinect ([`hexa_kinect`]: RGB-D
+//! frames and skeletons). The plant is the board side of both, as SITL is a backend of
+//! AP_HAL. Its sensors produce [`Reading`]s; the vehicle (`hexa-sim`) hands each to
+//! whichever computer it is wired to.
 
 use std::sync::Arc;
 
 pub use hexa_firmware::hal::*;
-pub use hexa_onboard::kinect::*;
+pub use hexa_kinect::*;
 
-use crate::clock::Micros;
+use hexa_firmware::clock::Micros;
 
 /// One reading of the plant's sensors.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Reading {
     /// For the flight controller: an IMU, magnetometer, ultrasonic or battery sample,
-    /// or the detection model's camera result (`--camera model`).
+    /// or the detection model's camera result ([`crate::params::CameraMode::Model`]).
     Fc(Sample),
-    /// One registered RGB-D frame from the Kinect (`--camera rendered`, the default),
-    /// for the onboard computer's vision pipeline. `exposed` is when it was taken; `t`
-    /// when it reaches the onboard computer.
+    /// One registered RGB-D frame from the Kinect (`CameraMode::Rendered`, the
+    /// default), for the onboard computer's vision pipeline. `exposed` is when it was
+    /// taken; `t` when it reaches the onboard computer.
     Frame {
         t: Micros,
         exposed: Micros,

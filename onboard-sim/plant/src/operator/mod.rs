@@ -33,7 +33,6 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::hal::{JOINTS, SKELETON_RATE_HZ, SkeletonFrame, body_to_kinect, kinect_to_body};
-use crate::skeleton_csv::{NOISE_LABEL, SkeletonWindow, WINDOW_ROWS};
 
 /// Frames in one classification window (1 s at 30 Hz, SPEC §9).
 pub const WINDOW_FRAMES: usize = hexa_protocol::gesture::WINDOW_FRAMES;
@@ -243,21 +242,28 @@ pub const WINDOWS_PER_CLASS: usize = 25;
 /// costs more than a missed one.
 pub const OTHER_WINDOWS: usize = 2 * WINDOWS_PER_CLASS;
 
-fn window(id: usize, person: String, label: &str, frames: Vec<SkeletonFrame>) -> SkeletonWindow {
-    SkeletonWindow {
-        window: id as u64,
-        person,
-        label: Some(label.to_string()),
-        times_s: (0..WINDOW_ROWS)
-            .map(|k| id as f64 + k as f64 / SKELETON_RATE_HZ)
-            .collect(),
-        frames,
-    }
+/// What a synthetic window shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WindowLabel {
+    /// A person performing this class (`Other`: a motion of family A).
+    Gesture(Gesture),
+    /// Noise skeletons: the tracker fitting a body to clutter.
+    Noise,
+}
+
+/// One window of [`WINDOW_FRAMES`] skeleton frames at 30 Hz, who performed it and what
+/// it shows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SynthWindow {
+    /// The synthetic person's name (`s<seed>p<n>`), `clutter` for noise.
+    pub person: String,
+    pub label: WindowLabel,
+    pub frames: Vec<SkeletonFrame>,
 }
 
 /// `persons` synthetic people, every class (other from family A) and noise, in a
 /// seeded order.
-pub fn synth_windows(persons: u32, seed: u64) -> Vec<SkeletonWindow> {
+pub fn synth_windows(persons: u32, seed: u64) -> Vec<SynthWindow> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut out = Vec::new();
     for p in 0..persons {
@@ -268,13 +274,19 @@ pub fn synth_windows(persons: u32, seed: u64) -> Vec<SkeletonWindow> {
                 if g != Gesture::Other && k >= WINDOWS_PER_CLASS {
                     continue;
                 }
-                let frames = gesture_window(&mut rng, &person, g);
-                out.push(window(out.len(), name.clone(), g.label(), frames));
+                out.push(SynthWindow {
+                    person: name.clone(),
+                    label: WindowLabel::Gesture(g),
+                    frames: gesture_window(&mut rng, &person, g),
+                });
             }
             if k < WINDOWS_PER_CLASS {
                 let kind = NoiseKind::ALL[k % NoiseKind::ALL.len()];
-                let frames = noise_window(&mut rng, kind);
-                out.push(window(out.len(), "clutter".into(), NOISE_LABEL, frames));
+                out.push(SynthWindow {
+                    person: "clutter".into(),
+                    label: WindowLabel::Noise,
+                    frames: noise_window(&mut rng, kind),
+                });
             }
         }
     }

@@ -13,12 +13,12 @@ use rand_distr::{Distribution, StandardNormal};
 
 use super::camera::{CameraPose, CameraRenderer, RenderTruth, SceneFaults, SceneParamError};
 use super::{G, Plant};
-use crate::clock::{Micros, Rate};
 use crate::hal::{
     Detection, FOV_H_DEG, FOV_V_DEG, IMAGE_HEIGHT, IMAGE_WIDTH, IMU_RANGE, MAG_UT_PER_COUNT,
     Reading, RgbdFrame, Sample,
 };
 use crate::params::{CameraMode, SensorParams};
+use hexa_firmware::clock::{Micros, Rate};
 
 /// Sensor faults (the CLI's `--fault`).
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -1,6 +1,12 @@
 //! The Kinect as the onboard computer sees it: registered RGB-D frames and the SDK's
 //! skeletons. Its image geometry and pinhole intrinsics are the flight controller's
 //! (`hexa_firmware::hal`), because a detection's pixels mean nothing without them.
+//!
+//! A crate of its own because two sides meet here: in the simulator the plant
+//! (`hexa-plant`) produces these frames and skeletons, and the onboard computer
+//! (`hexa-onboard`) reads them, as a real Kinect and its SDK would hand them over.
+//! Neither side depends on the other; the frames hold heap buffers, so they cannot
+//! live in the flight controller's heap-free HAL.
 
 pub use hexa_firmware::hal::{
     CAMERA_CX, CAMERA_CY, FOV_H_DEG, FOV_V_DEG, IMAGE_HEIGHT, IMAGE_WIDTH, camera_fx, camera_fy,

@@ -1,10 +1,21 @@
-//! The world the vehicle flies in. Nothing here is visible to the firmware except
-//! through [`sensors::SensorSuite`], which turns plant state into [`crate::hal::Sample`]s.
+//! The world the vehicle flies in: rigid body, motors, battery, floor and target
+//! ([`Plant`]), the sensors that read it ([`sensors`]), the Kinect's camera
+//! ([`camera`]) and the operator in front of it ([`operator`]).
+//!
+//! The plant is the board side of the vehicle's hardware interfaces ([`hal`]), as
+//! SITL is a backend of ArduPilot's AP_HAL: it takes PWM in and gives samples, RGB-D
+//! frames and skeletons out, and knows the flight controller and the onboard computer
+//! through those types only. Nothing here is visible to the firmware except through
+//! [`sensors::SensorSuite`], which turns plant state into [`hal::Reading`]s. It takes
+//! its own parameters ([`params`]) and knows nothing of the simulator that wires it
+//! (`hexa-sim`: the vehicle, the CLI, its file formats and configuration).
 
 pub mod battery;
 pub mod camera;
+pub mod hal;
 pub mod motors;
 pub mod operator;
+pub mod params;
 pub mod rigid_body;
 pub mod sensors;
 pub mod target;

@@ -16,9 +16,8 @@ use nalgebra::{UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::faults::Fault;
 use crate::hal::{self, CAMERA_CX, CAMERA_CY, FRAME_HEIGHT, FRAME_WIDTH, RgbdFrame};
-use crate::plant::rigid_body::RigidBody;
+use crate::rigid_body::RigidBody;
 use blur::BlurScratch;
 use noise::NoiseTables;
 pub use render::NEAR_M;
@@ -50,7 +49,21 @@ impl CameraPose {
     }
 }
 
-/// The scene faults (`--fault`, script `fault`): what the renderer reads each frame.
+/// One change to the scene the camera sees. The simulator's faults (`--fault`, a
+/// script's `fault`) name them; the plant knows only what each does to the room.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SceneFault {
+    /// Gain on the room light (1 = nominal, 0.5 = half as bright).
+    Lighting(f64),
+    /// The small red distractor ball is there or not.
+    Distractor(bool),
+    /// Factor on the camera's RGB noise.
+    CameraNoise(f64),
+    /// The target is hidden behind an object for this many seconds.
+    TargetOccluded(f64),
+}
+
+/// The scene faults in force: what the renderer reads each frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneFaults {
     /// Gain on the room light (1 = nominal), on top of its slow swing.
@@ -75,16 +88,14 @@ impl Default for SceneFaults {
 }
 
 impl SceneFaults {
-    /// Take up `fault` at `now_s` if it is a scene fault; false if it is not one.
-    pub fn apply(&mut self, fault: Fault, now_s: f64) -> bool {
+    /// Take up `fault` at `now_s`.
+    pub fn apply(&mut self, fault: SceneFault, now_s: f64) {
         match fault {
-            Fault::Lighting(g) => self.lighting_gain = g,
-            Fault::Distractor(on) => self.distractor = on,
-            Fault::CameraNoise(k) => self.rgb_noise_scale = k,
-            Fault::TargetOccluded(s) => self.target_hidden_until_s = now_s + s,
-            _ => return false,
+            SceneFault::Lighting(g) => self.lighting_gain = g,
+            SceneFault::Distractor(on) => self.distractor = on,
+            SceneFault::CameraNoise(k) => self.rgb_noise_scale = k,
+            SceneFault::TargetOccluded(s) => self.target_hidden_until_s = now_s + s,
         }
-        true
     }
 }
 

@@ -58,7 +58,7 @@ struct VehicleArgs {
     /// the vision pipeline reads (the default), or the detection `model`'s pixel centre
     /// and distance (no pixels; for long headless runs, thousands × real time).
     #[arg(long, value_enum, default_value = "rendered")]
-    camera: hexa_sim::params::CameraMode,
+    camera: hexa_sim::params::CameraArg,
     /// The room's floor plan for the rendered camera, XMIN,YMIN,XMAX,YMAX in metres NED
     /// (default −3,−3,5,3; the take-off point is the origin). A scripted target must stay
     /// inside it: `run` refuses a path that leaves it.
@@ -224,7 +224,7 @@ fn config(args: &VehicleArgs) -> VehicleConfig {
         ..VehicleConfig::default()
     };
     config.firmware.attitude_estimator = args.estimator.estimator.into();
-    config.sensors.camera = args.camera;
+    config.sensors.camera = args.camera.into();
     config.sensors.camera_scene = camera_scene(args);
     config
 }
@@ -257,7 +257,7 @@ fn check_target_path<F: FlightController>(
     v: &Vehicle<F>,
     args: &VehicleArgs,
 ) -> anyhow::Result<()> {
-    if args.camera != hexa_sim::params::CameraMode::Rendered {
+    if args.camera != hexa_sim::params::CameraArg::Rendered {
         return Ok(());
     }
     let scene = camera_scene(args);

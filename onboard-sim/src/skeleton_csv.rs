@@ -362,7 +362,11 @@ mod tests {
             }
             assert_eq!(w.times_s.len(), WINDOW_ROWS);
             assert_eq!(w.times_s[0], k as f64);
-            assert!(w.times_s.windows(2).all(|t| t[1] > t[0] && t[1] < k as f64 + 1.0));
+            assert!(
+                w.times_s
+                    .windows(2)
+                    .all(|t| t[1] > t[0] && t[1] < k as f64 + 1.0)
+            );
         }
         assert!(noise > 0);
         assert_eq!(classes.len(), Gesture::ALL.len());

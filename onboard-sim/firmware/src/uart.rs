@@ -49,7 +49,10 @@ impl Uart {
         }
     }
 
-    /// Let `dt` seconds of line time pass, handing the bytes sent to `wire`.
+    /// Let `dt` seconds of line time pass, handing the bytes sent to `wire`. Inline: it
+    /// runs every 1 kHz tick from one place, and once the plant became its own crate LLVM
+    /// stopped inlining it there, 17 M instructions of a 600 s `run` (PERFORMANCE.md).
+    #[inline]
     pub fn step(
         &mut self,
         dt: Real,

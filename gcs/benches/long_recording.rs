@@ -10,61 +10,27 @@
 #[path = "../tests/support/long_recording.rs"]
 mod long_recording;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+#[path = "../tests/support/counting_alloc.rs"]
+mod counting_alloc;
+
 use std::time::Instant;
 
 use hexa_gcs::recording::{RecordReader, Recording};
 use hexa_gcs::replay::{ReplaySession, replay_all};
 use hexa_gcs::station::Station;
 
-struct Counting;
-
-static LIVE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-fn grew(n: usize) {
-    let now = LIVE.fetch_add(n, Ordering::Relaxed) + n;
-    PEAK.fetch_max(now, Ordering::Relaxed);
-}
-
-// SAFETY: every call goes to `System` unchanged; only the counters are added.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(layout) };
-        if !p.is_null() {
-            grew(layout.size());
-        }
-        p
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) };
-        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let p = unsafe { System.realloc(ptr, layout, new_size) };
-        if !p.is_null() {
-            LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
-            grew(new_size);
-        }
-        p
-    }
-}
-
 #[global_allocator]
-static ALLOCATOR: Counting = Counting;
+static ALLOCATOR: counting_alloc::Counting = counting_alloc::Counting;
 
 /// Run `f`; its wall time, s, the bytes it left allocated and its peak above the start.
 fn measure<T>(f: impl FnOnce() -> T) -> (T, f64, f64, f64) {
-    let before = LIVE.load(Ordering::Relaxed);
-    PEAK.store(before, Ordering::Relaxed);
+    let before = counting_alloc::live();
+    counting_alloc::reset_peak();
     let start = Instant::now();
     let out = f();
     let secs = start.elapsed().as_secs_f64();
-    let held = LIVE.load(Ordering::Relaxed).saturating_sub(before) as f64 / 1e6;
-    let peak = PEAK.load(Ordering::Relaxed).saturating_sub(before) as f64 / 1e6;
+    let held = counting_alloc::live().saturating_sub(before) as f64 / 1e6;
+    let peak = counting_alloc::peak().saturating_sub(before) as f64 / 1e6;
     (out, secs, held, peak)
 }
 

@@ -6,8 +6,8 @@
 #[path = "support/long_recording.rs"]
 mod long_recording;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+#[path = "support/counting_alloc.rs"]
+mod counting_alloc;
 
 use hexa_gcs::recording::{RecordReader, RecordSource};
 use hexa_gcs::replay::ReplaySession;
@@ -17,43 +17,8 @@ use hexa_protocol::Decoder;
 /// The goal: bytes held per hour of telemetry.
 const BUDGET_PER_HOUR: f64 = 60e6;
 
-struct Counting;
-
-static LIVE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-fn grew(n: usize) {
-    let now = LIVE.fetch_add(n, Ordering::Relaxed) + n;
-    PEAK.fetch_max(now, Ordering::Relaxed);
-}
-
-// SAFETY: every call goes to `System` unchanged; only the counters are added.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(layout) };
-        if !p.is_null() {
-            grew(layout.size());
-        }
-        p
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) };
-        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let p = unsafe { System.realloc(ptr, layout, new_size) };
-        if !p.is_null() {
-            LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
-            grew(new_size);
-        }
-        p
-    }
-}
-
 #[global_allocator]
-static ALLOCATOR: Counting = Counting;
+static ALLOCATOR: counting_alloc::Counting = counting_alloc::Counting;
 
 #[test]
 fn half_an_hour_of_telemetry_opens_within_the_budget_with_every_sample() {
@@ -78,11 +43,11 @@ fn half_an_hour_of_telemetry_opens_within_the_budget_with_every_sample() {
     drop(reader);
 
     let mut station = Station::new();
-    let before = LIVE.load(Ordering::Relaxed);
-    PEAK.store(before, Ordering::Relaxed);
+    let before = counting_alloc::live();
+    counting_alloc::reset_peak();
     let session = ReplaySession::open(&path, &mut station).expect("opens");
-    let held = LIVE.load(Ordering::Relaxed).saturating_sub(before);
-    let peak = PEAK.load(Ordering::Relaxed).saturating_sub(before);
+    let held = counting_alloc::live().saturating_sub(before);
+    let peak = counting_alloc::peak().saturating_sub(before);
 
     let budget = BUDGET_PER_HOUR * hours;
     println!(

@@ -21,6 +21,17 @@ proptest! {
         for (i, v) in values.iter().enumerate() {
             s.push(i as f64 / n as f64, *v);
         }
+        // A sample's time is stored as an f32 offset from its chunk's start: within half
+        // the offset's last bit of the time pushed (offsets here are under 1 s), and the
+        // columns are exact on the times as stored.
+        let stored: Vec<(f64, f32)> = s.iter().collect();
+        prop_assert_eq!(stored.len(), n);
+        for (i, (t, v)) in stored.iter().enumerate() {
+            let pushed = i as f64 / n as f64;
+            prop_assert!((t - pushed).abs() <= pushed * f64::from(f32::EPSILON) / 2.0 + 1e-15,
+                "sample {} at {} stored at {}", i, pushed, t);
+            prop_assert_eq!(*v, values[i]);
+        }
         let (t0, t1) = (start, start + span);
         let cols = s.decimate(t0, t1, columns);
         let dt = (t1 - t0) / columns as f64;
@@ -28,8 +39,8 @@ proptest! {
             let k = ((c.t - t0) / dt).floor() as usize;
             let a = t0 + dt * k as f64;
             let b = if k + 1 == columns { t1 + f64::EPSILON } else { a + dt };
-            let inside: Vec<f32> = values.iter().enumerate()
-                .filter(|(i, _)| { let t = *i as f64 / n as f64; t >= a && t < b })
+            let inside: Vec<f32> = stored.iter()
+                .filter(|(t, _)| *t >= a && *t < b)
                 .map(|(_, v)| *v).collect();
             prop_assert!(!inside.is_empty());
             let min = inside.iter().copied().fold(f32::INFINITY, f32::min);
@@ -38,7 +49,7 @@ proptest! {
             prop_assert_eq!(c.max, max);
         }
         // Every sample in the window lands in some column.
-        let in_window = (0..n).filter(|i| { let t = *i as f64 / n as f64; t >= t0 && t <= t1 }).count();
+        let in_window = stored.iter().filter(|(t, _)| *t >= t0 && *t <= t1).count();
         prop_assert!(in_window == 0 || !cols.is_empty());
         prop_assert!(cols.len() <= columns);
     }
